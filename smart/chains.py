@@ -1,0 +1,160 @@
+"""Builders for the standard networks: one robot on its own, and N robots holding one object."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from smart.link import LinkSpec
+from smart.module import Module
+from smart.modules import (
+    DualKin,
+    DualKinConstants,
+    FrameChange,
+    FrameChangeConstants,
+    Kbi,
+    KbiConstants,
+    Path,
+    PathConstants,
+    RobotJoints,
+    RobotJointsConstants,
+    RobotKin,
+    RobotKinConstants,
+    joint_impedance,
+)
+from smart.robot import Robot
+from smart.trajectory import PoseTrajectory, Timing
+from smart.waves import task_impedance
+
+
+@dataclass(frozen=True)
+class Arm:
+    """A robot placed in the world: ``X_W_B`` is its base pose."""
+
+    robot: Robot
+    X_W_B: pin.SE3 = field(default_factory=pin.SE3.Identity)
+
+    @property
+    def name(self) -> str:
+        return self.robot.name
+
+
+@dataclass(frozen=True)
+class Impedances:
+    """Task impedances shared by every task port of a chain (N·s/m, N·m·s/rad)."""
+
+    B_t: float = 200.0
+    B_r: float = 10.0
+
+
+@dataclass
+class Chain:
+    """Modules and links of a sub-network, ready for `NetworkEdit` (``add`` and ``connect``)."""
+
+    modules: list[Module]
+    links: list[LinkSpec]
+
+    def __add__(self, other: Chain) -> Chain:
+        return Chain(self.modules + other.modules, self.links + other.links)
+
+    def add_to(self, edit) -> None:
+        edit.add(*self.modules)
+        edit.links.extend(self.links)
+
+
+def arm_tail(arm: Arm, Z: Impedances = Impedances()) -> tuple[RobotKin, RobotJoints]:
+    """ROBOT-KIN and ROBOT-JOINTS of one robot, joint impedances matched at its present pose."""
+    q = arm.robot.measure().q
+    Bj = joint_impedance(arm.robot.model, q, Z.B_t, Z.B_r)
+    kin = RobotKin(f"{arm.name}_kin", arm.robot, RobotKinConstants(Bj, Z.B_t, Z.B_r))
+    joints = RobotJoints(f"{arm.name}_joints", arm.robot, RobotJointsConstants(Bj))
+    return kin, joints
+
+
+def autonomous(
+    arm: Arm,
+    *,
+    target_W: pin.SE3 | None = None,
+    trajectory: PoseTrajectory | None = None,
+    start_s: float = 0.0,
+    duration_s: float = 3.0,
+    timing: Timing = Timing.MIN_JERK,
+    Z: Impedances = Impedances(),
+    kbi: KbiConstants | None = None,
+    tail: tuple[RobotKin, RobotJoints] | None = None,
+) -> Chain:
+    """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates."""
+    n = arm.name
+    B = tuple(task_impedance(Z.B_t, Z.B_r))
+    path = Path(f"{n}_path", PathConstants(B), target=target_W, duration_s=duration_s,
+                trajectory=trajectory, start_s=start_s, timing=timing)
+    k = Kbi(f"{n}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
+    frame = FrameChange(f"{n}_frame", FrameChangeConstants(arm.X_W_B, Z.B_t, Z.B_r))
+    kin, joints = tail or arm_tail(arm, Z)
+    modules: list[Module] = [path, k, frame, kin, joints]
+    links = [
+        LinkSpec(f"{n}_path.out", f"{n}_kbi.up"),
+        LinkSpec(f"{n}_kbi.down", f"{n}_frame.world"),
+        LinkSpec(f"{n}_frame.base", kin.name + ".task"),
+        LinkSpec(kin.name + ".joint", joints.name + ".joint"),
+    ]
+    return Chain(modules, links)
+
+
+def coordinated(
+    name: str,
+    arms: list[Arm],
+    grasps: list[pin.SE3],
+    *,
+    target_W: pin.SE3 | None = None,
+    trajectory: PoseTrajectory | None = None,
+    start_s: float = 0.0,
+    duration_s: float = 3.0,
+    timing: Timing = Timing.MIN_JERK,
+    command_point: pin.SE3 | None = None,
+    Z: Impedances = Impedances(),
+    kbi: KbiConstants | None = None,
+    tails: list[tuple[RobotKin, RobotJoints]] | None = None,
+    command_delay_ticks: int = 0,
+) -> Chain:
+    """PATH → KBI → N−1 DUAL-KINs in series → each robot's KIN → JOINTS.
+
+    ``grasps[i]`` is robot i's tool frame in the object frame; the command
+    point (default: the object frame's origin) is what the path moves.
+    ``command_delay_ticks`` delays both directions of the KBI → junction link.
+    """
+    if len(arms) < 2 or len(arms) != len(grasps):
+        raise ValueError(f"{name}: need ≥ 2 arms and one grasp each, got {len(arms)} and {len(grasps)}")
+    g_p = command_point or pin.SE3.Identity()
+    B = tuple(task_impedance(Z.B_t, Z.B_r))
+    path = Path(f"{name}_path", PathConstants(B), target=target_W, duration_s=duration_s,
+                trajectory=trajectory, start_s=start_s, timing=timing)
+    k = Kbi(f"{name}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
+    modules: list[Module] = [path, k]
+    d = command_delay_ticks
+    links = [LinkSpec(f"{name}_path.out", f"{name}_kbi.up")]
+    tails = tails or [arm_tail(a, Z) for a in arms]
+    upstream, g_up = f"{name}_kbi.down", g_p
+    n_junctions = len(arms) - 1
+    for i in range(n_junctions):
+        last = i == n_junctions - 1
+        if last:
+            g_t, X_W_t = grasps[i + 1], arms[i + 1].X_W_B
+        else:
+            rest = np.array([g.translation for g in grasps[i + 1 :]])
+            g_t, X_W_t = pin.SE3(np.eye(3), rest.mean(axis=0)), pin.SE3.Identity()
+        dk = DualKin(f"{name}_dual{i + 1}", DualKinConstants(
+            g_n=grasps[i], g_t=g_t, g_p=g_up, X_W_n=arms[i].X_W_B, X_W_t=X_W_t, B_t=Z.B_t, B_r=Z.B_r))
+        modules.append(dk)
+        delay = d if i == 0 else 0
+        links.append(LinkSpec(upstream, f"{dk.name}.p", delay, delay))
+        links.append(LinkSpec(f"{dk.name}.n", tails[i][0].name + ".task"))
+        if last:
+            links.append(LinkSpec(f"{dk.name}.t", tails[i + 1][0].name + ".task"))
+        upstream, g_up = f"{dk.name}.t", g_t
+    for kin, joints in tails:
+        modules += [kin, joints]
+        links.append(LinkSpec(kin.name + ".joint", joints.name + ".joint"))
+    return Chain(modules, links)

@@ -1,0 +1,36 @@
+"""The exceptions of the `smart` package: one root, typed subclasses."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+class SmartError(Exception):
+    """Root of every error raised by the SMART network."""
+
+
+class ConnectionError_(SmartError):  # noqa: N801 - avoid shadowing the builtin
+    """Two ports cannot be connected (size, impedance, direction, or already in use)."""
+
+
+class UnknownNameError(SmartError, KeyError):
+    """A module or port name does not exist; the message lists the valid choices."""
+
+    def __init__(self, what: str, name: str, choices: Iterable[str]) -> None:
+        valid = ", ".join(sorted(choices)) or "(none)"
+        super().__init__(f"unknown {what} '{name}'; valid choices: {valid}")
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+class TopologyError(SmartError):
+    """The network's graph is invalid (cycle of zero-delay links, dangling port, duplicate)."""
+
+
+class ConstantsError(SmartError, ValueError):
+    """A module's filter constants are out of range or inconsistent."""
+
+
+class RobotModelError(SmartError):
+    """A robot model cannot be built or does not fit the module it is given to."""

@@ -1,0 +1,103 @@
+"""Robot kinematics through Pinocchio: tool pose, Jacobian, gravity, one IK step."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from smart.errors import RobotModelError
+from smart.robots.spec import RobotSpec
+from smart.robots.urdf import to_urdf
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class RobotModel:
+    """A kinematic chain from URDF: any robot Pinocchio reads.
+
+    Twists are ``[v; ω]``: the velocity of the tool point and the angular
+    velocity, both in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+    """
+
+    def __init__(self, urdf: str, tool_frame: str = "tool0", name: str = "") -> None:
+        try:
+            self.model = pin.buildModelFromXML(urdf)
+        except Exception as err:  # Pinocchio raises plain RuntimeError/ValueError
+            raise RobotModelError(f"cannot read URDF for '{name or '?'}': {err}") from err
+        if not self.model.existFrame(tool_frame):
+            frames = [f.name for f in self.model.frames]
+            raise RobotModelError(
+                f"robot '{name}': no frame '{tool_frame}'; frames are: {', '.join(frames)}"
+            )
+        if self.model.nq != self.model.nv:
+            raise RobotModelError(f"robot '{name}': only revolute/prismatic chains are supported")
+        self.name = name or self.model.name
+        self.urdf = urdf
+        self.data = self.model.createData()
+        self.tool_id = self.model.getFrameId(tool_frame)
+        self.dof = self.model.nq
+        self.q_min = self.model.lowerPositionLimit.copy()
+        self.q_max = self.model.upperPositionLimit.copy()
+        self.qd_max = self.model.velocityLimit.copy()
+        self.effort = self.model.effortLimit.copy()
+        self.joint_names = list(self.model.names[1:])
+
+    @classmethod
+    def from_spec(cls, spec: RobotSpec) -> RobotModel:
+        return cls(to_urdf(spec), spec.tool_frame, spec.name)
+
+    def fk(self, q: np.ndarray) -> pin.SE3:
+        """Tool pose in the base frame."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return pin.SE3(self.data.oMf[self.tool_id])
+
+    def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
+        """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
+        pin.updateFramePlacement(self.model, self.data, self.tool_id)
+        return pin.SE3(self.data.oMf[self.tool_id]), J
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        return self.fk_jacobian(q)[1]
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def within_limits(self, q: np.ndarray, margin: float = 0.0) -> bool:
+        return bool(np.all(q >= self.q_min + margin) and np.all(q <= self.q_max - margin))
+
+
+def pose_error(X_target: pin.SE3, X: pin.SE3) -> np.ndarray:
+    """``[p_t − p; log(R_t Rᵀ)]``: the twist (base axes) that carries ``X`` onto ``X_target`` in 1 s."""
+    e = np.empty(6)
+    e[:3] = X_target.translation - X.translation
+    e[3:] = pin.log3(X_target.rotation @ X.rotation.T)
+    return e
+
+
+def dls_step(J: np.ndarray, err: np.ndarray, damping: float) -> np.ndarray:
+    """Damped-least-squares joint step toward ``err`` (well defined at singularities)."""
+    JJt = J @ J.T
+    JJt[np.diag_indices_from(JJt)] += damping**2
+    return J.T @ np.linalg.solve(JJt, err)
+
+
+def solve_ik(
+    model: RobotModel,
+    X_target: pin.SE3,
+    q0: np.ndarray,
+    *,
+    iterations: int = 200,
+    tol: float = 1e-9,
+    damping: float = 1e-3,
+) -> tuple[np.ndarray, float]:
+    """Full IK by repeated DLS steps within joint limits; returns ``(q, residual)``."""
+    q = np.clip(np.array(q0, dtype=float), model.q_min, model.q_max)
+    err = np.full(6, np.inf)
+    for _ in range(iterations):
+        X, J = model.fk_jacobian(q)
+        err = pose_error(X_target, X)
+        if float(err @ err) < tol**2:
+            break
+        q = np.clip(q + dls_step(J, err, damping), model.q_min, model.q_max)
+    return q, float(np.linalg.norm(err))

@@ -1,0 +1,30 @@
+"""The SMART modules, one per file."""
+
+from smart.modules.dual_kin import DualKin, DualKinConstants
+from smart.modules.frame_change import FrameChange, FrameChangeConstants
+from smart.modules.hold import Hold, HoldConstants
+from smart.modules.kbi import Kbi, KbiConstants
+from smart.modules.path import Path, PathConstants
+from smart.modules.robot_joints import RobotJoints, RobotJointsConstants
+from smart.modules.robot_kin import RobotKin, RobotKinConstants, joint_impedance
+from smart.modules.wall import Wall, WallConstants
+
+__all__ = [
+    "DualKin",
+    "DualKinConstants",
+    "FrameChange",
+    "FrameChangeConstants",
+    "Hold",
+    "HoldConstants",
+    "Kbi",
+    "KbiConstants",
+    "Path",
+    "PathConstants",
+    "RobotJoints",
+    "RobotJointsConstants",
+    "RobotKin",
+    "RobotKinConstants",
+    "Wall",
+    "WallConstants",
+    "joint_impedance",
+]

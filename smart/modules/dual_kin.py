@@ -1,0 +1,172 @@
+"""DUAL-KIN: the three-port rigid junction that lets two robots hold one object."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from smart.errors import ConstantsError
+from smart.module import Module
+from smart.port import PortSpec, PortState, Reference, Role, Space
+from smart.scattering import rigid_junction, skew
+from smart.waves import task_impedance
+
+_PORTS = ("p", "n", "t")
+
+
+@dataclass(frozen=True)
+class DualKinConstants:
+    """Filter constants: the object's points of interest and the robots' frames.
+
+    Offsets are poses in the object frame: ``g_p`` the commanded point (the
+    centre of rotation, ``x_pp``), ``g_n`` and ``g_t`` the grasp (tool) frames.
+    ``X_W_n`` / ``X_W_t`` are the frames the ``n``/``t`` ports speak in: a
+    robot's base pose in the world, or identity for a chained DUAL-KIN.
+    """
+
+    g_n: pin.SE3
+    g_t: pin.SE3
+    g_p: pin.SE3 = field(default_factory=pin.SE3.Identity)
+    X_W_n: pin.SE3 = field(default_factory=pin.SE3.Identity)
+    X_W_t: pin.SE3 = field(default_factory=pin.SE3.Identity)
+    B_t: float = 200.0
+    B_r: float = 10.0
+
+    def __post_init__(self) -> None:
+        pts = np.array([self.g_p.translation, self.g_n.translation, self.g_t.translation])
+        if np.linalg.matrix_rank(pts[1:] - pts[0], tol=1e-9) == 0:
+            raise ConstantsError("DUAL-KIN: the three points coincide; give distinct grasp points")
+        if self.B_t <= 0 or self.B_r <= 0:
+            raise ConstantsError(f"DUAL-KIN: impedances must be positive, got {self.B_t}, {self.B_r}")
+
+
+class DualKin(Module):
+    """Ports ``p`` (command, world frame), ``n`` and ``t`` (grasp points, each in its own frame).
+
+    One update is the paper's five steps: frame changes of the robots' waves
+    into the junction, the three-port operator about the centroid, and frame
+    changes back.  The junction is constant in the object frame, so each tick
+    costs three rotations and one 18×18 product.  Positions go forward: the
+    object pose from ``p`` gives each grasp pose in its port's frame.
+    """
+
+    KIND = "DUAL-KIN"
+
+    def __init__(self, name: str, constants: DualKinConstants) -> None:
+        super().__init__(name)
+        B = task_impedance(constants.B_t, constants.B_r)
+        self.p = self._declare(PortSpec("p", 6, Role.UP, Space.TASK, "object command point"), B)
+        self.n = self._declare(PortSpec("n", 6, Role.DOWN, Space.TASK, "grasp n (next)"), B)
+        self.t = self._declare(PortSpec("t", 6, Role.DOWN, Space.TASK, "grasp t (top)"), B)
+        self.R_W_obj = np.eye(3)
+        self.set_constants(constants)
+
+    def set_constants(self, constants: DualKinConstants) -> None:
+        c = constants
+        self.constants = c
+        B = task_impedance(c.B_t, c.B_r)
+        for port in (self.p, self.n, self.t):
+            port.set_impedance(B)
+        self.g = {"p": c.g_p, "n": c.g_n, "t": c.g_t}
+        self.X_W = {"p": pin.SE3.Identity(), "n": c.X_W_n, "t": c.X_W_t}
+        self.S_obj = rigid_junction(
+            np.array([c.g_p.translation, c.g_n.translation, c.g_t.translation]), c.B_t, c.B_r
+        )
+        self._R_frames = np.stack([np.eye(3), c.X_W_n.rotation, c.X_W_t.rotation])
+        self._X_n_inv = c.X_W_n.inverse()
+        self._X_t_inv = c.X_W_t.inverse()
+        self._g_p_inv = c.g_p.inverse()
+        self._Q = np.zeros((3, 3, 3))
+        self._a = np.zeros((3, 2, 3))
+
+    # -- geometry ------------------------------------------------------------
+    def object_pose(self, X_W_p: pin.SE3) -> pin.SE3:
+        return X_W_p * self._g_p_inv
+
+    def grasp_pose_world(self, port: str, X_W_obj: pin.SE3) -> pin.SE3:
+        return X_W_obj * self.g[port]
+
+    def grasp_matrix(self, X_W_obj: pin.SE3) -> np.ndarray:
+        """6×12 ``G``: the world wrench at the command point from the wrenches at ``n``, ``t``."""
+        xp = (X_W_obj * self.g["p"]).translation
+        blocks = []
+        for port in ("n", "t"):
+            r = (X_W_obj * self.g[port]).translation - xp
+            Jt = np.eye(6)
+            Jt[3:, :3] = skew(r)
+            blocks.append(Jt)
+        return np.hstack(blocks)
+
+    def payload_shares(self, X_W_obj: pin.SE3, wrench_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Minimum-norm split ``G⁺ w`` of a world wrench at the command point (no internal force)."""
+        h = np.linalg.pinv(self.grasp_matrix(X_W_obj)) @ wrench_W
+        return h[:6], h[6:]
+
+    # -- steady state ----------------------------------------------------------
+    def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        states = dict(known)
+        worlds = []
+        f_p = np.zeros(6)
+        for port in ("n", "t"):
+            st = known[port]
+            if st.x is None:  # a port that cannot say where it is (e.g. a WALL)
+                continue
+            Xw = self.X_W[port] * st.x
+            R = self.X_W[port].rotation
+            worlds.append((port, Xw, np.concatenate([R @ st.v[:3], R @ st.v[3:]]),
+                           np.concatenate([R @ st.f[:3], R @ st.f[3:]])))
+        objs = [Xw * self.g[port].inverse() for port, Xw, _, _ in worlds]
+        R0 = objs[0].rotation
+        w = np.mean([pin.log3(o.rotation @ R0.T) for o in objs], axis=0)
+        X_obj = pin.SE3(pin.exp3(w) @ R0, np.mean([o.translation for o in objs], axis=0))
+        X_p = X_obj * self.g["p"]
+        xp = X_p.translation
+        rows, vels = [], []
+        for _port, Xw, v, f in worlds:
+            r = Xw.translation - xp
+            J = np.eye(6)
+            J[:3, 3:] = -skew(r)
+            rows.append(J)
+            vels.append(v)
+            f_p -= J.T @ f
+        v_p = np.linalg.lstsq(np.vstack(rows), np.concatenate(vels), rcond=None)[0]
+        states["p"] = PortState(X_p, v_p, f_p)
+        return states
+
+    def init(self, states: Mapping[str, PortState]) -> None:
+        self.R_W_obj = self.object_pose(states["p"].x).rotation
+        super().init(states)
+        ref = self.p.fwd.value
+        self._forward(ref if ref is not None else Reference(states["p"].x, states["p"].v))
+
+    # -- one tick ----------------------------------------------------------------
+    def update(self, t_s: float, dt_s: float) -> None:
+        ref = self.p.fwd.value
+        if ref is not None:
+            self._forward(ref)
+        RT = self.R_W_obj.T
+        Q = np.matmul(RT, self._R_frames, out=self._Q)  # port axes → object axes
+        a = self._a
+        a[0] = self.p.a.reshape(2, 3)
+        a[1] = self.n.a.reshape(2, 3)
+        a[2] = self.t.a.reshape(2, 3)
+        a_obj = np.matmul(a, Q.transpose(0, 2, 1))  # rows: (Q a)ᵀ
+        b_obj = (self.S_obj @ a_obj.reshape(18)).reshape(3, 2, 3)
+        b = np.matmul(b_obj, Q)  # rows: (Qᵀ b)ᵀ
+        self.p.b[:] = b[0].reshape(6)
+        self.n.b[:] = b[1].reshape(6)
+        self.t.b[:] = b[2].reshape(6)
+
+    def _forward(self, ref: Reference) -> None:
+        X_obj = self.object_pose(ref.x)
+        self.R_W_obj = X_obj.rotation
+        xp = ref.x.translation
+        v, w = ref.v[:3], ref.v[3:]
+        for port, X_inv, out in (("n", self._X_n_inv, self.n), ("t", self._X_t_inv, self.t)):
+            Xw = X_obj * self.g[port]
+            vw = v + np.cross(w, Xw.translation - xp)
+            R = X_inv.rotation
+            out.fwd.value = Reference(X_inv * Xw, np.concatenate([R @ vw, R @ w]))

@@ -1,0 +1,65 @@
+"""FRAME: a lossless change of axes between the world and a robot's base."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from smart.module import Module
+from smart.port import PortSpec, PortState, Reference, Role, Space
+from smart.waves import task_impedance
+
+
+@dataclass(frozen=True)
+class FrameChangeConstants:
+    """``X_W_B``: the base frame's pose in the world.  Impedances must be isotropic per block."""
+
+    X_W_B: pin.SE3
+    B_t: float = 200.0
+    B_r: float = 10.0
+
+
+class FrameChange(Module):
+    """``world`` (UP) and ``base`` (DOWN): ``b_base = Q a_world``, ``b_world = Qᵀ a_base``,
+    ``Q = diag(Rᵀ, Rᵀ)``.  Orthogonal; poses and twists are re-expressed forward."""
+
+    KIND = "FRAME"
+
+    def __init__(self, name: str, constants: FrameChangeConstants) -> None:
+        super().__init__(name)
+        B = task_impedance(constants.B_t, constants.B_r)
+        self.world = self._declare(PortSpec("world", 6, Role.UP, Space.TASK, "world axes"), B)
+        self.base = self._declare(PortSpec("base", 6, Role.DOWN, Space.TASK, "base axes"), B)
+        self.set_constants(constants)
+
+    def set_constants(self, constants: FrameChangeConstants) -> None:
+        self.constants = constants
+        B = task_impedance(constants.B_t, constants.B_r)
+        self.world.set_impedance(B)
+        self.base.set_impedance(B)
+        self.X_B_W = constants.X_W_B.inverse()
+        R = self.X_B_W.rotation
+        self.Q = np.block([[R, np.zeros((3, 3))], [np.zeros((3, 3)), R]])
+
+    def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        st = known["base"]
+        QT = self.Q.T
+        return {"base": st,
+                "world": PortState(self.constants.X_W_B * st.x, QT @ st.v, QT @ st.f)}
+
+    def init(self, states: Mapping[str, PortState]) -> None:
+        super().init(states)
+        self._forward()
+
+    def update(self, t_s: float, dt_s: float) -> None:
+        self.base.b[:] = self.Q @ self.world.a
+        self.world.b[:] = self.Q.T @ self.base.a
+        self._forward()
+
+    def _forward(self) -> None:
+        ref = self.world.fwd.value
+        if ref is not None:
+            self.base.fwd.value = Reference(self.X_B_W * ref.x, self.Q @ ref.v)

@@ -1,0 +1,97 @@
+"""PATH: the head of a chain, a flow source that follows a trajectory."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from smart.events import EventKind
+from smart.module import Module
+from smart.port import PortSpec, PortState, Reference, Role, Space
+from smart.trajectory import JointTrajectory, PoseTrajectory, Timing
+from smart.waves import SQRT2
+
+
+@dataclass(frozen=True)
+class PathConstants:
+    """``B`` is the port impedance (6 values in task space, one per joint otherwise)."""
+
+    B: tuple[float, ...]
+
+
+class Path(Module):
+    """Imposes the trajectory's twist on its port and passes the pose forward.
+
+    Give either ``trajectory`` (with ``start_s``, absolute timing) or a
+    ``target`` and ``duration_s``: the path then starts where the port is
+    when the module is inserted.  Space follows the target: an SE3 target is a
+    task-space path, a joint vector a joint-space path.
+    """
+
+    KIND = "PATH"
+    PASSIVE = False
+
+    def __init__(
+        self,
+        name: str,
+        constants: PathConstants,
+        *,
+        trajectory: PoseTrajectory | JointTrajectory | None = None,
+        start_s: float = 0.0,
+        target: pin.SE3 | np.ndarray | None = None,
+        duration_s: float | None = None,
+        timing: Timing = Timing.MIN_JERK,
+    ) -> None:
+        super().__init__(name)
+        if (trajectory is None) == (target is None):
+            raise ValueError(f"PATH {name}: give a trajectory or a target, not both or neither")
+        if target is not None and not (duration_s and duration_s > 0):
+            raise ValueError(f"PATH {name}: a target needs a positive duration_s")
+        self.trajectory = trajectory
+        self.start_s = start_s
+        self.target = target
+        self.duration_s = duration_s
+        self.timing = timing
+        joint = isinstance(trajectory, JointTrajectory) or isinstance(target, np.ndarray)
+        space = Space.JOINT if joint else Space.TASK
+        self.out = self._declare(
+            PortSpec("out", len(constants.B), Role.DOWN, space, "commanded motion"), np.array(constants.B)
+        )
+        self.set_constants(constants)
+
+    def set_constants(self, constants: PathConstants) -> None:
+        self.constants = constants
+        self.out.set_impedance(np.array(constants.B))
+
+    @property
+    def done(self) -> bool:
+        return "done" in self._active_flags
+
+    def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        return dict(known)
+
+    def init(self, states: Mapping[str, PortState]) -> None:
+        st = states["out"]
+        if self.target is not None:
+            self.start_s = self.now_s
+            if self.out.spec.space is Space.TASK:
+                self.trajectory = PoseTrajectory(st.x, self.target, self.duration_s, self.timing)
+            else:
+                self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s,
+                                                  self.timing)
+        x, v = self.trajectory.sample(self.now_s - self.start_s)
+        self.out.fwd.value = Reference(x, v)
+        self.out.emit_state(PortState(x, v, st.f))
+
+    def update(self, t_s: float, dt_s: float) -> None:
+        self.now_s = t_s
+        tau = t_s - self.start_s
+        x, v = self.trajectory.sample(tau)
+        p = self.out
+        p.b[:] = SQRT2 * p.W * v - p.a
+        p.fwd.value = Reference(x, v)
+        self._flag("done", tau >= self.trajectory.duration_s, EventKind.MOTION_DONE, t_s,
+                   "trajectory finished", tau)

@@ -1,0 +1,135 @@
+"""ROBOT-JOINTS: the robot as a termination, with drift correction and limits."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from smart.errors import ConstantsError
+from smart.events import EventKind
+from smart.module import Module
+from smart.port import PortSpec, PortState, Role, Space
+from smart.robot import JointCommand, Robot
+from smart.waves import SQRT2
+
+
+@dataclass(frozen=True)
+class RobotJointsConstants:
+    """Joint impedance, drift-correction gain and bound, soft-limit gain (SI, per second)."""
+
+    B_joint: tuple[float, ...]
+    drift_gain_per_s: float = 20.0
+    drift_max: float = 0.3
+    limit_gain_per_s: float = 50.0
+    limit_event_margin: float = 2e-3
+
+    def __post_init__(self) -> None:
+        if min(self.B_joint, default=0.0) <= 0:
+            raise ConstantsError("ROBOT-JOINTS: joint impedances must be positive")
+        if self.drift_gain_per_s < 0 or self.drift_max < 0 or self.limit_gain_per_s <= 0:
+            raise ConstantsError("ROBOT-JOINTS: gains must be ≥ 0 (limit gain > 0)")
+
+
+class RobotJoints(Module):
+    """Asks the robot for the matched-termination velocity ``W⁻¹a/√2`` plus a bounded drift
+    correction toward ``q_ref``, clipped at position (soft) and speed limits.
+
+    It reports what the robot really did, against the command of the previous
+    tick, with the reported velocity clamped joint by joint between 0 and the
+    wave's request: ``|b_i| ≤ |a_i|``, passive whatever the servo does.  A
+    blocked joint reflects its part of the motion fully.  A non-finite input
+    never reaches the robot: it holds and raises a fault.
+    """
+
+    KIND = "ROBOT-JOINTS"
+
+    def __init__(self, name: str, robot: Robot, constants: RobotJointsConstants) -> None:
+        super().__init__(name)
+        self.robot = robot
+        n = robot.model.dof
+        if len(constants.B_joint) != n:
+            raise ConstantsError(
+                f"ROBOT-JOINTS {name}: robot {robot.name} has {n} joints, "
+                f"got {len(constants.B_joint)} impedances"
+            )
+        self.joint = self._declare(
+            PortSpec("joint", n, Role.UP, Space.JOINT, "joint velocity request"),
+            np.array(constants.B_joint),
+        )
+        m = robot.model
+        self._q_min, self._q_max, self._qd_max = m.q_min, m.q_max, m.qd_max
+        self._a_prev = np.zeros(n)
+        self._qd_w_prev = np.zeros(n)
+        self._opposing_prev = np.zeros(n)
+        self.qd_cmd = np.zeros(n)
+        self.tau_ff: np.ndarray | None = None
+        self.set_constants(constants)
+
+    def set_constants(self, constants: RobotJointsConstants) -> None:
+        self.constants = constants
+        self.joint.set_impedance(np.array(constants.B_joint))
+
+    def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        st = self.robot.measure()
+        qd = np.array(st.qd, dtype=float)
+        return {"joint": PortState(np.array(st.q), qd, self.joint.B * qd)}
+
+    def init(self, states: Mapping[str, PortState]) -> None:
+        st = states["joint"]
+        self.joint.emit_state(st)  # matched: b = 0
+        self._a_prev = self.joint.incoming_for(st)
+        self._qd_w_prev = np.array(st.v, dtype=float)
+        self._opposing_prev = np.zeros(self.joint.dim)
+        self.qd_cmd = np.array(st.v, dtype=float)
+
+    def update(self, t_s: float, dt_s: float) -> None:
+        port = self.joint
+        st = self.robot.measure()
+        q = st.q
+        # What the robot did answers last tick's request.
+        w = self._qd_w_prev
+        used = st.qd - self._opposing_prev
+        used = np.where(w >= 0.0, np.clip(used, 0.0, np.maximum(w, 0.0)),
+                        np.clip(used, np.minimum(w, 0.0), 0.0))
+        port.b[:] = SQRT2 * port.W * used - self._a_prev
+        # The new request.
+        a = port.a
+        ref = port.fwd.value
+        if not (np.all(np.isfinite(a)) and (ref is None or np.all(np.isfinite(ref.x)))):
+            self._hold(t_s, "non-finite wave or reference")
+            return
+        self._flag("fault", False, EventKind.FAULT, t_s, "", 0.0)
+        qd_w = port.W_inv * a / SQRT2
+        c = self.constants
+        if ref is not None:
+            q_ref = np.clip(ref.x, self._q_min, self._q_max)
+            drift = np.clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
+        else:
+            q_ref, drift = q, np.zeros_like(q)
+        k = c.limit_gain_per_s
+        hi = np.minimum(self._qd_max, k * (self._q_max - q))
+        lo = np.maximum(-self._qd_max, k * (self._q_min - q))
+        qd = np.clip(qd_w + drift, lo, hi)
+        self._opposing_prev = np.where(drift * qd_w < 0.0, drift, 0.0)
+        self._a_prev = a.copy()
+        self._qd_w_prev = qd_w
+        self.qd_cmd = qd
+        at_limit = ((self._q_max - q < c.limit_event_margin) & (qd_w > 0)) | (
+            (q - self._q_min < c.limit_event_margin) & (qd_w < 0)
+        )
+        if at_limit.any() or "limit" in self._active_flags:
+            j = int(np.argmax(at_limit))
+            name = self.robot.model.joint_names[j]
+            self._flag("limit", bool(at_limit.any()), EventKind.JOINT_LIMIT, t_s,
+                       f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})", float(q[j]))
+        self.robot.command(JointCommand(qd, q_ref, self.tau_ff))
+
+    def _hold(self, t_s: float, why: str) -> None:
+        st = self.robot.measure()
+        self._flag("fault", True, EventKind.FAULT, t_s, f"{self.robot.name}: {why}; holding", 0.0)
+        self._a_prev = np.zeros(self.joint.dim)
+        self._qd_w_prev = np.zeros(self.joint.dim)
+        self.qd_cmd = np.zeros(self.joint.dim)
+        self.robot.command(JointCommand(np.zeros(self.joint.dim), np.array(st.q), None))

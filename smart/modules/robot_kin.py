@@ -1,0 +1,110 @@
+"""ROBOT-KIN: the lossless task ↔ joint transformer of one robot (any Pinocchio model)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.linalg import _umath_linalg as _ul  # the solver without per-call checks
+
+from smart.errors import ConstantsError
+from smart.kinematics import RobotModel, pose_error
+from smart.module import Module
+from smart.port import PortSpec, PortState, Reference, Role, Space
+from smart.robot import Robot
+from smart.waves import task_impedance
+
+
+@dataclass(frozen=True)
+class RobotKinConstants:
+    """Task impedance ``B_t``/``B_r``, joint impedance (one per joint), IK damping."""
+
+    B_joint: tuple[float, ...]
+    B_t: float = 200.0
+    B_r: float = 10.0
+    ik_damping: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if min(self.B_joint, default=0.0) <= 0 or self.B_t <= 0 or self.B_r <= 0:
+            raise ConstantsError("ROBOT-KIN: impedances must be positive")
+
+
+def joint_impedance(model: RobotModel, q: np.ndarray, B_t: float, B_r: float,
+                    floor: float = 1.0) -> tuple[float, ...]:
+    """``diag(Jᵀ B J)`` at ``q``: joint impedances matched to the task impedance there."""
+    J = model.jacobian(q)
+    B = task_impedance(B_t, B_r)
+    return tuple(float(x) for x in np.maximum(np.einsum("ij,i,ij->j", J, B, J), floor))
+
+
+class RobotKin(Module):
+    """``v_task = J(q) q̇``, ``τ = −Jᵀ f`` (forces on the module), as an orthogonal scattering.
+
+    Port ``task`` (UP, tool point, base-frame axes) and ``joint`` (DOWN).
+    What the arm cannot do (a singular direction, the missing axes of a
+    4-axis robot) is reflected back, never amplified.  Forward, one
+    damped-least-squares step from the measured joints gives ``q_ref``.
+    """
+
+    KIND = "ROBOT-KIN"
+
+    def __init__(self, name: str, robot: Robot, constants: RobotKinConstants) -> None:
+        super().__init__(name)
+        self.robot = robot
+        self.model = robot.model
+        n = self.model.dof
+        if len(constants.B_joint) != n:
+            raise ConstantsError(
+                f"ROBOT-KIN {name}: robot {robot.name} has {n} joints, "
+                f"got {len(constants.B_joint)} joint impedances"
+            )
+        self.task = self._declare(
+            PortSpec("task", 6, Role.UP, Space.TASK, "tool point, base axes"),
+            task_impedance(constants.B_t, constants.B_r),
+        )
+        self.joint = self._declare(
+            PortSpec("joint", n, Role.DOWN, Space.JOINT, "joint velocities/torques"),
+            np.array(constants.B_joint),
+        )
+        self._I = np.eye(n)
+        self.J = np.zeros((6, n))
+        self.set_constants(constants)
+
+    def set_constants(self, constants: RobotKinConstants) -> None:
+        self.constants = constants
+        self.task.set_impedance(task_impedance(constants.B_t, constants.B_r))
+        self.joint.set_impedance(np.array(constants.B_joint))
+        self._Wt = self.task.W[:, None]
+        self._Wj_inv = self.joint.W_inv[None, :]
+        self._lam2 = constants.ik_damping**2
+
+    def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        js = known["joint"]
+        X, J = self.model.fk_jacobian(js.x)
+        f_task = -np.linalg.lstsq(J.T, js.f, rcond=None)[0]
+        return {"joint": js, "task": PortState(X, J @ js.v, f_task)}
+
+    def init(self, states: Mapping[str, PortState]) -> None:
+        super().init(states)
+        js = states["joint"]
+        self.joint.fwd.value = Reference(np.array(js.x), np.array(js.v))
+
+    def update(self, t_s: float, dt_s: float) -> None:
+        q = self.robot.measure().q
+        X, J = self.model.fk_jacobian(q)
+        self.J = J
+        Jn = self._Wt * J * self._Wj_inv
+        JtJ = Jn.T @ Jn
+        a1, a2 = self.task.a, self.joint.a
+        rhs = 2.0 * (Jn.T @ a1) - (JtJ @ a2 - a2)
+        b2 = _ul.solve1(self._I + JtJ, rhs)
+        self.joint.b[:] = b2
+        self.task.b[:] = Jn @ (a2 + b2) - a1
+        ref = self.task.fwd.value
+        if ref is not None:
+            JJt = J @ J.T
+            JJt.flat[::7] += self._lam2
+            y = _ul.solve(JJt, np.stack([pose_error(ref.x, X), ref.v], axis=1))
+            step = J.T @ y
+            self.joint.fwd.value = Reference(q + step[:, 0], step[:, 1])

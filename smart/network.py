@@ -1,0 +1,430 @@
+"""The network: modules, links, a fixed sequential schedule, and energy accounting.
+
+Topology changes go through `Network.edit()`, a transaction applied between
+two ticks: everything is checked first, then applied at once.  Modules that
+stay keep their state; new ones ``init`` from the measured steady state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from types import TracebackType
+
+import numpy as np
+
+from smart.errors import ConnectionError_, TopologyError, UnknownNameError
+from smart.events import Event
+from smart.link import DelayLine, LinkSpec
+from smart.module import Module
+from smart.port import Port, PortState, Role
+
+_SQRT2 = float(np.sqrt(2.0))
+
+
+class NetworkEdit:
+    """A pending topology change.  Use as a context manager or call `commit`."""
+
+    def __init__(self, net: Network) -> None:
+        self._net = net
+        self.added: list[Module] = []
+        self.removed: set[str] = set()
+        self.links: list[LinkSpec] = []
+        self.disconnected: set[str] = set()
+
+    def add(self, *modules: Module) -> NetworkEdit:
+        self.added.extend(modules)
+        return self
+
+    def remove(self, *names: str) -> NetworkEdit:
+        self.removed.update(names)
+        return self
+
+    def connect(self, down: str, up: str, *, delay_fwd: int = 0, delay_back: int = 0) -> NetworkEdit:
+        """Join ``down`` (a DOWN port, the command side) to ``up`` (an UP port)."""
+        self.links.append(LinkSpec(down, up, delay_fwd, delay_back))
+        return self
+
+    def disconnect(self, port_path: str) -> NetworkEdit:
+        """Remove the link at ``port_path`` (either end)."""
+        self.disconnected.add(port_path)
+        return self
+
+    def commit(self) -> None:
+        self._net._apply(self)
+
+    def __enter__(self) -> NetworkEdit:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if exc_type is None:
+            self.commit()
+
+
+class Network:
+    """A SMART network stepped at a fixed tick ``dt_s`` (default 1 kHz).
+
+    Order: modules update heads first (sources) to tails (robots), following
+    DOWN→UP links; ties keep insertion order.  So references and forward waves
+    arrive in the same tick, and reflected waves one tick later, unless a link
+    adds delay.
+    """
+
+    def __init__(self, dt_s: float = 1e-3) -> None:
+        if not dt_s > 0:
+            raise ValueError(f"dt_s must be positive, got {dt_s}")
+        self.dt_s = dt_s
+        self.tick = 0
+        self._modules: dict[str, Module] = {}
+        self._links: dict[tuple[str, str], LinkSpec] = {}
+        self._partner: dict[Port, Port] = {}
+        self._order: list[Module] = []
+        self._plan: list[tuple[Module, int]] = []
+        self._transfers: list = []
+        self._delay_lines: dict[tuple[str, str, str], DelayLine] = {}
+        self._sink: list[Event] = []
+        self._energy: dict[Port, float] = {}
+        self._ports: list[Port] = []
+        self._buf = np.zeros(0)
+        self._nb = 0
+        self._a_idx = np.zeros(0, dtype=np.intp)
+        self._offsets = np.zeros(0, dtype=np.intp)
+        self._E = np.zeros(0)
+
+    # -- inspection ------------------------------------------------------------
+    @property
+    def t_s(self) -> float:
+        return self.tick * self.dt_s
+
+    @property
+    def modules(self) -> dict[str, Module]:
+        return dict(self._modules)
+
+    @property
+    def links(self) -> list[LinkSpec]:
+        return list(self._links.values())
+
+    @property
+    def order(self) -> list[str]:
+        return [m.name for m in self._order]
+
+    def module(self, name: str) -> Module:
+        try:
+            return self._modules[name]
+        except KeyError:
+            raise UnknownNameError("module", name, self._modules) from None
+
+    def port(self, path: str) -> Port:
+        return _resolve(path, self._modules)
+
+    # -- topology --------------------------------------------------------------
+    def edit(self) -> NetworkEdit:
+        return NetworkEdit(self)
+
+    def build(self, modules: Iterable[Module], links: Iterable[tuple[str, str] | LinkSpec]) -> Network:
+        """Shorthand for one edit adding ``modules`` and ``links``."""
+        e = self.edit().add(*modules)
+        for link in links:
+            spec = link if isinstance(link, LinkSpec) else LinkSpec(*link)
+            e.links.append(spec)
+        e.commit()
+        return self
+
+    def _apply(self, edit: NetworkEdit) -> None:
+        modules = _next_modules(self._modules, edit)
+        links = _next_links(self._links, modules, edit)
+        partner = _check_links(links, modules)
+        order = _schedule(modules, links)
+        new = [m for m in order if m.name not in self._modules or self._modules[m.name] is not m]
+        # Everything checked: apply.
+        old_values = {p: (p.a.copy(), p.b.copy()) for p in self._partner}
+        self._energy = dict(zip(self._ports, self._E.tolist(), strict=True))
+        self._modules, self._links, self._partner, self._order = modules, links, partner, order
+        self._plan = [(m, m.rate_divisor) for m in order]
+        for m in modules.values():
+            m._events = self._sink
+        self._rebind(old_values)
+        self._init_new(new)
+
+    def _rebind(self, old_values: dict[Port, tuple[np.ndarray, np.ndarray]]) -> None:
+        """Lay out every port's waves in one buffer: ``[b | own a | previous b]``."""
+        ports = [p for m in self._order for p in m.ports.values()]
+        position = {m.name: i for i, m in enumerate(self._order)}
+        nb = sum(p.dim for p in ports)
+        b_off: dict[Port, int] = {}
+        off = 0
+        for p in ports:
+            b_off[p] = off
+            off += p.dim
+        own = [p for p in ports if self._needs_own_a(p)]
+        own_set = set(own)
+        na = sum(p.dim for p in own)
+        buf = np.zeros(nb + na + nb)
+        a_idx = np.zeros(nb, dtype=np.intp)
+        own_off = nb
+        for p in own:
+            p.a = buf[own_off : own_off + p.dim]
+            a_idx[b_off[p] : b_off[p] + p.dim] = np.arange(own_off, own_off + p.dim)
+            own_off += p.dim
+        for p in ports:
+            p.b = buf[b_off[p] : b_off[p] + p.dim]
+        for p in ports:
+            if p in own_set:
+                continue
+            q = self._partner[p]
+            p.a = q.b
+            # A writer later in the schedule was read before it ran: the a used is last tick's.
+            later = position[q.module.name] > position[p.module.name]
+            start = b_off[q] + (nb + na if later else 0)
+            a_idx[b_off[p] : b_off[p] + p.dim] = np.arange(start, start + p.dim)
+        for p in ports:
+            if p.spec.role is Role.UP and not self._fwd_delay(p):
+                p.fwd = self._partner[p].fwd
+            elif p.spec.role is Role.UP and p.fwd is self._partner[p].fwd:
+                p.fwd = type(p.fwd)(p.fwd.value)
+        for p, (a_val, b_val) in old_values.items():
+            if p in b_off:
+                p.b[:] = b_val
+                if p in own_set:
+                    p.a[:] = a_val
+        buf[nb + na :] = buf[:nb]
+        self._transfers = self._make_transfers(ports)
+        self._E = np.array([self._energy.get(p, 0.0) for p in ports])
+        self._energy = {}
+        self._ports, self._buf, self._nb, self._a_idx = ports, buf, nb, a_idx
+        self._offsets = np.array([b_off[p] for p in ports], dtype=np.intp)
+
+    def _fwd_delay(self, p: Port) -> int:
+        spec = self._link_of(p)
+        return spec.delay_fwd if p.spec.role is Role.UP else spec.delay_back
+
+    def _needs_own_a(self, p: Port) -> bool:
+        return self._fwd_delay(p) > 0 or p.module.rate_divisor > 1
+
+    def _link_of(self, p: Port) -> LinkSpec:
+        key = (p.path, self._partner[p].path) if p.spec.role is Role.DOWN else None
+        if key is None:
+            key = (self._partner[p].path, p.path)
+        return self._links[key]
+
+    def _make_transfers(self, ports: list[Port]) -> list:
+        transfers: list = []
+        kept: dict[tuple[str, str, str], DelayLine] = {}
+        for p in ports:
+            d = self._fwd_delay(p)
+            if d > 0:
+                q = self._partner[p]
+                key = (q.path, p.path, "")
+                line = self._delay_lines.get(key)
+                if line is None or line.delay != d or line.reader is not p or line.writer is not q:
+                    line = DelayLine(q, p, d, with_reference=p.spec.role is Role.UP)
+                    line._fresh = True  # type: ignore[attr-defined]
+                kept[key] = line
+                transfers.append(line)
+        self._delay_lines = kept
+        for p in ports:
+            if p.module.rate_divisor > 1:
+                transfers.append(_Average(p, self._partner[p], self._fwd_delay(p) > 0))
+        return transfers
+
+    def _init_new(self, new: list[Module]) -> None:
+        """Measure tails first, then start each new module from its ports' steady states."""
+        if not new:
+            return
+        states: dict[Port, PortState] = {}
+        for m in reversed(self._order):
+            known = {
+                p.name: states[self._partner[p]].seen_from_partner()
+                for p in m.ports.values()
+                if p.spec.role is Role.DOWN and self._partner[p] in states
+            }
+            measured = m.measure(known)
+            for name, st in measured.items():
+                states[m.ports[name]] = st
+        new_set = set(new)
+        for m in self._order:  # heads first, so references exist before their readers start
+            if m in new_set:
+                m.now_s = self.t_s
+                m.init({n: states[p] for n, p in m.ports.items() if p in states})
+        for line in self._delay_lines.values():
+            if getattr(line, "_fresh", False):
+                line.prime()
+                line._fresh = False  # type: ignore[attr-defined]
+        self._buf[len(self._buf) - self._nb :] = self._buf[: self._nb]
+
+    # -- running ---------------------------------------------------------------
+    def step(self) -> list[Event]:
+        """Advance one tick; return the events raised during it."""
+        tick = self.tick
+        dt = self.dt_s
+        t = tick * dt
+        for tr in self._transfers:
+            tr.run(tick)
+        for m, k in self._plan:
+            if k == 1:
+                m.update(t, dt)
+            elif tick % k == 0:
+                m.update(t, dt * k)
+        buf, nb = self._buf, self._nb
+        a = buf[self._a_idx]
+        b = buf[:nb]
+        self._E += (0.5 * dt) * np.add.reduceat(a * a - b * b, self._offsets)
+        buf[len(buf) - nb :] = b
+        self.tick = tick + 1
+        if self._sink:
+            events = list(self._sink)
+            self._sink.clear()
+            return events
+        return []
+
+    def run(self, n_ticks: int) -> list[Event]:
+        events: list[Event] = []
+        for _ in range(n_ticks):
+            events.extend(self.step())
+        return events
+
+    # -- passivity observers -----------------------------------------------------
+    def port_energy(self) -> dict[str, float]:
+        """Energy that entered each module through each port since it was added (J)."""
+        return {p.path: float(e) for p, e in zip(self._ports, self._E, strict=True)}
+
+    def module_energy(self) -> dict[str, float]:
+        """Net energy absorbed by each module (J); a passive module stays ≥ −E0."""
+        out: dict[str, float] = {}
+        for p, e in zip(self._ports, self._E, strict=True):
+            out[p.module.name] = out.get(p.module.name, 0.0) + float(e)
+        return out
+
+    def link_energy(self) -> dict[str, float]:
+        """Energy held by each link (waves in flight), ``down->up`` (J); never below 0."""
+        e = {p: float(v) for p, v in zip(self._ports, self._E, strict=True)}
+        out = {}
+        for (down, up), _spec in self._links.items():
+            pd, pu = self.port(down), self.port(up)
+            out[f"{down}->{up}"] = -(e[pd] + e[pu])
+        return out
+
+
+class _Average:
+    """Feeds a slow module the mean of its incoming waves over its period (passive)."""
+
+    def __init__(self, port: Port, partner: Port, delayed: bool) -> None:
+        self.port = port
+        self.partner = partner
+        self.delayed = delayed
+        self.k = port.module.rate_divisor
+        self.acc = np.zeros(port.dim)
+        self.n = 0
+
+    def run(self, tick: int) -> None:
+        self.acc += self.port.a if self.delayed else self.partner.b
+        self.n += 1
+        if tick % self.k == 0:
+            self.port.a[:] = self.acc / self.n
+            self.acc[:] = 0.0
+            self.n = 0
+
+
+def _resolve(path: str, modules: dict[str, Module]) -> Port:
+    name, dot, port = path.partition(".")
+    if not dot:
+        raise UnknownNameError("port path (use module.port)", path, [
+            f"{m}.{p}" for m, mod in modules.items() for p in mod.ports
+        ])
+    if name not in modules:
+        raise UnknownNameError("module", name, modules)
+    return modules[name].port(port)
+
+
+def _next_modules(current: dict[str, Module], edit: NetworkEdit) -> dict[str, Module]:
+    for name in edit.removed:
+        if name not in current:
+            raise UnknownNameError("module to remove", name, current)
+    modules = {n: m for n, m in current.items() if n not in edit.removed}
+    for m in edit.added:
+        if m.name in modules:
+            raise TopologyError(f"a module named '{m.name}' is already in the network")
+        modules[m.name] = m
+    return modules
+
+
+def _next_links(
+    current: dict[tuple[str, str], LinkSpec], modules: dict[str, Module], edit: NetworkEdit
+) -> dict[tuple[str, str], LinkSpec]:
+    for path in edit.disconnected:
+        if not any(path in key for key in current):
+            raise UnknownNameError("linked port to disconnect", path, [p for k in current for p in k])
+    links = {}
+    for key, spec in current.items():
+        gone = key[0] in edit.disconnected or key[1] in edit.disconnected
+        if gone or key[0].split(".")[0] not in modules or key[1].split(".")[0] not in modules:
+            continue
+        links[key] = spec
+    for spec in edit.links:
+        links[(spec.down, spec.up)] = spec
+    return links
+
+
+def _check_links(links: dict[tuple[str, str], LinkSpec], modules: dict[str, Module]) -> dict[Port, Port]:
+    partner: dict[Port, Port] = {}
+    for spec in links.values():
+        pd, pu = _resolve(spec.down, modules), _resolve(spec.up, modules)
+        where = f"{spec.down} ({pd.module.KIND}) -> {spec.up} ({pu.module.KIND})"
+        if pd.spec.role is not Role.DOWN or pu.spec.role is not Role.UP:
+            raise ConnectionError_(
+                f"cannot connect {where}: a link goes from a DOWN port to an UP port, "
+                f"but {spec.down} is {pd.spec.role.value} and {spec.up} is {pu.spec.role.value}"
+            )
+        if pd.dim != pu.dim:
+            raise ConnectionError_(
+                f"cannot connect {where}: sizes differ ({pd.dim} vs {pu.dim})"
+            )
+        if pd.spec.space is not pu.spec.space:
+            raise ConnectionError_(
+                f"cannot connect {where}: {spec.down} is {pd.spec.space.value} space, "
+                f"{spec.up} is {pu.spec.space.value} space"
+            )
+        if not np.allclose(pd.B, pu.B, rtol=1e-9, atol=0.0):
+            raise ConnectionError_(
+                f"cannot connect {where}: impedances differ ({_fmt(pd.B)} vs {_fmt(pu.B)}); "
+                "connected ports must share one impedance B"
+            )
+        for p, q in ((pd, pu), (pu, pd)):
+            if p in partner:
+                raise ConnectionError_(
+                    f"cannot connect {where}: {p.path} is already linked to {partner[p].path}"
+                )
+            partner[p] = q
+    loose = [p.path for m in modules.values() for p in m.ports.values() if p not in partner]
+    if loose:
+        raise TopologyError("unconnected ports: " + ", ".join(sorted(loose)))
+    return partner
+
+
+def _schedule(modules: dict[str, Module], links: dict[tuple[str, str], LinkSpec]) -> list[Module]:
+    names = list(modules)
+    downstream: dict[str, list[str]] = {n: [] for n in names}
+    indegree = dict.fromkeys(names, 0)
+    for down, up in links:
+        a, b = down.split(".")[0], up.split(".")[0]
+        downstream[a].append(b)
+        indegree[b] += 1
+    ready = [n for n in names if indegree[n] == 0]
+    order: list[str] = []
+    while ready:
+        n = ready.pop(0)
+        order.append(n)
+        for m in downstream[n]:
+            indegree[m] -= 1
+            if indegree[m] == 0:
+                ready.append(m)
+        ready.sort(key=names.index)
+    if len(order) != len(names):
+        stuck = sorted(set(names) - set(order))
+        raise TopologyError("links form a cycle through: " + ", ".join(stuck))
+    return [modules[n] for n in order]
+
+
+def _fmt(B: np.ndarray) -> str:
+    return "[" + ", ".join(f"{x:g}" for x in B) + "]"

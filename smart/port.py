@@ -1,0 +1,131 @@
+"""Ports: where a module meets a link.  Waves travel both ways, references forward."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from smart.module import Module
+
+
+class Role(Enum):
+    """Which way a port faces.  References (poses) flow from DOWN ports to UP ports."""
+
+    UP = "up"  # faces upstream (the command side): receives the reference
+    DOWN = "down"  # faces downstream (the robot side): sends the reference
+
+
+class Space(Enum):
+    """What a port's vectors mean."""
+
+    TASK = "task"  # [linear; angular] twist/wrench of a point, in the port's frame axes
+    JOINT = "joint"  # joint velocities / torques
+
+
+@dataclass(frozen=True)
+class Reference:
+    """What a module passes forward alongside its waves.
+
+    ``x`` is a pose (``pinocchio.SE3``) on task ports or a joint vector on joint
+    ports; ``v`` the matching twist (point velocity, angular velocity) or joint
+    velocity.  Immutable once emitted, so delay lines may keep references.
+    """
+
+    x: Any
+    v: np.ndarray
+
+
+@dataclass(frozen=True)
+class PortState:
+    """A port's steady state: where it is, how fast it moves, what force acts on it."""
+
+    x: Any
+    v: np.ndarray
+    f: np.ndarray
+
+    def seen_from_partner(self) -> PortState:
+        """The same link seen from the other end: same motion, opposite force."""
+        return PortState(self.x, self.v, -self.f)
+
+
+class Slot:
+    """A mutable cell for a reference; linked ports share one when there is no delay."""
+
+    __slots__ = ("value",)
+
+    def __init__(self, value: Reference | None = None) -> None:
+        self.value = value
+
+
+@dataclass(frozen=True)
+class PortSpec:
+    """The declaration of a port: its name, size, direction and meaning."""
+
+    name: str
+    dim: int
+    role: Role
+    space: Space
+    doc: str = ""
+
+
+@dataclass(eq=False)
+class Port:
+    """A port instance.  ``a`` is read by the module, ``b`` written in place (``b[:] = ...``)."""
+
+    module: Module
+    spec: PortSpec
+    B: np.ndarray
+    W: np.ndarray = field(init=False)
+    W_inv: np.ndarray = field(init=False)
+    a: np.ndarray = field(init=False)
+    b: np.ndarray = field(init=False)
+    fwd: Slot = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.set_impedance(self.B)
+        self.a = np.zeros(self.spec.dim)
+        self.b = np.zeros(self.spec.dim)
+        self.fwd = Slot()
+
+    def set_impedance(self, B: np.ndarray) -> None:
+        B = np.asarray(B, dtype=float).reshape(-1)
+        if B.shape != (self.spec.dim,) or np.any(B <= 0) or not np.all(np.isfinite(B)):
+            raise ValueError(
+                f"port {self.path}: impedance must be {self.spec.dim} positive numbers, got {B}"
+            )
+        self.B = B
+        self.W = np.sqrt(B)
+        self.W_inv = 1.0 / self.W
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def dim(self) -> int:
+        return self.spec.dim
+
+    @property
+    def path(self) -> str:
+        """``module.port``, the name used in messages and in `Network.connect`."""
+        return f"{self.module.name}.{self.spec.name}"
+
+    def velocity(self) -> np.ndarray:
+        """Port velocity from the current waves."""
+        return self.W_inv * (self.a + self.b) / np.sqrt(2.0)
+
+    def force(self) -> np.ndarray:
+        """Force on the module at this port from the current waves."""
+        return self.W * (self.a - self.b) / np.sqrt(2.0)
+
+    def emit_state(self, state: PortState) -> None:
+        """Write the outgoing wave that realises ``state`` (used to prime a new port)."""
+        self.b[:] = (self.W * state.v - self.W_inv * state.f) / np.sqrt(2.0)
+
+    def incoming_for(self, state: PortState) -> np.ndarray:
+        """The incoming wave this port sees when it is in ``state``."""
+        return (self.W_inv * state.f + self.W * state.v) / np.sqrt(2.0)

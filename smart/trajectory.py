@@ -1,0 +1,76 @@
+"""Point-to-point trajectories in SE(3) and joint space, with minimum-jerk or trapezoidal timing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+import pinocchio as pin
+
+
+class Timing(Enum):
+    MIN_JERK = "min_jerk"
+    TRAPEZOIDAL = "trapezoidal"  # constant acceleration for the first and last quarter
+
+
+def timing_profile(timing: Timing, tau: float) -> tuple[float, float]:
+    """``(s, ds/dτ)`` for the normalized time ``τ ∈ [0, 1]`` (clamped outside)."""
+    if tau <= 0.0:
+        return 0.0, 0.0
+    if tau >= 1.0:
+        return 1.0, 0.0
+    if timing is Timing.MIN_JERK:
+        t2 = tau * tau
+        return t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2), 30.0 * t2 * (1.0 - tau) ** 2
+    acc = 1.0 / (0.25 * 0.75)  # peak speed 4/3 reached at τ = 0.25
+    if tau < 0.25:
+        return 0.5 * acc * tau * tau, acc * tau
+    if tau > 0.75:
+        r = 1.0 - tau
+        return 1.0 - 0.5 * acc * r * r, acc * r
+    return 0.5 * acc * 0.0625 + acc * 0.25 * (tau - 0.25), acc * 0.25
+
+
+@dataclass(frozen=True)
+class PoseTrajectory:
+    """From ``X0`` to ``X1`` in ``duration_s``: straight line, geodesic rotation (world axes)."""
+
+    X0: pin.SE3
+    X1: pin.SE3
+    duration_s: float
+    timing: Timing = Timing.MIN_JERK
+
+    def __post_init__(self) -> None:
+        if not self.duration_s > 0:
+            raise ValueError(f"trajectory duration must be positive, got {self.duration_s} s")
+
+    def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
+        """Pose and twist ``[v; ω]`` (world axes) at ``t_s`` after the start."""
+        s, ds = timing_profile(self.timing, t_s / self.duration_s)
+        dp = self.X1.translation - self.X0.translation
+        w = pin.log3(self.X1.rotation @ self.X0.rotation.T)
+        X = pin.SE3(pin.exp3(s * w) @ self.X0.rotation, self.X0.translation + s * dp)
+        rate = ds / self.duration_s
+        return X, np.concatenate([rate * dp, rate * w])
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """From ``q0`` to ``q1`` in ``duration_s``, every joint on the same timing."""
+
+    q0: np.ndarray
+    q1: np.ndarray
+    duration_s: float
+    timing: Timing = Timing.MIN_JERK
+
+    def __post_init__(self) -> None:
+        if not self.duration_s > 0:
+            raise ValueError(f"trajectory duration must be positive, got {self.duration_s} s")
+        if np.shape(self.q0) != np.shape(self.q1):
+            raise ValueError(f"q0 and q1 differ in size: {np.shape(self.q0)} vs {np.shape(self.q1)}")
+
+    def sample(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        s, ds = timing_profile(self.timing, t_s / self.duration_s)
+        dq = np.asarray(self.q1) - np.asarray(self.q0)
+        return np.asarray(self.q0) + s * dq, (ds / self.duration_s) * dq
