@@ -25,7 +25,7 @@ from smart.modules import (
     joint_impedance,
 )
 from smart.robot import Robot
-from smart.trajectory import PoseTrajectory, Timing
+from smart.trajectory import OffsetTrajectory, PoseTrajectory, Timing
 from smart.waves import task_impedance
 
 
@@ -77,7 +77,7 @@ def autonomous(
     arm: Arm,
     *,
     target_W: pin.SE3 | None = None,
-    trajectory: PoseTrajectory | None = None,
+    trajectory: PoseTrajectory | OffsetTrajectory | None = None,
     start_s: float = 0.0,
     duration_s: float = 3.0,
     timing: Timing = Timing.MIN_JERK,
@@ -109,7 +109,7 @@ def coordinated(
     grasps: list[pin.SE3],
     *,
     target_W: pin.SE3 | None = None,
-    trajectory: PoseTrajectory | None = None,
+    trajectory: PoseTrajectory | OffsetTrajectory | None = None,
     start_s: float = 0.0,
     duration_s: float = 3.0,
     timing: Timing = Timing.MIN_JERK,

@@ -33,7 +33,7 @@ class LinkSpec:
 class DelayLine:
     """Exactly ``d ≥ 1`` ticks of delay from a writer port to a reader's own ``a``."""
 
-    __slots__ = ("_head", "_refs", "_ring", "delay", "reader", "with_reference", "writer")
+    __slots__ = ("_head", "_refs", "_ring", "delay", "fresh", "reader", "with_reference", "writer")
 
     def __init__(self, writer: Port, reader: Port, delay: int, with_reference: bool) -> None:
         self.writer = writer
@@ -43,13 +43,14 @@ class DelayLine:
         self._ring = np.zeros((delay, writer.dim))
         self._refs: list[Reference | None] = [None] * delay
         self._head = 0
+        self.fresh = True  # primed when the network starts it
 
     def prime(self) -> None:
         """Fill the line with the writer's present output: a steady state in flight."""
         self._ring[:] = self.writer.b
         self._refs = [self.writer.fwd.value] * self.delay
 
-    def run(self) -> None:
+    def run(self, tick: int) -> None:
         """At the start of a tick: push the writer's last output, deliver the oldest."""
         h = self._head
         self._ring[h] = self.writer.b

@@ -74,6 +74,9 @@ class Module(ABC):
     def update(self, t_s: float, dt_s: float) -> None:
         """One tick: read incoming waves and references, write outgoing ones."""
 
+    def rewired(self) -> None:  # noqa: B027 - optional hook
+        """Called when a module that stays gets a new neighbour; default: nothing."""
+
     # -- events --------------------------------------------------------------
     def _flag(self, key: str, active: bool, kind: EventKind, t_s: float, msg: str, value: float):
         """Raise an event on the rising edge of a condition named ``key``."""

@@ -137,6 +137,10 @@ class Network:
         partner = _check_links(links, modules)
         order = _schedule(modules, links)
         new = [m for m in order if m.name not in self._modules or self._modules[m.name] is not m]
+        rewired = _downstream_of(
+            {p.module for p, q in partner.items() if p.module not in new and self._partner.get(p) is not q},
+            partner, set(new),
+        )
         # Everything checked: apply.
         old_values = {p: (p.a.copy(), p.b.copy()) for p in self._partner}
         self._energy = dict(zip(self._ports, self._E.tolist(), strict=True))
@@ -145,7 +149,9 @@ class Network:
         for m in modules.values():
             m._events = self._sink
         self._rebind(old_values)
-        self._init_new(new)
+        self._init_new(new, old_values)
+        for m in rewired:
+            m.rewired()
 
     def _rebind(self, old_values: dict[Port, tuple[np.ndarray, np.ndarray]]) -> None:
         """Lay out every port's waves in one buffer: ``[b | own a | previous b]``."""
@@ -219,7 +225,7 @@ class Network:
                 line = self._delay_lines.get(key)
                 if line is None or line.delay != d or line.reader is not p or line.writer is not q:
                     line = DelayLine(q, p, d, with_reference=p.spec.role is Role.UP)
-                    line._fresh = True  # type: ignore[attr-defined]
+
                 kept[key] = line
                 transfers.append(line)
         self._delay_lines = kept
@@ -228,10 +234,18 @@ class Network:
                 transfers.append(_Average(p, self._partner[p], self._fwd_delay(p) > 0))
         return transfers
 
-    def _init_new(self, new: list[Module]) -> None:
-        """Measure tails first, then start each new module from its ports' steady states."""
+    def _init_new(
+        self, new: list[Module], old_values: dict[Port, tuple[np.ndarray, np.ndarray]]
+    ) -> None:
+        """Measure tails first, then start each new module from its ports' states.
+
+        Where a module that stays meets a new one, the state is what its waves
+        really carry (the motion under way, accelerations included); elsewhere
+        it is the steady state at the measured velocities.
+        """
         if not new:
             return
+        new_set = set(new)
         states: dict[Port, PortState] = {}
         for m in reversed(self._order):
             known = {
@@ -241,16 +255,19 @@ class Network:
             }
             measured = m.measure(known)
             for name, st in measured.items():
-                states[m.ports[name]] = st
-        new_set = set(new)
+                p = m.ports[name]
+                if m not in new_set and p in old_values and self._partner[p].module in new_set:
+                    a_old, b_old = old_values[p]
+                    st = PortState(st.x, p.W_inv * (a_old + b_old) / _SQRT2, p.W * (a_old - b_old) / _SQRT2)
+                states[p] = st
         for m in self._order:  # heads first, so references exist before their readers start
             if m in new_set:
                 m.now_s = self.t_s
                 m.init({n: states[p] for n, p in m.ports.items() if p in states})
         for line in self._delay_lines.values():
-            if getattr(line, "_fresh", False):
+            if line.fresh:
                 line.prime()
-                line._fresh = False  # type: ignore[attr-defined]
+                line.fresh = False
         self._buf[len(self._buf) - self._nb :] = self._buf[: self._nb]
 
     # -- running ---------------------------------------------------------------
@@ -324,6 +341,19 @@ class _Average:
             self.port.a[:] = self.acc / self.n
             self.acc[:] = 0.0
             self.n = 0
+
+
+def _downstream_of(start: set[Module], partner: dict[Port, Port], skip: set[Module]) -> list[Module]:
+    """``start`` and every module fed by it through DOWN ports, minus ``skip``."""
+    seen: list[Module] = []
+    todo = list(start)
+    while todo:
+        m = todo.pop()
+        if m in seen or m in skip:
+            continue
+        seen.append(m)
+        todo.extend(partner[p].module for p in m.ports.values() if p.spec.role is Role.DOWN)
+    return seen
 
 
 def _resolve(path: str, modules: dict[str, Module]) -> Port:

@@ -74,3 +74,24 @@ class JointTrajectory:
         s, ds = timing_profile(self.timing, t_s / self.duration_s)
         dq = np.asarray(self.q1) - np.asarray(self.q0)
         return np.asarray(self.q0) + s * dq, (ds / self.duration_s) * dq
+
+
+@dataclass(frozen=True)
+class OffsetTrajectory:
+    """A point rigidly attached to a moving frame: ``X(t) = X_base(t) · offset``.
+
+    Gives each robot's tool path when an object's path is planned.
+    """
+
+    base: PoseTrajectory
+    offset: pin.SE3
+
+    @property
+    def duration_s(self) -> float:
+        return self.base.duration_s
+
+    def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
+        Xb, V = self.base.sample(t_s)
+        X = Xb * self.offset
+        v = V[:3] + np.cross(V[3:], X.translation - Xb.translation)
+        return X, np.concatenate([v, V[3:]])

@@ -5,6 +5,7 @@ from smart.modules.frame_change import FrameChange, FrameChangeConstants
 from smart.modules.hold import Hold, HoldConstants
 from smart.modules.kbi import Kbi, KbiConstants
 from smart.modules.path import Path, PathConstants
+from smart.modules.raw_delay import RawDelay, RawDelayConstants
 from smart.modules.robot_joints import RobotJoints, RobotJointsConstants
 from smart.modules.robot_kin import RobotKin, RobotKinConstants, joint_impedance
 from smart.modules.wall import Wall, WallConstants
@@ -20,6 +21,8 @@ __all__ = [
     "KbiConstants",
     "Path",
     "PathConstants",
+    "RawDelay",
+    "RawDelayConstants",
     "RobotJoints",
     "RobotJointsConstants",
     "RobotKin",

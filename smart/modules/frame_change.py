@@ -48,7 +48,7 @@ class FrameChange(Module):
         st = known["base"]
         QT = self.Q.T
         return {"base": st,
-                "world": PortState(self.constants.X_W_B * st.x, QT @ st.v, QT @ st.f)}
+                "world": PortState(self.constants.X_W_B * st.x, QT @ st.v, -(QT @ st.f))}
 
     def init(self, states: Mapping[str, PortState]) -> None:
         super().init(states)

@@ -22,15 +22,17 @@ class KbiConstants:
     The spring force saturates at ``force_max_N`` / ``torque_max_Nm`` per axis:
     it must exceed the robots' damping at the top speed (``Z_c v_max``).
     ``offset_decay_per_s`` is how fast a stretch inherited at insertion is
-    handed back to the reference.
+    handed back to the reference.  The defaults scale rotation like the port
+    impedance (``I/m = K_r/K_t = B_r/B_t``), so translation and rotation filter
+    alike and chains that follow one rigid path stay rigid with each other.
     """
 
     B_t: float = 200.0
     B_r: float = 10.0
     mass_kg: float = 10.0
-    inertia_kgm2: float = 1.0
+    inertia_kgm2: float = 0.5
     K_t: float = 4e4
-    K_r: float = 4e3
+    K_r: float = 2e3
     damping_t: float = 200.0
     damping_r: float = 10.0
     force_max_N: float = 300.0

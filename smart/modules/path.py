@@ -11,7 +11,7 @@ import pinocchio as pin
 from smart.events import EventKind
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
-from smart.trajectory import JointTrajectory, PoseTrajectory, Timing
+from smart.trajectory import JointTrajectory, OffsetTrajectory, PoseTrajectory, Timing
 from smart.waves import SQRT2
 
 
@@ -39,7 +39,7 @@ class Path(Module):
         name: str,
         constants: PathConstants,
         *,
-        trajectory: PoseTrajectory | JointTrajectory | None = None,
+        trajectory: PoseTrajectory | OffsetTrajectory | JointTrajectory | None = None,
         start_s: float = 0.0,
         target: pin.SE3 | np.ndarray | None = None,
         duration_s: float | None = None,

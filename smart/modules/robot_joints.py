@@ -24,6 +24,7 @@ class RobotJointsConstants:
     drift_max: float = 0.3
     limit_gain_per_s: float = 50.0
     limit_event_margin: float = 2e-3
+    bumpless_time_s: float = 0.5
 
     def __post_init__(self) -> None:
         if min(self.B_joint, default=0.0) <= 0:
@@ -72,9 +73,14 @@ class RobotJoints(Module):
         self.joint.set_impedance(np.array(constants.B_joint))
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        """Where the robot is commanded to be (its last reference, else where it is), how fast
+        it moves, and the force its matched termination needs for that: ``f = B q̇``."""
         st = self.robot.measure()
         qd = np.array(st.qd, dtype=float)
-        return {"joint": PortState(np.array(st.q), qd, self.joint.B * qd)}
+        ref = self.joint.fwd.value
+        started = ref is not None and self._started
+        q = np.clip(ref.x, self._q_min, self._q_max) if started else np.array(st.q)
+        return {"joint": PortState(q, qd, self.joint.B * qd)}
 
     def init(self, states: Mapping[str, PortState]) -> None:
         st = states["joint"]
@@ -83,6 +89,9 @@ class RobotJoints(Module):
         self._qd_w_prev = np.array(st.v, dtype=float)
         self._opposing_prev = np.zeros(self.joint.dim)
         self.qd_cmd = np.array(st.v, dtype=float)
+        self._started = True
+
+    _started = False
 
     def update(self, t_s: float, dt_s: float) -> None:
         port = self.joint
@@ -104,7 +113,7 @@ class RobotJoints(Module):
         qd_w = port.W_inv * a / SQRT2
         c = self.constants
         if ref is not None:
-            q_ref = np.clip(ref.x, self._q_min, self._q_max)
+            q_ref = np.clip(ref.x + self._ref_offset(ref, dt_s), self._q_min, self._q_max)
             drift = np.clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
         else:
             q_ref, drift = q, np.zeros_like(q)
@@ -116,6 +125,7 @@ class RobotJoints(Module):
         self._a_prev = a.copy()
         self._qd_w_prev = qd_w
         self.qd_cmd = qd
+        self.drift = drift
         at_limit = ((self._q_max - q < c.limit_event_margin) & (qd_w > 0)) | (
             (q - self._q_min < c.limit_event_margin) & (qd_w < 0)
         )
@@ -125,6 +135,26 @@ class RobotJoints(Module):
             self._flag("limit", bool(at_limit.any()), EventKind.JOINT_LIMIT, t_s,
                        f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})", float(q[j]))
         self.robot.command(JointCommand(qd, q_ref, self.tau_ff))
+
+    _offset: np.ndarray | None = None
+    _last: tuple[np.ndarray, np.ndarray] | None = None
+    _blend = False
+
+    def rewired(self) -> None:
+        """Upstream changed: hand the reference over gently instead of jumping to the new one."""
+        self._blend = True
+
+    def _ref_offset(self, ref, dt_s: float) -> np.ndarray | float:
+        """Offset added to the reference: the jump at a rewiring, fading out."""
+        if self._blend and self._last is not None:
+            q_used, qd_ref = self._last
+            self._offset = (q_used + dt_s * qd_ref) - np.asarray(ref.x)
+        self._blend = False
+        if self._offset is not None:
+            self._offset = self._offset * max(0.0, 1.0 - dt_s / self.constants.bumpless_time_s)
+        offset = 0.0 if self._offset is None else self._offset
+        self._last = (np.asarray(ref.x) + offset, np.asarray(ref.v))
+        return offset
 
     def _hold(self, t_s: float, why: str) -> None:
         st = self.robot.measure()

@@ -24,6 +24,7 @@ class RobotKinConstants:
     B_t: float = 200.0
     B_r: float = 10.0
     ik_damping: float = 1e-3
+    bumpless_time_s: float = 0.05
 
     def __post_init__(self) -> None:
         if min(self.B_joint, default=0.0) <= 0 or self.B_t <= 0 or self.B_r <= 0:
@@ -96,15 +97,55 @@ class RobotKin(Module):
         self.J = J
         Jn = self._Wt * J * self._Wj_inv
         JtJ = Jn.T @ Jn
-        a1, a2 = self.task.a, self.joint.a
+        a1, a2 = self._blended(self.task.a, dt_s), self.joint.a
         rhs = 2.0 * (Jn.T @ a1) - (JtJ @ a2 - a2)
         b2 = _ul.solve1(self._I + JtJ, rhs)
         self.joint.b[:] = b2
         self.task.b[:] = Jn @ (a2 + b2) - a1
         ref = self.task.fwd.value
         if ref is not None:
-            JJt = J @ J.T
-            JJt.flat[::7] += self._lam2
-            y = _ul.solve(JJt, np.stack([pose_error(ref.x, X), ref.v], axis=1))
-            step = J.T @ y
-            self.joint.fwd.value = Reference(q + step[:, 0], step[:, 1])
+            rhs = np.stack([pose_error(ref.x, X), ref.v], axis=1)
+            step = self._dls(J, rhs)
+            q_ref = q + step[:, 0]
+            over = (q_ref > self.model.q_max) | (q_ref < self.model.q_min)
+            if over.any():
+                step = self._dls_clamped(J, rhs, q, q_ref, over)
+                q_ref = q + step[:, 0]
+            self.joint.fwd.value = Reference(q_ref, step[:, 1])
+
+    _a1_prev: np.ndarray | None = None
+    _a1_offset: np.ndarray | None = None
+    _blend = False
+
+    def rewired(self) -> None:
+        """A new command side: hand the incoming wave over within ``bumpless_time_s``."""
+        self._blend = True
+
+    def _blended(self, a1: np.ndarray, dt_s: float) -> np.ndarray:
+        """The task wave, plus the jump seen at a rewiring, fading out (a bounded store)."""
+        if self._blend and self._a1_prev is not None:
+            self._a1_offset = self._a1_prev - a1
+        self._blend = False
+        if self._a1_offset is not None:
+            self._a1_offset = self._a1_offset * max(0.0, 1.0 - dt_s / self.constants.bumpless_time_s)
+            a1 = a1 + self._a1_offset
+        self._a1_prev = a1.copy()
+        return a1
+
+    def _dls(self, J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        JJt = J @ J.T
+        JJt.flat[::7] += self._lam2
+        return J.T @ _ul.solve(JJt, rhs)
+
+    def _dls_clamped(self, J: np.ndarray, rhs: np.ndarray, q: np.ndarray,
+                     q_ref: np.ndarray, over: np.ndarray) -> np.ndarray:
+        """The step with the joints that would pass a limit held at it: the best pose the
+        robot can reach, so drift correction never pulls the free joints astray."""
+        m = self.model
+        limit = np.where(q_ref > m.q_max, m.q_max, m.q_min)
+        fixed = np.zeros_like(rhs)
+        fixed[:, 0] = np.where(over, limit - q, 0.0)
+        Jf = np.where(over[None, :], 0.0, J)
+        step = fixed + self._dls(Jf, rhs - J @ fixed)
+        step[over, 1] = 0.0
+        return step

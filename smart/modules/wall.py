@@ -24,8 +24,11 @@ class WallConstants:
     damping_Ns_per_m: float = 50.0
     B_t: float = 200.0
     B_r: float = 10.0
+    drift_gain_per_s: float = 2.0
 
     def __post_init__(self) -> None:
+        if self.drift_gain_per_s < 0:
+            raise ConstantsError("WALL: drift_gain_per_s must be ≥ 0")
         if self.stiffness_N_per_m <= 0 or self.damping_Ns_per_m < 0:
             raise ConstantsError("WALL: stiffness must be > 0 and damping ≥ 0")
         if np.linalg.norm(self.normal) < 1e-9:
@@ -33,7 +36,8 @@ class WallConstants:
 
 
 class Wall(Module):
-    """Port ``contact`` (UP): the point's position is integrated from its wave velocity.
+    """Port ``contact`` (UP): the point's position is integrated from its wave velocity and
+    drawn slowly toward the forward-passed pose, so it agrees with where the robots go.
 
     In contact the wall pushes back along the normal with an implicit (backward
     Euler) spring and damper, which only dissipates: passive by construction.
@@ -90,6 +94,9 @@ class Wall(Module):
         port.b[:] = port.a - SQRT2 * port.W_inv * f
         v = alpha_vec[:3] - f[:3] / B
         self.x = self.x + dt_s * v
+        ref = port.fwd.value
+        if ref is not None:
+            self.x += (c.drift_gain_per_s * dt_s) * (ref.x.translation - self.x)
         self.force_N = -phi
         self._flag("contact", phi < 0.0, EventKind.CONTACT, t_s,
                    f"touching the wall ({-phi:.1f} N)", -phi)
