@@ -88,8 +88,15 @@ def autonomous(
     """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates."""
     n = arm.name
     B = tuple(task_impedance(Z.B_t, Z.B_r))
-    path = Path(f"{n}_path", PathConstants(B), target=target_W, duration_s=duration_s,
-                trajectory=trajectory, start_s=start_s, timing=timing)
+    path = Path(
+        f"{n}_path",
+        PathConstants(B),
+        target=target_W,
+        duration_s=duration_s,
+        trajectory=trajectory,
+        start_s=start_s,
+        timing=timing,
+    )
     k = Kbi(f"{n}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
     frame = FrameChange(f"{n}_frame", FrameChangeConstants(arm.X_W_B, Z.B_t, Z.B_r))
     kin, joints = tail or arm_tail(arm, Z)
@@ -129,8 +136,15 @@ def coordinated(
         raise ValueError(f"{name}: need ≥ 2 arms and one grasp each, got {len(arms)} and {len(grasps)}")
     g_p = command_point or pin.SE3.Identity()
     B = tuple(task_impedance(Z.B_t, Z.B_r))
-    path = Path(f"{name}_path", PathConstants(B), target=target_W, duration_s=duration_s,
-                trajectory=trajectory, start_s=start_s, timing=timing)
+    path = Path(
+        f"{name}_path",
+        PathConstants(B),
+        target=target_W,
+        duration_s=duration_s,
+        trajectory=trajectory,
+        start_s=start_s,
+        timing=timing,
+    )
     k = Kbi(f"{name}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
     modules: list[Module] = [path, k]
     d = command_delay_ticks
@@ -145,8 +159,18 @@ def coordinated(
         else:
             rest = np.array([g.translation for g in grasps[i + 1 :]])
             g_t, X_W_t = pin.SE3(np.eye(3), rest.mean(axis=0)), pin.SE3.Identity()
-        dk = DualKin(f"{name}_dual{i + 1}", DualKinConstants(
-            g_n=grasps[i], g_t=g_t, g_p=g_up, X_W_n=arms[i].X_W_B, X_W_t=X_W_t, B_t=Z.B_t, B_r=Z.B_r))
+        dk = DualKin(
+            f"{name}_dual{i + 1}",
+            DualKinConstants(
+                g_n=grasps[i],
+                g_t=g_t,
+                g_p=g_up,
+                X_W_n=arms[i].X_W_B,
+                X_W_t=X_W_t,
+                B_t=Z.B_t,
+                B_r=Z.B_r,
+            ),
+        )
         modules.append(dk)
         delay = d if i == 0 else 0
         links.append(LinkSpec(upstream, f"{dk.name}.p", delay, delay))

@@ -9,7 +9,7 @@ class SmartError(Exception):
     """Root of every error raised by the SMART network."""
 
 
-class ConnectionError_(SmartError):  # noqa: N801 - avoid shadowing the builtin
+class PortConnectionError(SmartError):
     """Two ports cannot be connected (size, impedance, direction, or already in use)."""
 
 

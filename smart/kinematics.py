@@ -26,9 +26,7 @@ class RobotModel:
             raise RobotModelError(f"cannot read URDF for '{name or '?'}': {err}") from err
         if not self.model.existFrame(tool_frame):
             frames = [f.name for f in self.model.frames]
-            raise RobotModelError(
-                f"robot '{name}': no frame '{tool_frame}'; frames are: {', '.join(frames)}"
-            )
+            raise RobotModelError(f"robot '{name}': no frame '{tool_frame}'; frames are: {', '.join(frames)}")
         if self.model.nq != self.model.nv:
             raise RobotModelError(f"robot '{name}': only revolute/prismatic chains are supported")
         self.name = name or self.model.name

@@ -65,7 +65,7 @@ class Module(ABC):
         """
         return dict(known)
 
-    def init(self, states: Mapping[str, PortState]) -> None:  # noqa: B027 - optional hook
+    def init(self, states: Mapping[str, PortState]) -> None:
         """Start from the measured steady state: no jump on the first tick."""
         for name, state in states.items():
             self.ports[name].emit_state(state)

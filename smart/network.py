@@ -12,7 +12,7 @@ from types import TracebackType
 
 import numpy as np
 
-from smart.errors import ConnectionError_, TopologyError, UnknownNameError
+from smart.errors import PortConnectionError, TopologyError, UnknownNameError
 from smart.events import Event
 from smart.link import DelayLine, LinkSpec
 from smart.module import Module
@@ -56,7 +56,10 @@ class NetworkEdit:
         return self
 
     def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
     ) -> None:
         if exc_type is None:
             self.commit()
@@ -139,7 +142,8 @@ class Network:
         new = [m for m in order if m.name not in self._modules or self._modules[m.name] is not m]
         rewired = _downstream_of(
             {p.module for p, q in partner.items() if p.module not in new and self._partner.get(p) is not q},
-            partner, set(new),
+            partner,
+            set(new),
         )
         # Everything checked: apply.
         old_values = {p: (p.a.copy(), p.b.copy()) for p in self._partner}
@@ -234,9 +238,7 @@ class Network:
                 transfers.append(_Average(p, self._partner[p], self._fwd_delay(p) > 0))
         return transfers
 
-    def _init_new(
-        self, new: list[Module], old_values: dict[Port, tuple[np.ndarray, np.ndarray]]
-    ) -> None:
+    def _init_new(self, new: list[Module], old_values: dict[Port, tuple[np.ndarray, np.ndarray]]) -> None:
         """Measure tails first, then start each new module from its ports' states.
 
         Where a module that stays meets a new one, the state is what its waves
@@ -359,9 +361,11 @@ def _downstream_of(start: set[Module], partner: dict[Port, Port], skip: set[Modu
 def _resolve(path: str, modules: dict[str, Module]) -> Port:
     name, dot, port = path.partition(".")
     if not dot:
-        raise UnknownNameError("port path (use module.port)", path, [
-            f"{m}.{p}" for m, mod in modules.items() for p in mod.ports
-        ])
+        raise UnknownNameError(
+            "port path (use module.port)",
+            path,
+            [f"{m}.{p}" for m, mod in modules.items() for p in mod.ports],
+        )
     if name not in modules:
         raise UnknownNameError("module", name, modules)
     return modules[name].port(port)
@@ -402,27 +406,25 @@ def _check_links(links: dict[tuple[str, str], LinkSpec], modules: dict[str, Modu
         pd, pu = _resolve(spec.down, modules), _resolve(spec.up, modules)
         where = f"{spec.down} ({pd.module.KIND}) -> {spec.up} ({pu.module.KIND})"
         if pd.spec.role is not Role.DOWN or pu.spec.role is not Role.UP:
-            raise ConnectionError_(
+            raise PortConnectionError(
                 f"cannot connect {where}: a link goes from a DOWN port to an UP port, "
                 f"but {spec.down} is {pd.spec.role.value} and {spec.up} is {pu.spec.role.value}"
             )
         if pd.dim != pu.dim:
-            raise ConnectionError_(
-                f"cannot connect {where}: sizes differ ({pd.dim} vs {pu.dim})"
-            )
+            raise PortConnectionError(f"cannot connect {where}: sizes differ ({pd.dim} vs {pu.dim})")
         if pd.spec.space is not pu.spec.space:
-            raise ConnectionError_(
+            raise PortConnectionError(
                 f"cannot connect {where}: {spec.down} is {pd.spec.space.value} space, "
                 f"{spec.up} is {pu.spec.space.value} space"
             )
         if not np.allclose(pd.B, pu.B, rtol=1e-9, atol=0.0):
-            raise ConnectionError_(
+            raise PortConnectionError(
                 f"cannot connect {where}: impedances differ ({_fmt(pd.B)} vs {_fmt(pu.B)}); "
                 "connected ports must share one impedance B"
             )
         for p, q in ((pd, pu), (pu, pd)):
             if p in partner:
-                raise ConnectionError_(
+                raise PortConnectionError(
                     f"cannot connect {where}: {p.path} is already linked to {partner[p].path}"
                 )
             partner[p] = q

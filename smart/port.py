@@ -94,9 +94,7 @@ class Port:
     def set_impedance(self, B: np.ndarray) -> None:
         B = np.asarray(B, dtype=float).reshape(-1)
         if B.shape != (self.spec.dim,) or np.any(B <= 0) or not np.all(np.isfinite(B)):
-            raise ValueError(
-                f"port {self.path}: impedance must be {self.spec.dim} positive numbers, got {B}"
-            )
+            raise ValueError(f"port {self.path}: impedance must be {self.spec.dim} positive numbers, got {B}")
         self.B = B
         self.W = np.sqrt(B)
         self.W_inv = 1.0 / self.W

@@ -11,6 +11,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from smart.fastmath import clip
 from smart.kinematics import RobotModel
 
 
@@ -55,7 +56,7 @@ class IdealRobot:
         q = np.zeros(model.dof) if q0 is None else np.array(q0, dtype=float)
         if q.shape != (model.dof,):
             raise ValueError(f"robot {name}: q0 needs {model.dof} values, got {q.shape}")
-        self.q = np.clip(q, model.q_min, model.q_max)
+        self.q = clip(q, model.q_min, model.q_max)
         self.qd = np.zeros(model.dof)
         self._cmd = np.zeros(model.dof)
         self._state = JointState(self.q.copy(), self.qd.copy())
@@ -69,7 +70,7 @@ class IdealRobot:
         self._cmd = cmd.qd
 
     def step(self, dt_s: float) -> None:
-        q_new = np.clip(self.q + self._cmd * dt_s, self.model.q_min, self.model.q_max)
+        q_new = clip(self.q + self._cmd * dt_s, self.model.q_min, self.model.q_max)
         self.qd = (q_new - self.q) / dt_s
         self.q = q_new
         self._state = JointState(q_new, self.qd)

@@ -8,6 +8,8 @@ from enum import Enum
 import numpy as np
 import pinocchio as pin
 
+from smart.fastmath import cross
+
 
 class Timing(Enum):
     MIN_JERK = "min_jerk"
@@ -93,5 +95,5 @@ class OffsetTrajectory:
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         Xb, V = self.base.sample(t_s)
         X = Xb * self.offset
-        v = V[:3] + np.cross(V[3:], X.translation - Xb.translation)
+        v = V[:3] + cross(V[3:], X.translation - Xb.translation)
         return X, np.concatenate([v, V[3:]])

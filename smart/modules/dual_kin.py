@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
+from smart.fastmath import cross
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.scattering import rigid_junction, skew
@@ -116,8 +117,14 @@ class DualKin(Module):
                 continue
             Xw = self.X_W[port] * st.x
             R = self.X_W[port].rotation
-            worlds.append((port, Xw, np.concatenate([R @ st.v[:3], R @ st.v[3:]]),
-                           np.concatenate([R @ st.f[:3], R @ st.f[3:]])))
+            worlds.append(
+                (
+                    port,
+                    Xw,
+                    np.concatenate([R @ st.v[:3], R @ st.v[3:]]),
+                    np.concatenate([R @ st.f[:3], R @ st.f[3:]]),
+                )
+            )
         objs = [Xw * self.g[port].inverse() for port, Xw, _, _ in worlds]
         R0 = objs[0].rotation
         w = np.mean([pin.log3(o.rotation @ R0.T) for o in objs], axis=0)
@@ -167,6 +174,6 @@ class DualKin(Module):
         v, w = ref.v[:3], ref.v[3:]
         for port, X_inv, out in (("n", self._X_n_inv, self.n), ("t", self._X_t_inv, self.t)):
             Xw = X_obj * self.g[port]
-            vw = v + np.cross(w, Xw.translation - xp)
+            vw = v + cross(w, Xw.translation - xp)
             R = X_inv.rotation
             out.fwd.value = Reference(X_inv * Xw, np.concatenate([R @ vw, R @ w]))

@@ -47,8 +47,10 @@ class FrameChange(Module):
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         st = known["base"]
         QT = self.Q.T
-        return {"base": st,
-                "world": PortState(self.constants.X_W_B * st.x, QT @ st.v, -(QT @ st.f))}
+        return {
+            "base": st,
+            "world": PortState(self.constants.X_W_B * st.x, QT @ st.v, -(QT @ st.f)),
+        }
 
     def init(self, states: Mapping[str, PortState]) -> None:
         super().init(states)

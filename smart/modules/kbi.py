@@ -10,6 +10,7 @@ import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.events import EventKind
+from smart.fastmath import clip
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.waves import SQRT2, task_impedance
@@ -91,7 +92,7 @@ class Kbi(Module):
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         down = known["down"]
         F = -down.f  # steady state: the spring carries what the robots need
-        e = np.clip(F, -0.999 * self._Fmax, 0.999 * self._Fmax) / self._K
+        e = clip(F, -0.999 * self._Fmax, 0.999 * self._Fmax) / self._K
         return {"down": down, "up": PortState(_plus(down.x, e), down.v, F)}
 
     def init(self, states: Mapping[str, PortState]) -> None:
@@ -139,13 +140,18 @@ class Kbi(Module):
             u = alpha - F / Bu
         sat = np.abs(F) > self._Fmax
         if sat.any():
-            F = np.where(sat, np.clip(F, -self._Fmax, self._Fmax), F)
+            F = np.where(sat, clip(F, -self._Fmax, self._Fmax), F)
             Vm = np.where(sat, (self.V + (h / M) * (F + g)) / (1.0 + (h / M) * Bd), Vm)
             if ref is None:
                 u = alpha - F / up.B
-        self._flag("saturated", bool(sat.any()), EventKind.FORCE_SATURATED, t_s,
-                   f"spring force at its limit ({np.abs(F[:3]).max():.1f} N, "
-                   f"{np.abs(F[3:]).max():.1f} N·m)", float(np.abs(F[:3]).max()))
+        self._flag(
+            "saturated",
+            bool(sat.any()),
+            EventKind.FORCE_SATURATED,
+            t_s,
+            f"spring force at its limit ({np.abs(F[:3]).max():.1f} N, {np.abs(F[3:]).max():.1f} N·m)",
+            float(np.abs(F[:3]).max()),
+        )
         V_new = 2.0 * Vm - self.V
         self.stretch = self.stretch + dt_s * (u - Vm)
         if ref is None:

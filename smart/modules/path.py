@@ -58,7 +58,8 @@ class Path(Module):
         joint = isinstance(trajectory, JointTrajectory) or isinstance(target, np.ndarray)
         space = Space.JOINT if joint else Space.TASK
         self.out = self._declare(
-            PortSpec("out", len(constants.B), Role.DOWN, space, "commanded motion"), np.array(constants.B)
+            PortSpec("out", len(constants.B), Role.DOWN, space, "commanded motion"),
+            np.array(constants.B),
         )
         self.set_constants(constants)
 
@@ -80,8 +81,7 @@ class Path(Module):
             if self.out.spec.space is Space.TASK:
                 self.trajectory = PoseTrajectory(st.x, self.target, self.duration_s, self.timing)
             else:
-                self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s,
-                                                  self.timing)
+                self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s, self.timing)
         x, v = self.trajectory.sample(self.now_s - self.start_s)
         self.out.fwd.value = Reference(x, v)
         self.out.emit_state(PortState(x, v, st.f))
@@ -93,5 +93,11 @@ class Path(Module):
         p = self.out
         p.b[:] = SQRT2 * p.W * v - p.a
         p.fwd.value = Reference(x, v)
-        self._flag("done", tau >= self.trajectory.duration_s, EventKind.MOTION_DONE, t_s,
-                   "trajectory finished", tau)
+        self._flag(
+            "done",
+            tau >= self.trajectory.duration_s,
+            EventKind.MOTION_DONE,
+            t_s,
+            "trajectory finished",
+            tau,
+        )

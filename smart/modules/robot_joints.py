@@ -9,6 +9,7 @@ import numpy as np
 
 from smart.errors import ConstantsError
 from smart.events import EventKind
+from smart.fastmath import clip
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
 from smart.robot import JointCommand, Robot
@@ -79,7 +80,7 @@ class RobotJoints(Module):
         qd = np.array(st.qd, dtype=float)
         ref = self.joint.fwd.value
         started = ref is not None and self._started
-        q = np.clip(ref.x, self._q_min, self._q_max) if started else np.array(st.q)
+        q = clip(ref.x, self._q_min, self._q_max) if started else np.array(st.q)
         return {"joint": PortState(q, qd, self.joint.B * qd)}
 
     def init(self, states: Mapping[str, PortState]) -> None:
@@ -100,8 +101,7 @@ class RobotJoints(Module):
         # What the robot did answers last tick's request.
         w = self._qd_w_prev
         used = st.qd - self._opposing_prev
-        used = np.where(w >= 0.0, np.clip(used, 0.0, np.maximum(w, 0.0)),
-                        np.clip(used, np.minimum(w, 0.0), 0.0))
+        used = np.where(w >= 0.0, clip(used, 0.0, np.maximum(w, 0.0)), clip(used, np.minimum(w, 0.0), 0.0))
         port.b[:] = SQRT2 * port.W * used - self._a_prev
         # The new request.
         a = port.a
@@ -113,14 +113,14 @@ class RobotJoints(Module):
         qd_w = port.W_inv * a / SQRT2
         c = self.constants
         if ref is not None:
-            q_ref = np.clip(ref.x + self._ref_offset(ref, dt_s), self._q_min, self._q_max)
-            drift = np.clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
+            q_ref = clip(ref.x + self._ref_offset(ref, dt_s), self._q_min, self._q_max)
+            drift = clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
         else:
             q_ref, drift = q, np.zeros_like(q)
         k = c.limit_gain_per_s
         hi = np.minimum(self._qd_max, k * (self._q_max - q))
         lo = np.maximum(-self._qd_max, k * (self._q_min - q))
-        qd = np.clip(qd_w + drift, lo, hi)
+        qd = clip(qd_w + drift, lo, hi)
         self._opposing_prev = np.where(drift * qd_w < 0.0, drift, 0.0)
         self._a_prev = a.copy()
         self._qd_w_prev = qd_w
@@ -132,8 +132,14 @@ class RobotJoints(Module):
         if at_limit.any() or "limit" in self._active_flags:
             j = int(np.argmax(at_limit))
             name = self.robot.model.joint_names[j]
-            self._flag("limit", bool(at_limit.any()), EventKind.JOINT_LIMIT, t_s,
-                       f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})", float(q[j]))
+            self._flag(
+                "limit",
+                bool(at_limit.any()),
+                EventKind.JOINT_LIMIT,
+                t_s,
+                f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
+                float(q[j]),
+            )
         self.robot.command(JointCommand(qd, q_ref, self.tau_ff))
 
     _offset: np.ndarray | None = None

@@ -31,8 +31,9 @@ class RobotKinConstants:
             raise ConstantsError("ROBOT-KIN: impedances must be positive")
 
 
-def joint_impedance(model: RobotModel, q: np.ndarray, B_t: float, B_r: float,
-                    floor: float = 1.0) -> tuple[float, ...]:
+def joint_impedance(
+    model: RobotModel, q: np.ndarray, B_t: float, B_r: float, floor: float = 1.0
+) -> tuple[float, ...]:
     """``diag(Jᵀ B J)`` at ``q``: joint impedances matched to the task impedance there."""
     J = model.jacobian(q)
     B = task_impedance(B_t, B_r)
@@ -137,8 +138,9 @@ class RobotKin(Module):
         JJt.flat[::7] += self._lam2
         return J.T @ _ul.solve(JJt, rhs)
 
-    def _dls_clamped(self, J: np.ndarray, rhs: np.ndarray, q: np.ndarray,
-                     q_ref: np.ndarray, over: np.ndarray) -> np.ndarray:
+    def _dls_clamped(
+        self, J: np.ndarray, rhs: np.ndarray, q: np.ndarray, q_ref: np.ndarray, over: np.ndarray
+    ) -> np.ndarray:
         """The step with the joints that would pass a limit held at it: the best pose the
         robot can reach, so drift correction never pulls the free joints astray."""
         m = self.model

@@ -98,5 +98,4 @@ class Wall(Module):
         if ref is not None:
             self.x += (c.drift_gain_per_s * dt_s) * (ref.x.translation - self.x)
         self.force_N = -phi
-        self._flag("contact", phi < 0.0, EventKind.CONTACT, t_s,
-                   f"touching the wall ({-phi:.1f} N)", -phi)
+        self._flag("contact", phi < 0.0, EventKind.CONTACT, t_s, f"touching the wall ({-phi:.1f} N)", -phi)

@@ -40,11 +40,25 @@ def puma760() -> RobotSpec:
             xyz = (0.0, 0.0, 1.12)
         lo, hi = _deg(*ranges[i])
         joints.append(
-            JointSpec(f"j{i + 1}", R, xyz, rpy, lo, hi, radians(speeds[i]), efforts[i], masses[i],
-                      radius_m=radii[i])
+            JointSpec(
+                f"j{i + 1}",
+                R,
+                xyz,
+                rpy,
+                lo,
+                hi,
+                radians(speeds[i]),
+                efforts[i],
+                masses[i],
+                radius_m=radii[i],
+            )
         )
     return RobotSpec(
-        "puma760", tuple(joints), tool_xyz=(0.0, 0.0, 0.25), base_mass_kg=250.0, payload_kg=20.0,
+        "puma760",
+        tuple(joints),
+        tool_xyz=(0.0, 0.0, 0.25),
+        base_mass_kg=250.0,
+        payload_kg=20.0,
         home=(0.0, radians(-40.5), radians(-2.0), 0.0, radians(42.5), 0.0),
         notes="tool 0.25 m past the wrist centre; link masses, efforts estimated for a 20 kg payload",
     )
@@ -68,12 +82,28 @@ def puma560() -> RobotSpec:
     origin: tuple = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     for i, (d, a, alpha) in enumerate(rows):
         lo, hi = _deg(*ranges[i])
-        joints.append(JointSpec(f"j{i + 1}", R, origin[0], origin[1], lo, hi, radians(speeds[i]),
-                                efforts[i], masses[i], radius_m=0.05))
+        joints.append(
+            JointSpec(
+                f"j{i + 1}",
+                R,
+                origin[0],
+                origin[1],
+                lo,
+                hi,
+                radians(speeds[i]),
+                efforts[i],
+                masses[i],
+                radius_m=0.05,
+            )
+        )
         origin = standard_dh(alpha, a, d)
     tool = (origin[0][0], origin[0][1], origin[0][2] + 0.15)
     return RobotSpec(
-        "puma560", tuple(joints), tool_xyz=tool, base_mass_kg=60.0, payload_kg=2.5,
+        "puma560",
+        tuple(joints),
+        tool_xyz=tool,
+        base_mass_kg=60.0,
+        payload_kg=2.5,
         home=(0.0, radians(22.0), radians(-171.8), 0.0, radians(-30.2), radians(180.0)),
         notes="masses from Armstrong et al. as used by Corke; payload 2.5 kg",
     )
@@ -87,21 +117,81 @@ def par_gantry(with_wrist: bool = True) -> RobotSpec:
     680 kg (1500 lb) as a 4-axis robot.
     """
     joints = [
-        JointSpec("x", P, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 8.0, 0.5, 20000.0, 800.0,
-                  axis=(1.0, 0.0, 0.0), radius_m=0.2),
-        JointSpec("y", P, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 4.0, 0.5, 20000.0, 400.0,
-                  axis=(0.0, 1.0, 0.0), radius_m=0.15),
-        JointSpec("z", P, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 2.0, 0.5, 20000.0, 200.0,
-                  axis=(0.0, 0.0, -1.0), radius_m=0.12),
-        JointSpec("yaw", R, (0.0, 0.0, -0.6), (pi, 0.0, 0.0), *_deg(-270, 270), radians(90),
-                  1500.0, 40.0, radius_m=0.1),
+        JointSpec(
+            "x",
+            P,
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            0.0,
+            8.0,
+            0.5,
+            20000.0,
+            800.0,
+            axis=(1.0, 0.0, 0.0),
+            radius_m=0.2,
+        ),
+        JointSpec(
+            "y",
+            P,
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            0.0,
+            4.0,
+            0.5,
+            20000.0,
+            400.0,
+            axis=(0.0, 1.0, 0.0),
+            radius_m=0.15,
+        ),
+        JointSpec(
+            "z",
+            P,
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            0.0,
+            2.0,
+            0.5,
+            20000.0,
+            200.0,
+            axis=(0.0, 0.0, -1.0),
+            radius_m=0.12,
+        ),
+        JointSpec(
+            "yaw",
+            R,
+            (0.0, 0.0, -0.6),
+            (pi, 0.0, 0.0),
+            *_deg(-270, 270),
+            radians(90),
+            1500.0,
+            40.0,
+            radius_m=0.1,
+        ),
     ]
     if with_wrist:
         joints += [
-            JointSpec("pitch", R, (0.0, 0.0, 0.3), (-pi / 2, 0.0, 0.0), *_deg(-120, 120),
-                      radians(90), 800.0, 20.0, radius_m=0.08),
-            JointSpec("roll", R, (0.0, -0.25, 0.0), (pi / 2, 0.0, 0.0), *_deg(-270, 270),
-                      radians(180), 400.0, 8.0, radius_m=0.06),
+            JointSpec(
+                "pitch",
+                R,
+                (0.0, 0.0, 0.3),
+                (-pi / 2, 0.0, 0.0),
+                *_deg(-120, 120),
+                radians(90),
+                800.0,
+                20.0,
+                radius_m=0.08,
+            ),
+            JointSpec(
+                "roll",
+                R,
+                (0.0, -0.25, 0.0),
+                (pi / 2, 0.0, 0.0),
+                *_deg(-270, 270),
+                radians(180),
+                400.0,
+                8.0,
+                radius_m=0.06,
+            ),
         ]
         tool, payload, home = (0.0, 0.0, 0.2), 200.0, (2.0, 1.0, 1.0, 0.0, 0.5, 0.0)
         name = "par6"
@@ -109,7 +199,12 @@ def par_gantry(with_wrist: bool = True) -> RobotSpec:
         tool, payload, home = (0.0, 0.0, 0.3), 680.0, (2.0, 1.0, 1.0, 0.0)
         name = "par4"
     return RobotSpec(
-        name, tuple(joints), tool_xyz=tool, base_mass_kg=2000.0, payload_kg=payload, home=home,
+        name,
+        tuple(joints),
+        tool_xyz=tool,
+        base_mass_kg=2000.0,
+        payload_kg=payload,
+        home=home,
         notes="travels, speeds, masses estimated (no public figures); mast axis points down",
     )
 

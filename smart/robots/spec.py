@@ -59,11 +59,15 @@ class RobotSpec:
         return np.array(self.home if self.home else [0.0] * self.dof, dtype=float)
 
 
-def modified_dh(alpha: float, a: float, d: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def modified_dh(
+    alpha: float, a: float, d: float
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Joint origin for Craig's modified DH row ``(α_{i−1}, a_{i−1}, d_i)`` (rad, m)."""
     return (a, -d * np.sin(alpha), d * np.cos(alpha)), (alpha, 0.0, 0.0)
 
 
-def standard_dh(alpha: float, a: float, d: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def standard_dh(
+    alpha: float, a: float, d: float
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Origin of the *next* joint for a standard DH row ``(d_i, a_i, α_i)`` (rad, m)."""
     return (a, 0.0, d), (alpha, 0.0, 0.0)

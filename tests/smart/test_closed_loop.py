@@ -3,8 +3,8 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from scenes import beam_scene, rotz
+
 from smart.chains import arm_tail, autonomous, coordinated
 from smart.events import EventKind
 from smart.kinematics import RobotModel, pose_error
@@ -48,8 +48,11 @@ def test_single_arm_reaches_a_pose_within_1mm_and_a_tenth_of_a_degree():
     kbi = Kbi("kbi")
     net = Network().build(
         [path, kbi, kin, joints],
-        [("path.out", "kbi.up"), ("kbi.down", "puma_a_kin.task"),
-         ("puma_a_kin.joint", "puma_a_joints.joint")],
+        [
+            ("path.out", "kbi.up"),
+            ("kbi.down", "puma_a_kin.task"),
+            ("puma_a_kin.joint", "puma_a_joints.joint"),
+        ],
     )
     events = _run(net, scene, 3000)
     err = pose_error(target, scene.tool_world(0))
@@ -71,7 +74,7 @@ def _carry(n_arms):
     def check(k):
         X0 = scene.tool_world(0)
         for j in range(1, n_arms):
-            rel = (rel0[j].inverse() * (X0.inverse() * scene.tool_world(j)))
+            rel = rel0[j].inverse() * (X0.inverse() * scene.tool_world(j))
             worst[0] = max(worst[0], np.linalg.norm(rel.translation))
 
     _run(net, scene, 4000, check)
@@ -97,8 +100,14 @@ def test_joint_limit_stops_the_object_along_that_joint_and_raises_events():
     target = pin.SE3(np.eye(3), scene.X_W_obj.translation + np.array([0.0, 0.3, 0.0]))
     net = Network()
     e = net.edit()
-    coordinated("beam", scene.arms, scene.grasps, target_W=target, duration_s=3.0,
-                kbi=KbiConstants(force_max_N=F_max, torque_max_Nm=40.0)).add_to(e)
+    coordinated(
+        "beam",
+        scene.arms,
+        scene.grasps,
+        target_W=target,
+        duration_s=3.0,
+        kbi=KbiConstants(force_max_N=F_max, torque_max_Nm=40.0),
+    ).add_to(e)
     e.commit()
     kbi = net.module("beam_kbi")
     rel0 = scene.grasps[0].inverse() * scene.grasps[1]
@@ -141,10 +150,20 @@ def _pressed_on_wall(raw: bool, seconds: float = 10.0):
         Path("path", PathConstants(B6), target=target, duration_s=1.0),
         Kbi("kbi", KbiConstants(force_max_N=150.0, torque_max_Nm=50.0)),
         DualKin("dual1", DualKinConstants(g_n=scene.grasps[0], g_t=shared, X_W_n=scene.arms[0].X_W_B)),
-        DualKin("dual2", DualKinConstants(g_p=shared, g_n=scene.grasps[1], g_t=bottom,
-                                          X_W_n=scene.arms[1].X_W_B)),
-        Wall("table", WallConstants(point_m=(0, 0, 0.75), normal=(0, 0, 1), stiffness_N_per_m=1e4,
-                                    damping_Ns_per_m=100.0, drift_gain_per_s=1.0)),
+        DualKin(
+            "dual2",
+            DualKinConstants(g_p=shared, g_n=scene.grasps[1], g_t=bottom, X_W_n=scene.arms[1].X_W_B),
+        ),
+        Wall(
+            "table",
+            WallConstants(
+                point_m=(0, 0, 0.75),
+                normal=(0, 0, 1),
+                stiffness_N_per_m=1e4,
+                damping_Ns_per_m=100.0,
+                drift_gain_per_s=1.0,
+            ),
+        ),
     ]
     for tail in (arm_tail(scene.arms[0]), arm_tail(scene.arms[1])):
         mods += list(tail)
@@ -154,14 +173,25 @@ def _pressed_on_wall(raw: bool, seconds: float = 10.0):
         links += [LinkSpec("kbi.down", "raw.up"), LinkSpec("raw.down", "dual1.p")]
     else:
         links.append(LinkSpec("kbi.down", "dual1.p", 100, 100))
-    links += [LinkSpec(*pair) for pair in [
-        ("dual1.n", "puma_a_kin.task"), ("dual1.t", "dual2.p"), ("dual2.n", "puma_b_kin.task"),
-        ("dual2.t", "table.contact"), ("puma_a_kin.joint", "puma_a_joints.joint"),
-        ("puma_b_kin.joint", "puma_b_joints.joint")]]
+    links += [
+        LinkSpec(*pair)
+        for pair in [
+            ("dual1.n", "puma_a_kin.task"),
+            ("dual1.t", "dual2.p"),
+            ("dual2.n", "puma_b_kin.task"),
+            ("dual2.t", "table.contact"),
+            ("puma_a_kin.joint", "puma_a_joints.joint"),
+            ("puma_b_kin.joint", "puma_b_joints.joint"),
+        ]
+    ]
     net = Network().build(mods, links)
     z = []
-    _run(net, scene, int(seconds * 1000),
-         lambda k: z.append((scene.tool_world(0) * scene.grasps[0].inverse()).translation[2] - 0.06))
+    _run(
+        net,
+        scene,
+        int(seconds * 1000),
+        lambda k: z.append((scene.tool_world(0) * scene.grasps[0].inverse()).translation[2] - 0.06),
+    )
     return np.array(z), scene
 
 
@@ -182,8 +212,11 @@ def test_delayed_wave_loop_settles_where_the_raw_loop_keeps_oscillating():
 
 def _switching(switch: bool):
     scene = beam_scene(2)
-    traj = PoseTrajectory(scene.X_W_obj, pin.SE3(rotz(np.radians(30)),
-                                                 scene.X_W_obj.translation + [0.0, 0.3, 0.4]), 3.0)
+    traj = PoseTrajectory(
+        scene.X_W_obj,
+        pin.SE3(rotz(np.radians(30)), scene.X_W_obj.translation + [0.0, 0.3, 0.4]),
+        3.0,
+    )
     tails = [arm_tail(a) for a in scene.arms]
     net = Network()
     e = net.edit()

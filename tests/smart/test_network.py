@@ -3,10 +3,10 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from scenes import beam_scene
+
 from smart.chains import Arm, arm_tail, autonomous
-from smart.errors import ConnectionError_, TopologyError, UnknownNameError
+from smart.errors import PortConnectionError, TopologyError, UnknownNameError
 from smart.link import LinkSpec
 from smart.modules import Hold, HoldConstants, Kbi, KbiConstants, Path, PathConstants
 from smart.network import Network
@@ -21,7 +21,7 @@ def test_impedance_mismatch_names_both_modules_ports_and_values():
     net = Network()
     hold = Hold("hold", HoldConstants(B6))
     kbi = Kbi("kbi", KbiConstants(B_t=300.0))
-    with pytest.raises(ConnectionError_) as err:
+    with pytest.raises(PortConnectionError) as err:
         net.build([hold, kbi], [("hold.out", "kbi.up")])
     msg = str(err.value)
     assert "hold.out (HOLD)" in msg and "kbi.up (KBI)" in msg
@@ -30,24 +30,24 @@ def test_impedance_mismatch_names_both_modules_ports_and_values():
 
 def test_size_and_space_mismatches_are_refused():
     scene = beam_scene(2)
-    kin, joints = arm_tail(scene.arms[0])
+    _kin, joints = arm_tail(scene.arms[0])
     hold = Hold("hold", HoldConstants(B6))
-    with pytest.raises(ConnectionError_, match=r"hold.out \(HOLD\) -> puma_a_joints.joint"):
+    with pytest.raises(PortConnectionError, match=r"hold.out \(HOLD\) -> puma_a_joints.joint"):
         Network().build([hold, joints], [("hold.out", "puma_a_joints.joint")])
     jhold = Hold("jh", HoldConstants(tuple(joints.joint.B), Space.JOINT))
-    with pytest.raises(ConnectionError_, match="jh.out is joint space, kbi.up is task space"):
+    with pytest.raises(PortConnectionError, match=r"jh\.out is joint space, kbi\.up is task space"):
         Network().build([jhold, Kbi("kbi")], [("jh.out", "kbi.up")])
     four = Hold("four", HoldConstants((1.0, 1.0, 1.0, 1.0), Space.JOINT))
-    with pytest.raises(ConnectionError_, match=r"sizes differ \(4 vs 6\)"):
+    with pytest.raises(PortConnectionError, match=r"sizes differ \(4 vs 6\)"):
         Network().build([four, joints], [("four.out", "puma_a_joints.joint")])
 
 
 def test_direction_and_double_use_are_refused():
     a, b = Hold("a", HoldConstants(B6)), Kbi("k")
-    with pytest.raises(ConnectionError_, match="from a DOWN port to an UP port"):
+    with pytest.raises(PortConnectionError, match="from a DOWN port to an UP port"):
         Network().build([a, b], [("k.up", "a.out")])
     c = Kbi("k2")
-    with pytest.raises(ConnectionError_, match="a.out is already linked to k.up"):
+    with pytest.raises(PortConnectionError, match=r"a\.out is already linked to k\.up"):
         Network().build([a, b, c], [("a.out", "k.up"), ("a.out", "k2.up")])
 
 
@@ -60,7 +60,7 @@ def test_unknown_names_list_the_choices():
 
 
 def test_unconnected_ports_and_cycles_are_topology_errors():
-    with pytest.raises(TopologyError, match="unconnected ports: k.down"):
+    with pytest.raises(TopologyError, match=r"unconnected ports: k\.down"):
         Network().build([Hold("a", HoldConstants(B6)), Kbi("k")], [("a.out", "k.up")])
     k1, k2 = Kbi("k1"), Kbi("k2")
     with pytest.raises(TopologyError, match="cycle through: k1, k2"):
@@ -74,12 +74,11 @@ def test_a_failed_edit_changes_nothing():
     autonomous(scene.arms[0], target_W=scene.tool_world(0), duration_s=1.0).add_to(e)
     e.commit()
     before = (net.order, net.links)
-    with pytest.raises(ConnectionError_):
-        with net.edit() as bad:
-            bad.remove("puma_a_kbi")
-            bad.add(Kbi("other", KbiConstants(B_t=999.0)))
-            bad.connect("puma_a_path.out", "other.up")
-            bad.connect("other.down", "puma_a_frame.world")
+    with pytest.raises(PortConnectionError), net.edit() as bad:
+        bad.remove("puma_a_kbi")
+        bad.add(Kbi("other", KbiConstants(B_t=999.0)))
+        bad.connect("puma_a_path.out", "other.up")
+        bad.connect("other.down", "puma_a_frame.world")
     assert (net.order, net.links) == before
     net.run(10)  # still runs
 
@@ -90,8 +89,10 @@ def test_schedule_runs_heads_first_and_delays_are_exact():
     kin, joints = arm_tail(model_scene.arms[0])
     net = Network().build(
         [hold, kin, joints],
-        [LinkSpec("hold.out", "puma_a_kin.task", delay_fwd=7, delay_back=3),
-         ("puma_a_kin.joint", "puma_a_joints.joint")],
+        [
+            LinkSpec("hold.out", "puma_a_kin.task", delay_fwd=7, delay_back=3),
+            ("puma_a_kin.joint", "puma_a_joints.joint"),
+        ],
     )
     assert net.order == ["hold", "puma_a_kin", "puma_a_joints"]
     sent = []
@@ -133,8 +134,10 @@ def test_rate_divisor_updates_every_kth_tick():
     kin, joints = arm_tail(scene.arms[0])
     path = Counting("p", PathConstants(B6), target=pin.SE3(scene.tool_world(0)), duration_s=1.0)
     path.rate_divisor = 4
-    net = Network().build([path, kin, joints],
-                          [("p.out", "puma_a_kin.task"), ("puma_a_kin.joint", "puma_a_joints.joint")])
+    net = Network().build(
+        [path, kin, joints],
+        [("p.out", "puma_a_kin.task"), ("puma_a_kin.joint", "puma_a_joints.joint")],
+    )
     net.run(12)
     assert [c[0] for c in calls] == [0.0, 0.004, 0.008]
     assert all(abs(c[1] - 0.004) < 1e-12 for c in calls)

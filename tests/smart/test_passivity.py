@@ -4,8 +4,8 @@ import numpy as np
 import pinocchio as pin
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from scenes import puma_model
+
 from smart.modules import (
     DualKin,
     DualKinConstants,
@@ -54,8 +54,13 @@ def _random_pose(rng):
 @given(seeds, scales)
 def test_dual_kin_is_lossless(seed, scale):
     rng = np.random.default_rng(seed)
-    c = DualKinConstants(g_n=_random_pose(rng), g_t=_random_pose(rng), g_p=_random_pose(rng),
-                         X_W_n=_random_pose(rng), X_W_t=_random_pose(rng))
+    c = DualKinConstants(
+        g_n=_random_pose(rng),
+        g_t=_random_pose(rng),
+        g_p=_random_pose(rng),
+        X_W_n=_random_pose(rng),
+        X_W_t=_random_pose(rng),
+    )
     dk = DualKin("d", c)
     dk.R_W_obj = _random_pose(rng).rotation
     absorbed, through = _drive(dk, rng, scale)
@@ -111,8 +116,14 @@ def test_kbi_stores_no_more_than_it_received(seed, scale):
 @given(seeds, scales)
 def test_wall_only_dissipates_and_stores(seed, scale):
     rng = np.random.default_rng(seed)
-    wall = Wall("w", WallConstants(point_m=(0, 0, 0), normal=tuple(rng.normal(size=3) + 0.1),
-                                   stiffness_N_per_m=rng.uniform(1e3, 1e6)))
+    wall = Wall(
+        "w",
+        WallConstants(
+            point_m=(0, 0, 0),
+            normal=tuple(rng.normal(size=3) + 0.1),
+            stiffness_N_per_m=rng.uniform(1e3, 1e6),
+        ),
+    )
     absorbed, _ = _drive(wall, rng, scale)
     stored = 0.5 * wall.constants.stiffness_N_per_m * max(0.0, wall.penetration_m()) ** 2
     assert absorbed >= stored - 1e-12
@@ -150,8 +161,14 @@ class Probe(Hold):
 
 
 @settings(max_examples=25, deadline=None)
-@given(seeds, scales, st.lists(st.sampled_from(["frame", "kbi"]), max_size=3),
-       st.booleans(), st.integers(0, 5), st.integers(1, 3))
+@given(
+    seeds,
+    scales,
+    st.lists(st.sampled_from(["frame", "kbi"]), max_size=3),
+    st.booleans(),
+    st.integers(0, 5),
+    st.integers(1, 3),
+)
 def test_random_networks_of_passive_modules_are_passive(seed, scale, middle, dual, delay, divisor):
     from smart.chains import Arm, arm_tail
     from smart.network import Network
@@ -160,23 +177,32 @@ def test_random_networks_of_passive_modules_are_passive(seed, scale, middle, dua
     model = puma_model()
 
     def arm(name):
-        q = np.clip(np.array([0.1, -0.7, 0.1, 0.3, 0.8, 0.2]) + rng.normal(0, 0.2, 6),
-                    model.q_min, model.q_max)
+        q = np.clip(
+            np.array([0.1, -0.7, 0.1, 0.3, 0.8, 0.2]) + rng.normal(0, 0.2, 6),
+            model.q_min,
+            model.q_max,
+        )
         return Arm(IdealRobot(name, model, q), _random_pose(rng))
 
     probe = Probe("probe", rng, scale)
     modules, links, up = [probe], [], "probe.out"
     for i, kind in enumerate(middle):
-        m = (FrameChange(f"f{i}", FrameChangeConstants(_random_pose(rng))) if kind == "frame"
-             else Kbi(f"k{i}"))
+        m = FrameChange(f"f{i}", FrameChangeConstants(_random_pose(rng))) if kind == "frame" else Kbi(f"k{i}")
         modules.append(m)
         links.append((up, f"{m.name}.{'world' if kind == 'frame' else 'up'}", delay, delay))
         up = f"{m.name}.{'base' if kind == 'frame' else 'down'}"
     arms = [arm("r0"), arm("r1")] if dual else [arm("r0")]
     tails = [arm_tail(a) for a in arms]
     if dual:
-        dk = DualKin("dual", DualKinConstants(g_n=_random_pose(rng), g_t=_random_pose(rng),
-                                               X_W_n=arms[0].X_W_B, X_W_t=arms[1].X_W_B))
+        dk = DualKin(
+            "dual",
+            DualKinConstants(
+                g_n=_random_pose(rng),
+                g_t=_random_pose(rng),
+                X_W_n=arms[0].X_W_B,
+                X_W_t=arms[1].X_W_B,
+            ),
+        )
         modules.append(dk)
         links += [(up, "dual.p", delay, 0), ("dual.n", "r0_kin.task"), ("dual.t", "r1_kin.task")]
     else:

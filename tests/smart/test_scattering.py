@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from scenes import puma_model
+
 from smart.kinematics import RobotModel
 from smart.modules import FrameChange, FrameChangeConstants
 from smart.robots import par_gantry
@@ -83,10 +83,12 @@ def _series(pts_a: np.ndarray, pts_b: np.ndarray) -> np.ndarray:
         a[col] = 1.0
         aA = {0: a[0:6], 1: a[6:12]}
         aB = {1: a[12:18], 2: a[18:24]}
-        rhs = np.concatenate([
-            sum(Sa[tA, blk(i)] @ aA[i] for i in ext_a),
-            sum(Sb[pB, blk(i)] @ aB[i] for i in ext_b),
-        ])
+        rhs = np.concatenate(
+            [
+                sum(Sa[tA, blk(i)] @ aA[i] for i in ext_a),
+                sum(Sb[pB, blk(i)] @ aB[i] for i in ext_b),
+            ]
+        )
         x = np.linalg.solve(M, rhs)  # x = [b_At (= a_Bp), b_Bp (= a_At)]
         full_a = np.concatenate([aA[0], aA[1], x[6:]])
         full_b = np.concatenate([x[:6], aB[1], aB[2]])
@@ -102,8 +104,7 @@ def test_three_robots_in_series_are_lossless_and_one_rigid_body():
         S = _series(np.array([p, n1, s]), np.array([s, n2, n3]))
         _assert_orthogonal(S)
         # The same as one rigid 4-port body through p, n1, n2, n3.
-        np.testing.assert_allclose(S, rigid_junction(np.array([p, n1, n2, n3]), 200.0, 10.0),
-                                   atol=1e-9)
+        np.testing.assert_allclose(S, rigid_junction(np.array([p, n1, n2, n3]), 200.0, 10.0), atol=1e-9)
 
 
 def _kin_S(model: RobotModel, q: np.ndarray) -> np.ndarray:
