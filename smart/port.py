@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -26,8 +26,7 @@ class Space(Enum):
     JOINT = "joint"  # joint velocities / torques
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """What a module passes forward alongside its waves.
 
     ``x`` is a pose (``pinocchio.SE3``) on task ports or a joint vector on joint

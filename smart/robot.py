@@ -6,8 +6,7 @@ only reads `measure()` and sends `command()`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -15,16 +14,14 @@ from smart.fastmath import clip
 from smart.kinematics import RobotModel
 
 
-@dataclass(frozen=True)
-class JointState:
+class JointState(NamedTuple):
     """Measured joint positions (rad or m) and velocities (rad/s or m/s)."""
 
     q: np.ndarray
     qd: np.ndarray
 
 
-@dataclass(frozen=True)
-class JointCommand:
+class JointCommand(NamedTuple):
     """What ROBOT-JOINTS asks of a robot each tick.
 
     ``qd`` is the velocity to realise; ``q_ref`` the position it should not

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from math import isfinite
 
 import numpy as np
 
@@ -98,18 +99,18 @@ class RobotJoints(Module):
         port = self.joint
         st = self.robot.measure()
         q = st.q
-        # What the robot did answers last tick's request.
+        # What the robot did answers last tick's request, clamped between 0 and that request.
         w = self._qd_w_prev
-        used = st.qd - self._opposing_prev
-        used = np.where(w >= 0.0, clip(used, 0.0, np.maximum(w, 0.0)), clip(used, np.minimum(w, 0.0), 0.0))
+        used = np.minimum(np.maximum(st.qd - self._opposing_prev, np.minimum(w, 0.0)), np.maximum(w, 0.0))
         port.b[:] = SQRT2 * port.W * used - self._a_prev
         # The new request.
         a = port.a
         ref = port.fwd.value
-        if not (np.all(np.isfinite(a)) and (ref is None or np.all(np.isfinite(ref.x)))):
+        if not (isfinite(a.sum()) and (ref is None or isfinite(ref.x.sum()))):
             self._hold(t_s, "non-finite wave or reference")
             return
-        self._flag("fault", False, EventKind.FAULT, t_s, "", 0.0)
+        if self._active_flags:
+            self._flag("fault", False, EventKind.FAULT, t_s, "", 0.0)
         qd_w = port.W_inv * a / SQRT2
         c = self.constants
         if ref is not None:
@@ -118,29 +119,35 @@ class RobotJoints(Module):
         else:
             q_ref, drift = q, np.zeros_like(q)
         k = c.limit_gain_per_s
-        hi = np.minimum(self._qd_max, k * (self._q_max - q))
-        lo = np.maximum(-self._qd_max, k * (self._q_min - q))
-        qd = clip(qd_w + drift, lo, hi)
-        self._opposing_prev = np.where(drift * qd_w < 0.0, drift, 0.0)
+        raw = qd_w + drift
+        qd = clip(
+            raw,
+            np.maximum(-self._qd_max, k * (self._q_min - q)),
+            np.minimum(self._qd_max, k * (self._q_max - q)),
+        )
+        self._opposing_prev = drift * (drift * qd_w < 0.0)
         self._a_prev = a.copy()
         self._qd_w_prev = qd_w
         self.qd_cmd = qd
         self.drift = drift
-        at_limit = ((self._q_max - q < c.limit_event_margin) & (qd_w > 0)) | (
-            (q - self._q_min < c.limit_event_margin) & (qd_w < 0)
-        )
-        if at_limit.any() or "limit" in self._active_flags:
-            j = int(np.argmax(at_limit))
-            name = self.robot.model.joint_names[j]
-            self._flag(
-                "limit",
-                bool(at_limit.any()),
-                EventKind.JOINT_LIMIT,
-                t_s,
-                f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
-                float(q[j]),
-            )
+        if (qd != raw).any() or "limit" in self._active_flags:
+            self._check_limits(t_s, q, qd_w)
         self.robot.command(JointCommand(qd, q_ref, self.tau_ff))
+
+    def _check_limits(self, t_s: float, q: np.ndarray, qd_w: np.ndarray) -> None:
+        """Raise JOINT_LIMIT when a joint at a position limit is asked to go on."""
+        m = self.constants.limit_event_margin
+        at_limit = ((self._q_max - q < m) & (qd_w > 0)) | ((q - self._q_min < m) & (qd_w < 0))
+        j = int(np.argmax(at_limit))
+        name = self.robot.model.joint_names[j]
+        self._flag(
+            "limit",
+            bool(at_limit.any()),
+            EventKind.JOINT_LIMIT,
+            t_s,
+            f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
+            float(q[j]),
+        )
 
     _offset: np.ndarray | None = None
     _last: tuple[np.ndarray, np.ndarray] | None = None

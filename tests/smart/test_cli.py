@@ -24,8 +24,9 @@ def test_demo_carries_the_beam_and_exits_zero(capsys):
 
 
 def test_bad_arguments_exit_two_without_traceback():
-    r = subprocess.run([sys.executable, "-m", "smart.cli", "demo", "--robots", "5"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "smart.cli", "demo", "--robots", "5"], capture_output=True, text=True
+    )
     assert r.returncode == 2
     assert "invalid choice: 5 (choose from 2, 3)" in r.stderr
     assert "Traceback" not in r.stderr

@@ -30,8 +30,7 @@ def test_puma760_reach_and_shoulder_height():
     expected = np.hypot(0.65 + 0.60, 0.19) + 0.25  # plus the 0.25 m tool
     assert expected - 0.02 < reach <= expected + 1e-9
     # Craig's zero pose: upper arm forward (a2), shoulder offset d3, forearm and tool hanging down.
-    np.testing.assert_allclose(model.fk(np.zeros(6)).translation, [0.65, 0.19, 1.12 - 0.60 - 0.25],
-                               atol=1e-9)
+    np.testing.assert_allclose(model.fk(np.zeros(6)).translation, [0.65, 0.19, 1.12 - 0.60 - 0.25], atol=1e-9)
 
 
 def test_ik_finds_a_reachable_pose_and_bad_urdf_is_a_clear_error():
@@ -39,6 +38,7 @@ def test_ik_finds_a_reachable_pose_and_bad_urdf_is_a_clear_error():
     target = model.fk(puma760().home_q() + 0.1)
     q, residual = solve_ik(model, target, puma760().home_q())
     assert residual < 1e-9
+    np.testing.assert_allclose(model.fk(q).homogeneous, target.homogeneous, atol=1e-8)
     with pytest.raises(RobotModelError, match="cannot read URDF for 'broken'"):
         RobotModel("<robot name='x'><link name='a'/><joint/></robot>", name="broken")
     with pytest.raises(RobotModelError, match="no frame 'gripper'; frames are: universe"):
