@@ -73,6 +73,13 @@ def arm_tail(arm: Arm, Z: Impedances = Impedances()) -> tuple[RobotKin, RobotJoi
     return kin, joints
 
 
+def _head(name: str, Z: Impedances, kbi: KbiConstants | None, **path_args) -> tuple[Path, Kbi]:
+    """The head of a chain: PATH then a KBI whose damper matches the port impedance."""
+    path = Path(f"{name}_path", PathConstants(tuple(task_impedance(Z.B_t, Z.B_r))), **path_args)
+    k = Kbi(f"{name}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
+    return path, k
+
+
 def autonomous(
     arm: Arm,
     *,
@@ -87,17 +94,16 @@ def autonomous(
 ) -> Chain:
     """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates."""
     n = arm.name
-    B = tuple(task_impedance(Z.B_t, Z.B_r))
-    path = Path(
-        f"{n}_path",
-        PathConstants(B),
+    path, k = _head(
+        n,
+        Z,
+        kbi,
         target=target_W,
         duration_s=duration_s,
         trajectory=trajectory,
         start_s=start_s,
         timing=timing,
     )
-    k = Kbi(f"{n}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
     frame = FrameChange(f"{n}_frame", FrameChangeConstants(arm.X_W_B, Z.B_t, Z.B_r))
     kin, joints = tail or arm_tail(arm, Z)
     modules: list[Module] = [path, k, frame, kin, joints]
@@ -135,17 +141,16 @@ def coordinated(
     if len(arms) < 2 or len(arms) != len(grasps):
         raise ValueError(f"{name}: need ≥ 2 arms and one grasp each, got {len(arms)} and {len(grasps)}")
     g_p = command_point or pin.SE3.Identity()
-    B = tuple(task_impedance(Z.B_t, Z.B_r))
-    path = Path(
-        f"{name}_path",
-        PathConstants(B),
+    path, k = _head(
+        name,
+        Z,
+        kbi,
         target=target_W,
         duration_s=duration_s,
         trajectory=trajectory,
         start_s=start_s,
         timing=timing,
     )
-    k = Kbi(f"{name}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
     modules: list[Module] = [path, k]
     d = command_delay_ticks
     links = [LinkSpec(f"{name}_path.out", f"{name}_kbi.up")]

@@ -109,6 +109,14 @@ def puma560() -> RobotSpec:
     )
 
 
+def _axis(
+    name: str, axis: tuple[float, float, float], travel_m: float, mass_kg: float, radius_m: float
+) -> JointSpec:
+    """A gantry's Cartesian axis: 0.5 m/s, 20 kN."""
+    zero = (0.0, 0.0, 0.0)
+    return JointSpec(name, P, zero, zero, 0.0, travel_m, 0.5, 20000.0, mass_kg, axis=axis, radius_m=radius_m)
+
+
 def par_gantry(with_wrist: bool = True) -> RobotSpec:
     """PaR overhead gantry: runway X, bridge Y, mast Z pointing down, yaw; optional 2-axis wrist.
 
@@ -117,45 +125,9 @@ def par_gantry(with_wrist: bool = True) -> RobotSpec:
     680 kg (1500 lb) as a 4-axis robot.
     """
     joints = [
-        JointSpec(
-            "x",
-            P,
-            (0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0),
-            0.0,
-            8.0,
-            0.5,
-            20000.0,
-            800.0,
-            axis=(1.0, 0.0, 0.0),
-            radius_m=0.2,
-        ),
-        JointSpec(
-            "y",
-            P,
-            (0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0),
-            0.0,
-            4.0,
-            0.5,
-            20000.0,
-            400.0,
-            axis=(0.0, 1.0, 0.0),
-            radius_m=0.15,
-        ),
-        JointSpec(
-            "z",
-            P,
-            (0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0),
-            0.0,
-            2.0,
-            0.5,
-            20000.0,
-            200.0,
-            axis=(0.0, 0.0, -1.0),
-            radius_m=0.12,
-        ),
+        _axis("x", (1.0, 0.0, 0.0), 8.0, 800.0, 0.2),
+        _axis("y", (0.0, 1.0, 0.0), 4.0, 400.0, 0.15),
+        _axis("z", (0.0, 0.0, -1.0), 2.0, 200.0, 0.12),
         JointSpec(
             "yaw",
             R,
