@@ -61,7 +61,3 @@ class DelayLine:
         self.reader.a[:] = self._ring[h]
         if self.with_reference:
             self.reader.fwd.value = self._refs[h]
-
-    def in_flight_energy(self, dt_s: float) -> float:
-        """Energy of the waves stored in the line (J)."""
-        return 0.5 * float(np.sum(self._ring**2)) * dt_s

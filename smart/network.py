@@ -18,8 +18,6 @@ from smart.link import DelayLine, LinkSpec
 from smart.module import Module
 from smart.port import Port, PortState, Role
 
-_SQRT2 = float(np.sqrt(2.0))
-
 
 class NetworkEdit:
     """A pending topology change.  Use as a context manager or call `commit`."""
@@ -213,10 +211,9 @@ class Network:
         return self._fwd_delay(p) > 0 or p.module.rate_divisor > 1
 
     def _link_of(self, p: Port) -> LinkSpec:
-        key = (p.path, self._partner[p].path) if p.spec.role is Role.DOWN else None
-        if key is None:
-            key = (self._partner[p].path, p.path)
-        return self._links[key]
+        q = self._partner[p]
+        down, up = (p, q) if p.spec.role is Role.DOWN else (q, p)
+        return self._links[(down.path, up.path)]
 
     def _make_transfers(self, ports: list[Port]) -> list:
         transfers: list = []
@@ -229,7 +226,6 @@ class Network:
                 line = self._delay_lines.get(key)
                 if line is None or line.delay != d or line.reader is not p or line.writer is not q:
                     line = DelayLine(q, p, d, with_reference=p.spec.role is Role.UP)
-
                 kept[key] = line
                 transfers.append(line)
         self._delay_lines = kept
@@ -259,8 +255,7 @@ class Network:
             for name, st in measured.items():
                 p = m.ports[name]
                 if m not in new_set and p in old_values and self._partner[p].module in new_set:
-                    a_old, b_old = old_values[p]
-                    st = PortState(st.x, p.W_inv * (a_old + b_old) / _SQRT2, p.W * (a_old - b_old) / _SQRT2)
+                    st = p.state_from_waves(st.x, *old_values[p])
                 states[p] = st
         for m in self._order:  # heads first, so references exist before their readers start
             if m in new_set:

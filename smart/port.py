@@ -119,6 +119,10 @@ class Port:
         """Force on the module at this port from the current waves."""
         return self.W * (self.a - self.b) / np.sqrt(2.0)
 
+    def state_from_waves(self, x: Any, a: np.ndarray, b: np.ndarray) -> PortState:
+        """The state (at pose ``x``) that the waves ``a`` in and ``b`` out carry."""
+        return PortState(x, self.W_inv * (a + b) / np.sqrt(2.0), self.W * (a - b) / np.sqrt(2.0))
+
     def emit_state(self, state: PortState) -> None:
         """Write the outgoing wave that realises ``state`` (used to prime a new port)."""
         self.b[:] = (self.W * state.v - self.W_inv * state.f) / np.sqrt(2.0)

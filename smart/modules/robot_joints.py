@@ -11,6 +11,7 @@ import numpy as np
 from smart.errors import ConstantsError
 from smart.events import EventKind
 from smart.fastmath import clip
+from smart.handover import Handover
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
 from smart.robot import JointCommand, Robot
@@ -67,7 +68,11 @@ class RobotJoints(Module):
         self._qd_w_prev = np.zeros(n)
         self._opposing_prev = np.zeros(n)
         self.qd_cmd = np.zeros(n)
+        self.drift = np.zeros(n)
         self.tau_ff: np.ndarray | None = None
+        self._started = False  # init() ran: the port carries a reference of ours
+        self._handover = Handover()
+        self._last: tuple[np.ndarray, np.ndarray] | None = None
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotJointsConstants) -> None:
@@ -93,8 +98,6 @@ class RobotJoints(Module):
         self.qd_cmd = np.array(st.v, dtype=float)
         self._started = True
 
-    _started = False
-
     def update(self, t_s: float, dt_s: float) -> None:
         port = self.joint
         st = self.robot.measure()
@@ -114,7 +117,7 @@ class RobotJoints(Module):
         qd_w = port.W_inv * a / SQRT2
         c = self.constants
         if ref is not None:
-            q_ref = clip(ref.x + self._ref_offset(ref, dt_s), self._q_min, self._q_max)
+            q_ref = clip(self._reference(ref, dt_s), self._q_min, self._q_max)
             drift = clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
         else:
             q_ref, drift = q, np.zeros_like(q)
@@ -149,25 +152,16 @@ class RobotJoints(Module):
             float(q[j]),
         )
 
-    _offset: np.ndarray | None = None
-    _last: tuple[np.ndarray, np.ndarray] | None = None
-    _blend = False
-
     def rewired(self) -> None:
         """Upstream changed: hand the reference over gently instead of jumping to the new one."""
-        self._blend = True
+        self._handover.arm()
 
-    def _ref_offset(self, ref, dt_s: float) -> np.ndarray | float:
-        """Offset added to the reference: the jump at a rewiring, fading out."""
-        if self._blend and self._last is not None:
-            q_used, qd_ref = self._last
-            self._offset = (q_used + dt_s * qd_ref) - np.asarray(ref.x)
-        self._blend = False
-        if self._offset is not None:
-            self._offset = self._offset * max(0.0, 1.0 - dt_s / self.constants.bumpless_time_s)
-        offset = 0.0 if self._offset is None else self._offset
-        self._last = (np.asarray(ref.x) + offset, np.asarray(ref.v))
-        return offset
+    def _reference(self, ref, dt_s: float) -> np.ndarray:
+        """The reference, plus the jump seen at a rewiring, fading out."""
+        expected = None if self._last is None else self._last[0] + dt_s * self._last[1]
+        x = self._handover.apply(np.asarray(ref.x), expected, dt_s, self.constants.bumpless_time_s)
+        self._last = (x, np.asarray(ref.v))
+        return x
 
     def _hold(self, t_s: float, why: str) -> None:
         st = self.robot.measure()

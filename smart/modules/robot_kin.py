@@ -9,6 +9,7 @@ import numpy as np
 from numpy.linalg import _umath_linalg as _ul  # the solver without per-call checks
 
 from smart.errors import ConstantsError
+from smart.handover import Handover
 from smart.kinematics import RobotModel, pose_error
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
@@ -71,6 +72,8 @@ class RobotKin(Module):
         )
         self._I = np.eye(n)
         self.J = np.zeros((6, n))
+        self._handover = Handover()
+        self._a1_prev: np.ndarray | None = None
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotKinConstants) -> None:
@@ -114,22 +117,13 @@ class RobotKin(Module):
                 q_ref = q + step[:, 0]
             self.joint.fwd.value = Reference(q_ref, step[:, 1])
 
-    _a1_prev: np.ndarray | None = None
-    _a1_offset: np.ndarray | None = None
-    _blend = False
-
     def rewired(self) -> None:
         """A new command side: hand the incoming wave over within ``bumpless_time_s``."""
-        self._blend = True
+        self._handover.arm()
 
     def _blended(self, a1: np.ndarray, dt_s: float) -> np.ndarray:
         """The task wave, plus the jump seen at a rewiring, fading out (a bounded store)."""
-        if self._blend and self._a1_prev is not None:
-            self._a1_offset = self._a1_prev - a1
-        self._blend = False
-        if self._a1_offset is not None:
-            self._a1_offset = self._a1_offset * max(0.0, 1.0 - dt_s / self.constants.bumpless_time_s)
-            a1 = a1 + self._a1_offset
+        a1 = self._handover.apply(a1, self._a1_prev, dt_s, self.constants.bumpless_time_s)
         self._a1_prev = a1.copy()
         return a1
 
