@@ -112,7 +112,7 @@ class Kbi(Module):
     def update(self, t_s: float, dt_s: float) -> None:
         up, down = self.up, self.down
         h = 0.5 * dt_s
-        K, C, M = self._K, self._C, self._M
+        K, C = self._K, self._C
         g = SQRT2 * down.W * down.a  # f_down = g − B V_mid
         Bd = down.B
         ref = up.fwd.value
@@ -120,37 +120,38 @@ class Kbi(Module):
             self.offset *= max(0.0, 1.0 - self.constants.offset_decay_per_s * dt_s)
             self.X_anchor = _plus(ref.x, self.offset)
             self.stretch = _minus(self.X_anchor, self.X_body)
-            u = ref.v - self.constants.offset_decay_per_s * self.offset
-            # F = K(e + h(u − Vm)) + C(u − Vm);  Vm = V + (h/M)(F + g − Bd Vm)
-            kc = K * h + C
-            F0 = K * self.stretch + kc * u
-            # Vm (1 + h Bd/M) = V + (h/M)(F0 − kc Vm + g)
-            Vm = (self.V + (h / M) * (F0 + g)) / (1.0 + (h / M) * (Bd + kc))
-            F = F0 - kc * Vm
+            u0, ku = ref.v - self.constants.offset_decay_per_s * self.offset, 0.0
         else:
-            alpha = SQRT2 * up.W_inv * up.a  # u = alpha − F / Bu
-            Bu = up.B
-            kc = K * h + C
-            # F = K e + kc (alpha − F/Bu − Vm)  →  F (1 + kc/Bu) = K e + kc alpha − kc Vm
-            den = 1.0 + kc / Bu
-            F0 = (K * self.stretch + kc * alpha) / den
-            kv = kc / den
-            Vm = (self.V + (h / M) * (F0 + g)) / (1.0 + (h / M) * (Bd + kv))
-            F = F0 - kv * Vm
-            u = alpha - F / Bu
-        sat = np.abs(F) > self._Fmax
+            u0, ku = SQRT2 * up.W_inv * up.a, 1.0 / up.B  # u = u0 − ku F
+        e = self.stretch
+        kc = K * h + C
+        F, Vm, u = self._solve(K * e, kc, u0, ku, g, Bd, h)
+        spring = K * (e + h * (u - Vm))
+        Fmax = self._Fmax
+        spring_sat = np.abs(spring) > Fmax
+        sat = spring_sat | (np.abs(F) > Fmax)
         if sat.any():
-            F = np.where(sat, clip(F, -self._Fmax, self._Fmax), F)
-            Vm = np.where(sat, (self.V + (h / M) * (F + g)) / (1.0 + (h / M) * Bd), Vm)
-            if ref is None:
-                u = alpha - F / up.B
+            # Past its limit the spring pushes with that limit; where the total would pass it too,
+            # the force is held at the limit (the damper reduced, never reversed): both passive.
+            limit = np.sign(spring) * Fmax
+            capped = np.abs(F) > Fmax
+            for _ in range(7):  # each pass caps at least one more of the 6 axes, or ends
+                P = np.where(capped, np.sign(F) * Fmax, np.where(spring_sat, limit, K * e))
+                c = np.where(capped, 0.0, np.where(spring_sat, C, kc))
+                F, Vm, u = self._solve(P, c, u0, ku, g, Bd, h)
+                over = ~capped & (np.abs(F) > Fmax)
+                if not over.any():
+                    break
+                capped |= over
+            spring = np.where(spring_sat, limit, K * (e + h * (u - Vm)))
         self._flag(
             "saturated",
             bool(sat.any()),
             EventKind.FORCE_SATURATED,
             t_s,
-            f"spring force at its limit ({np.abs(F[:3]).max():.1f} N, {np.abs(F[3:]).max():.1f} N·m)",
-            float(np.abs(F[:3]).max()),
+            f"spring force at its limit ({np.abs(spring[:3]).max():.1f} N, "
+            f"{np.abs(spring[3:]).max():.1f} N·m)",
+            float(np.abs(spring[:3]).max()),
         )
         V_new = 2.0 * Vm - self.V
         self.stretch = self.stretch + dt_s * (u - Vm)
@@ -158,10 +159,24 @@ class Kbi(Module):
             self.X_anchor = _plus(self.X_anchor, dt_s * u)
         self.X_body = _plus(self.X_body, dt_s * Vm)
         self.V = V_new
-        self.spring_force = F
+        self.spring_force = spring
         up.b[:] = up.a - SQRT2 * up.W_inv * F
         down.b[:] = SQRT2 * down.W * Vm - down.a
         down.fwd.value = Reference(self.X_body, Vm)
+
+    def _solve(self, P, c, u0, ku, g, Bd, h):
+        """Midpoint step of ``F = P + c (u − Vm)``, ``u = u0 − ku F``, ``M (Vm − V) = h (F + g − Bd Vm)``.
+
+        ``(P, c)`` is ``(K e, K h + C)`` for a linear spring or ``(±F_max, C)`` for a saturated one.
+        Returns the force on the body, its mid-step velocity and the anchor's velocity.
+        """
+        den = 1.0 + c * ku
+        F0 = (P + c * u0) / den
+        kv = c / den
+        hM = h / self._M
+        Vm = (self.V + hM * (F0 + g)) / (1.0 + hM * (Bd + kv))
+        F = F0 - kv * Vm
+        return F, Vm, u0 - ku * F
 
     def stored_energy(self) -> float:
         """Kinetic plus spring energy (J), for passivity checks."""

@@ -223,7 +223,10 @@ def test_random_networks_of_passive_modules_are_passive(seed, scale, middle, dua
     assert into_network >= -1e-9  # what came back never exceeds what went in (E0 = 0 at rest)
     for name, e in energy.items():
         m = net.module(name)
-        if m.PASSIVE:
+        # A KBI fed a reference anchors its spring to that pose (drift correction), so it is
+        # passive only without one, as its docstring says; the network as a whole still is.
+        follows_reference = isinstance(m, Kbi) and m.up.fwd.value is not None
+        if m.PASSIVE and not follows_reference:
             assert e >= -1e-9, f"{name} returned {-e} J more than it received"
     for name, e in net.link_energy().items():
         assert e >= -1e-9, f"link {name} holds negative energy {e}"
