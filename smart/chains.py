@@ -64,12 +64,18 @@ class Chain:
         edit.links.extend(self.links)
 
 
-def arm_tail(arm: Arm, Z: Impedances = Impedances()) -> tuple[RobotKin, RobotJoints]:
-    """ROBOT-KIN and ROBOT-JOINTS of one robot, joint impedances matched at its present pose."""
+def arm_tail(
+    arm: Arm, Z: Impedances = Impedances(), *, admittance_rate_per_s: float = 0.0
+) -> tuple[RobotKin, RobotJoints]:
+    """ROBOT-KIN and ROBOT-JOINTS of one robot, joint impedances matched at its present pose.
+
+    ``admittance_rate_per_s > 0`` lets a robot that senses its wrist load yield to it.
+    """
     q = arm.robot.measure().q
     Bj = joint_impedance(arm.robot.model, q, Z.B_t, Z.B_r)
     kin = RobotKin(f"{arm.name}_kin", arm.robot, RobotKinConstants(Bj, Z.B_t, Z.B_r))
-    joints = RobotJoints(f"{arm.name}_joints", arm.robot, RobotJointsConstants(Bj))
+    jc = RobotJointsConstants(Bj, admittance_rate_per_s=admittance_rate_per_s)
+    joints = RobotJoints(f"{arm.name}_joints", arm.robot, jc)
     return kin, joints
 
 
@@ -114,6 +120,19 @@ def autonomous(
         LinkSpec(kin.name + ".joint", joints.name + ".joint"),
     ]
     return Chain(modules, links)
+
+
+def measured_grasps(arms: list[Arm], grasps: list[pin.SE3]) -> list[pin.SE3]:
+    """The grasps as the robots really hold the object: the first as declared, the others
+    from the measured tool poses relative to it.
+
+    A rigid grasp is wherever the tools are when it closes; taking it from the
+    measurement means a small calibration error between robots does not turn
+    into a squeeze the moment the group forms.
+    """
+    tools = [a.X_W_B * a.robot.model.fk(a.robot.measure().q) for a in arms]
+    X_W_obj = tools[0] * grasps[0].inverse()
+    return [grasps[0]] + [X_W_obj.actInv(X) for X in tools[1:]]
 
 
 def coordinated(
@@ -187,3 +206,35 @@ def coordinated(
         modules += [kin, joints]
         links.append(LinkSpec(kin.name + ".joint", joints.name + ".joint"))
     return Chain(modules, links)
+
+
+def _tail_names(tails: list[tuple[RobotKin, RobotJoints]]) -> set[str]:
+    return {m.name for pair in tails for m in pair}
+
+
+def join(edit, name: str, arms: list[Arm], grasps: list[pin.SE3], tails, **head_args) -> Chain:
+    """In an open `NetworkEdit`: replace each arm's own head by one coordinated group.
+
+    The robots' ROBOT-KIN and ROBOT-JOINTS stay (they keep their state); the
+    new head and junctions are primed from the motion under way.
+    """
+    for arm in arms:
+        edit.remove(f"{arm.name}_path", f"{arm.name}_kbi", f"{arm.name}_frame")
+    group = coordinated(name, arms, grasps, tails=tails, **head_args)
+    kept = _tail_names(tails)
+    edit.add(*[m for m in group.modules if m.name not in kept])
+    edit.links.extend(link for link in group.links if link.down.split(".")[0] not in kept)
+    return group
+
+
+def split(edit, name: str, arms: list[Arm], tails, trajectories: list, **head_args) -> list[Chain]:
+    """In an open `NetworkEdit`: dissolve group ``name`` into one autonomous chain per arm."""
+    edit.remove(f"{name}_path", f"{name}_kbi", *[f"{name}_dual{i + 1}" for i in range(len(arms) - 1)])
+    kept = _tail_names(tails)
+    chains = []
+    for arm, traj, tail in zip(arms, trajectories, tails, strict=True):
+        chain = autonomous(arm, trajectory=traj, tail=tail, **head_args)
+        edit.add(*[m for m in chain.modules if m.name not in kept])
+        edit.links.extend(link for link in chain.links if link.down.split(".")[0] not in kept)
+        chains.append(chain)
+    return chains

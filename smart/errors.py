@@ -34,3 +34,11 @@ class ConstantsError(SmartError, ValueError):
 
 class RobotModelError(SmartError):
     """A robot model cannot be built or does not fit the module it is given to."""
+
+
+class SimError(SmartError):
+    """The simulated work cell cannot be built or stepped as asked."""
+
+
+class GraspError(SimError):
+    """A grasp cannot be made: the tool is too far from the grasp point, or it is taken."""

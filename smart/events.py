@@ -15,6 +15,9 @@ class EventKind(Enum):
     MOTION_DONE = "motion_done"  # a PATH finished its trajectory
     CONTACT = "contact"  # a WALL was touched
     FAULT = "fault"  # a module could not compute a valid output
+    GRASPED = "grasped"  # a gripper closed on its grasp point
+    RELEASED = "released"  # a gripper let go
+    SLIP = "slip"  # a grasp was overstressed and let go
 
 
 @dataclass(frozen=True)

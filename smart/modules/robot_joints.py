@@ -25,20 +25,31 @@ class RobotJointsConstants:
     B_joint: tuple[float, ...]
     drift_gain_per_s: float = 20.0
     drift_max: float = 0.3
-    limit_gain_per_s: float = 50.0
+    limit_gain_per_s: float = 20.0
     limit_event_margin: float = 2e-3
     bumpless_time_s: float = 0.5
+    admittance_rate_per_s: float = 0.0
+    admittance_leak_per_s: float = 0.0
+    admittance_max: float = 0.05
 
     def __post_init__(self) -> None:
         if min(self.B_joint, default=0.0) <= 0:
             raise ConstantsError("ROBOT-JOINTS: joint impedances must be positive")
         if self.drift_gain_per_s < 0 or self.drift_max < 0 or self.limit_gain_per_s <= 0:
             raise ConstantsError("ROBOT-JOINTS: gains must be ≥ 0 (limit gain > 0)")
+        if self.admittance_rate_per_s < 0 or self.admittance_leak_per_s < 0 or self.admittance_max < 0:
+            raise ConstantsError("ROBOT-JOINTS: admittance gain, leak and bound must be ≥ 0")
 
 
 class RobotJoints(Module):
     """Asks the robot for the matched-termination velocity ``W⁻¹a/√2`` plus a bounded drift
     correction toward ``q_ref``, clipped at position (soft) and speed limits.
+
+    With ``admittance_rate_per_s > 0`` and a robot that senses the squeeze on
+    its wrist (``load_excess_B()``) and states its servo gains
+    (``servo_damping``), the reference yields to the squeeze,
+    ``q̇_off = rate · Jᵀw / K_servo − leak · q_off``: robots holding one
+    object give way to the force they exert on each other.
 
     It reports what the robot really did, against the command of the previous
     tick, with the reported velocity clamped joint by joint between 0 and the
@@ -73,11 +84,20 @@ class RobotJoints(Module):
         self._started = False  # init() ran: the port carries a reference of ours
         self._handover = Handover()
         self._last: tuple[np.ndarray, np.ndarray] | None = None
+        self.q_off = np.zeros(n)
+        self.qd_off = np.zeros(n)
+        K_d = getattr(robot, "servo_damping", None)
+        # Yielding needs a wrist sensor and the servo's gains to be sized by.
+        self._sense = getattr(robot, "load_excess_B", None) if K_d is not None else None
+        self._servo_K_d = np.array(K_d if K_d is not None else [1.0] * n)
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotJointsConstants) -> None:
         self.constants = constants
         self.joint.set_impedance(np.array(constants.B_joint))
+        # Each joint yields in proportion to its servo's compliance: every joint's force loop
+        # then crosses over at admittance_rate_per_s.
+        self._Y = 1.0 / (constants.drift_gain_per_s * self._servo_K_d)
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         """Where the robot is commanded to be (its last reference, else where it is), how fast
@@ -117,7 +137,11 @@ class RobotJoints(Module):
         qd_w = port.W_inv * a / SQRT2
         c = self.constants
         if ref is not None:
-            q_ref = clip(self._reference(ref, dt_s), self._q_min, self._q_max)
+            q_ref = self._reference(ref, dt_s)
+            yielding = c.admittance_rate_per_s > 0.0 and self._sense is not None
+            if yielding:
+                q_ref = q_ref + self._admittance(q, dt_s)
+            q_ref = clip(q_ref, self._q_min, self._q_max)
             drift = clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
         else:
             q_ref, drift = q, np.zeros_like(q)
@@ -151,6 +175,20 @@ class RobotJoints(Module):
             f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
             float(q[j]),
         )
+
+    def _admittance(self, q: np.ndarray, dt_s: float) -> np.ndarray:
+        """The reference offset that yields to the sensed excess wrist load (zero without one)."""
+        c = self.constants
+        w = self._sense()
+        if w is None:  # nothing held: the offset fades out over the hand-over time
+            rate = -self.q_off / c.bumpless_time_s
+        else:
+            tau = self.robot.model.jacobian(q).T @ w
+            rate = c.admittance_rate_per_s * tau * self._Y - c.admittance_leak_per_s * self.q_off
+        q_off = clip(self.q_off + dt_s * rate, -c.admittance_max, c.admittance_max)
+        self.qd_off = (q_off - self.q_off) / dt_s
+        self.q_off = q_off
+        return q_off
 
     def rewired(self) -> None:
         """Upstream changed: hand the reference over gently instead of jumping to the new one."""

@@ -1,0 +1,82 @@
+"""A gripper's hold on an object: a weld made only within tolerance, with a grip-force limit."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import degrees
+
+import numpy as np
+import pinocchio as pin
+import pybullet as pb
+
+from smart.errors import GraspError
+from smart.sim.objects import SimObject
+from smart.sim.sim_robot import SimRobot
+
+
+@dataclass(frozen=True)
+class GripSpec:
+    """Tolerance to close on a grasp point, grip strength, and the weld stretch that is a slip.
+
+    pybullet applies one force limit to every row of the weld: ``max_force_N``
+    bounds the force (N) and the torque (N·m) the grip can transmit.
+    """
+
+    tolerance_m: float = 5e-3
+    tolerance_deg: float = 3.0
+    max_force_N: float = 2000.0
+    slip_m: float = 3e-3
+    slip_deg: float = 2.0
+
+
+class Grasp:
+    """A robot's tool welded to an object at the tool's present pose (zero initial error)."""
+
+    def __init__(self, robot: SimRobot, obj: SimObject, grasp: str, grip: GripSpec, client: int) -> None:
+        X_tool = robot.tool_pose_W()
+        X_goal = obj.grasp_W(grasp)
+        err_m, err_deg = _distance(X_tool, X_goal)
+        if err_m > grip.tolerance_m or err_deg > grip.tolerance_deg:
+            raise GraspError(
+                f"{robot.name} cannot grasp '{obj.name}' at '{grasp}': tool is {err_m * 1e3:.1f} mm and "
+                f"{err_deg:.1f}° away (tolerance {grip.tolerance_m * 1e3:.1f} mm, {grip.tolerance_deg:.1f}°)"
+            )
+        self.robot, self.obj, self.grasp, self.grip = robot, obj, grasp, grip
+        self._client = client
+        self.X_obj_tool = obj.pose_W().actInv(X_tool)  # the weld, in the object frame
+        q = pin.Quaternion(self.X_obj_tool.rotation).coeffs()
+        self.cid = pb.createConstraint(
+            robot.body,
+            robot.tool_link,
+            obj.body,
+            -1,
+            pb.JOINT_FIXED,
+            [0, 0, 0],
+            [0, 0, 0],
+            self.X_obj_tool.translation.tolist(),
+            childFrameOrientation=q.tolist(),
+            physicsClientId=client,
+        )
+        pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
+        for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
+            pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
+
+    def wrench_on_object_W(self) -> np.ndarray:
+        """``[f; m]`` the gripper applies to the object at the tool point, world axes."""
+        return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
+
+    def stretch(self) -> tuple[float, float]:
+        """How far the weld has been pulled apart (m, degrees)."""
+        return _distance(self.robot.tool_pose_W(), self.obj.pose_W() * self.X_obj_tool)
+
+    def slipped(self) -> bool:
+        m, deg = self.stretch()
+        return m > self.grip.slip_m or deg > self.grip.slip_deg
+
+    def release(self) -> None:
+        pb.removeConstraint(self.cid, physicsClientId=self._client)
+
+
+def _distance(X_a: pin.SE3, X_b: pin.SE3) -> tuple[float, float]:
+    d = X_a.actInv(X_b)
+    return float(np.linalg.norm(d.translation)), degrees(float(np.linalg.norm(pin.log3(d.rotation))))

@@ -1,0 +1,71 @@
+"""Objects of the cell: boxes a robot can hold (beams, plates) and fixed obstacles (tables)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+import pybullet as pb
+
+from smart.errors import SimError
+
+
+@dataclass(frozen=True)
+class BoxSpec:
+    """A box: full size in m, mass in kg (0 = fixed obstacle), pose of its centre in the world.
+
+    ``grasps`` names grasp frames in the object frame (tool z pointing into the
+    object, as a gripper approaches it).
+    """
+
+    name: str
+    size_m: tuple[float, float, float]
+    mass_kg: float
+    X_W: pin.SE3
+    grasps: dict[str, pin.SE3] = field(default_factory=dict)
+    rgba: tuple[float, float, float, float] = (0.8, 0.6, 0.2, 1.0)
+
+    def __post_init__(self) -> None:
+        if min(self.size_m) <= 0:
+            raise SimError(f"object '{self.name}': every size must be > 0 m, got {self.size_m}")
+        if self.mass_kg < 0:
+            raise SimError(f"object '{self.name}': mass must be ≥ 0 kg, got {self.mass_kg}")
+
+    @property
+    def weight_N(self) -> float:
+        return 9.81 * self.mass_kg
+
+
+class SimObject:
+    """A box in pybullet; its frame is its centre of mass."""
+
+    def __init__(self, spec: BoxSpec, client: int) -> None:
+        self.spec = spec
+        self.name = spec.name
+        self._client = client
+        half = [s / 2 for s in spec.size_m]
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=spec.rgba, physicsClientId=client)
+        quat = pin.Quaternion(spec.X_W.rotation).coeffs()  # x, y, z, w
+        self.body = pb.createMultiBody(
+            spec.mass_kg,
+            col,
+            vis,
+            spec.X_W.translation.tolist(),
+            quat.tolist(),
+            physicsClientId=client,
+        )
+        if spec.mass_kg > 0:
+            pb.changeDynamics(self.body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+
+    def pose_W(self) -> pin.SE3:
+        pos, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
+        R = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        return pin.SE3(R, np.array(pos))
+
+    def grasp_W(self, grasp: str) -> pin.SE3:
+        if grasp not in self.spec.grasps:
+            choices = ", ".join(sorted(self.spec.grasps)) or "(none)"
+            raise SimError(f"object '{self.name}' has no grasp '{grasp}'; valid choices: {choices}")
+        return self.pose_W() * self.spec.grasps[grasp]

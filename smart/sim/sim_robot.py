@@ -1,0 +1,133 @@
+"""A robot in the pybullet cell: the `Robot` interface over a torque-controlled multibody."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+import pybullet as pb
+
+from smart.kinematics import RobotModel
+from smart.robot import JointCommand, JointState
+from smart.sim.servo import ServoGains
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class SimRobot:
+    """Measures joints after each physics step and realises the last command with its servo.
+
+    A command with a non-finite value is never applied: the robot holds where it
+    is and ``fault`` says why.  ``wrench_ff_W`` is the wrench (world axes, at
+    the tool point) the servo adds by feedforward: its share of a held
+    payload's weight.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        model: RobotModel,
+        body: int,
+        joint_ids: list[int],
+        tool_link: int,
+        X_W_B: pin.SE3,
+        gains: ServoGains,
+        client: int,
+    ) -> None:
+        self.name = name
+        self.model = model
+        self.body = body
+        self.joint_ids = joint_ids
+        self.tool_link = tool_link
+        self.X_W_B = X_W_B
+        self.gains = gains
+        self._client = client
+        self._K_d = np.array(gains.K_d)
+        self.servo_damping = gains.K_d
+        self._K_i = np.array(gains.K_i)
+        n = model.dof
+        self._integral = np.zeros(n)
+        self._cmd = JointCommand(np.zeros(n), np.zeros(n), None)
+        self.wrench_ff_W = np.zeros(6)
+        self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
+        self.tau = np.zeros(n)
+        self.fault = ""
+        self._R_BW = X_W_B.rotation.T
+        model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
+        self.read()
+        self.hold_here()
+
+    # -- the Robot interface ---------------------------------------------------
+    def measure(self) -> JointState:
+        return self._state
+
+    def command(self, cmd: JointCommand) -> None:
+        ff = cmd.tau_ff
+        finite = np.isfinite(cmd.qd).all() and np.isfinite(cmd.q_ref).all()
+        if not finite or (ff is not None and not np.isfinite(ff).all()):
+            self.fault = f"{self.name}: non-finite command refused; holding"
+            self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
+            return
+        self._cmd = cmd
+
+    def load_excess_B(self) -> np.ndarray | None:
+        """The squeeze on this robot (base axes): the internal force in its wrist load, from the
+        wrist force sensors of every robot holding the same object; ``None`` when it holds nothing.
+
+        Internal moments are left out: they come from the wrist's own compliance, and
+        yielding to them would let the held object's orientation wander."""
+        if self.wrist is None:
+            return None
+        d = -self.wrist()
+        return np.concatenate([self._R_BW @ d[:3], np.zeros(3)])
+
+    # -- the simulator side ------------------------------------------------------
+    def read(self) -> None:
+        states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
+        q = np.array([s[0] for s in states])
+        qd = np.array([s[1] for s in states])
+        self._state = JointState(q, qd)
+
+    def servo_torque(self, dt_s: float) -> np.ndarray:
+        """The torque for this step, clipped at the joints' effort limits."""
+        m, q, qd = self.model, self._state.q, self._state.qd
+        cmd = self._cmd
+        q_ref = np.minimum(np.maximum(cmd.q_ref, m.q_min), m.q_max)
+        self._integral += dt_s * (q_ref - q)
+        tau = pin.computeGeneralizedGravity(m.model, m.data, q) + self._K_d * (cmd.qd - qd)
+        tau += self._K_i * self._integral
+        if cmd.tau_ff is not None:
+            tau += cmd.tau_ff
+        if self.wrench_ff_W.any():
+            J = pin.computeFrameJacobian(m.model, m.data, q, m.tool_id, _LWA)
+            R = self._R_BW
+            h = np.concatenate([R @ self.wrench_ff_W[:3], R @ self.wrench_ff_W[3:]])
+            tau += J.T @ h
+        self.tau = np.minimum(np.maximum(tau, -m.effort), m.effort)
+        return self.tau
+
+    def apply(self, dt_s: float) -> None:
+        pb.setJointMotorControlArray(
+            self.body,
+            self.joint_ids,
+            pb.TORQUE_CONTROL,
+            forces=self.servo_torque(dt_s).tolist(),
+            physicsClientId=self._client,
+        )
+
+    def tool_pose_W(self) -> pin.SE3:
+        """The tool frame in the world, as pybullet has it."""
+        st = pb.getLinkState(
+            self.body, self.tool_link, computeForwardKinematics=True, physicsClientId=self._client
+        )
+        return pin.SE3(_rotation(st[5]), np.array(st[4]))
+
+    def hold_here(self) -> None:
+        """Command a hold at the present joints and forget the servo's integral."""
+        self._integral[:] = 0.0
+        self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
+
+
+def _rotation(quat_xyzw) -> np.ndarray:
+    return np.array(pb.getMatrixFromQuaternion(quat_xyzw)).reshape(3, 3)

@@ -1,0 +1,255 @@
+"""The pybullet work cell: robots, objects, grasps, one fixed 1 ms step."""
+
+from __future__ import annotations
+
+import tempfile
+from enum import Enum
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pybullet as pb
+
+from smart.errors import GraspError, SimError, UnknownNameError
+from smart.events import Event, EventKind
+from smart.grasp_matrix import internal_wrench, payload_shares
+from smart.kinematics import RobotModel
+from smart.robots import CATALOG, to_urdf
+from smart.sim.cell import CellSpec, RobotPlacement
+from smart.sim.grasp import Grasp, GripSpec
+from smart.sim.objects import BoxSpec, SimObject
+from smart.sim.servo import ServoGains
+from smart.sim.sim_robot import SimRobot
+
+
+class Mode(Enum):
+    DIRECT = "direct"
+    GUI = "gui"
+
+
+class World:
+    """One simulated cell.  ``step()`` applies every robot's servo torque, advances the
+    physics by ``dt_s`` and reads the joints back; grasps that slip are let go
+    and reported in ``events``.
+
+    Deterministic in ``DIRECT`` mode: the same calls in the same order give
+    bit-identical runs.  Use it as a context manager, or call ``close()``.
+    """
+
+    def __init__(
+        self,
+        cell: CellSpec,
+        *,
+        mode: Mode = Mode.DIRECT,
+        dt_s: float = 1e-3,
+        payload_feedforward: bool = True,
+        servo_ratio: float = 0.1,
+    ) -> None:
+        self.cell = cell
+        self.dt_s = dt_s
+        self.t_s = 0.0
+        self.tick = 0
+        self.payload_feedforward = payload_feedforward
+        self.events: list[Event] = []
+        self.client = pb.connect(pb.GUI if mode is Mode.GUI else pb.DIRECT)
+        if self.client < 0:
+            raise SimError(f"pybullet could not open a {mode.value} connection (no display for GUI?)")
+        self._tmp = tempfile.TemporaryDirectory(prefix="smart-cell-")
+        c = self.client
+        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=dt_s, numSolverIterations=50, deterministicOverlappingPairs=1, physicsClientId=c
+        )
+        floor = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+        self.floor = pb.createMultiBody(0.0, floor, physicsClientId=c)
+        self.robots: dict[str, SimRobot] = {}
+        self.objects: dict[str, SimObject] = {}
+        self.grasps: dict[str, Grasp] = {}
+        self._internal_key: tuple[str, int] | None = None
+        self._internal: dict[str, np.ndarray] = {}
+        for placement in cell.robots:
+            self.robots[placement.name] = self._load_robot(placement, servo_ratio)
+        for obstacle in cell.obstacles:
+            self.add_object(obstacle)
+
+    # -- building -------------------------------------------------------------
+    def _load_robot(self, placement: RobotPlacement, servo_ratio: float) -> SimRobot:
+        spec = CATALOG[placement.model]()
+        urdf = to_urdf(spec)
+        path = Path(self._tmp.name) / f"{placement.name}.urdf"
+        path.write_text(urdf)
+        X = placement.X_W_B
+        c = self.client
+        body = pb.loadURDF(
+            str(path),
+            X.translation.tolist(),
+            pin.Quaternion(X.rotation).coeffs().tolist(),
+            useFixedBase=True,
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=c,
+        )
+        joint_ids, tool_link = [], -1
+        for j in range(pb.getNumJoints(body, physicsClientId=c)):
+            info = pb.getJointInfo(body, j, physicsClientId=c)
+            if info[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC):
+                joint_ids.append(j)
+            if info[12].decode() == spec.tool_frame:
+                tool_link = j
+            pb.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        model = RobotModel(urdf, spec.tool_frame, placement.name)
+        q0 = np.array(placement.q0) if placement.q0 is not None else spec.home_q()
+        if q0.shape != (model.dof,) or not model.within_limits(q0):
+            raise SimError(f"robot '{placement.name}': start joints {np.round(q0, 4)} outside its limits")
+        for j, qj in zip(joint_ids, q0, strict=True):
+            pb.resetJointState(body, j, float(qj), 0.0, physicsClientId=c)
+        pb.setJointMotorControlArray(
+            body, joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * len(joint_ids), physicsClientId=c
+        )
+        gains = ServoGains.sized(model, q0, self.dt_s, ratio=servo_ratio)
+        return SimRobot(placement.name, model, body, joint_ids, tool_link, X, gains, c)
+
+    def add_object(self, spec: BoxSpec) -> SimObject:
+        if spec.name in self.objects or spec.name in self.robots:
+            raise SimError(f"the cell already has something named '{spec.name}'")
+        obj = SimObject(spec, self.client)
+        self.objects[spec.name] = obj
+        return obj
+
+    def robot(self, name: str) -> SimRobot:
+        if name not in self.robots:
+            raise UnknownNameError("robot", name, self.robots)
+        return self.robots[name]
+
+    def object(self, name: str) -> SimObject:
+        if name not in self.objects:
+            raise UnknownNameError("object", name, self.objects)
+        return self.objects[name]
+
+    def reset_joints(self, robot: str, q: np.ndarray) -> None:
+        """Teleport ``robot`` to joints ``q`` at rest (setting up a scene, never during a run)."""
+        r = self.robot(robot)
+        if robot in self.grasps:
+            raise SimError(
+                f"{robot} holds '{self.grasps[robot].obj.name}': release it before moving it by hand"
+            )
+        for j, qj in zip(r.joint_ids, q, strict=True):
+            pb.resetJointState(r.body, j, float(qj), 0.0, physicsClientId=self.client)
+        r.read()
+        r.hold_here()
+
+    def limit_joint(
+        self, robot: str, joint: str, lower: float | None = None, upper: float | None = None
+    ) -> None:
+        """Narrow a joint's software limits (rad or m): what the controller respects, inside
+        the hard stops of the URDF, which pybullet keeps."""
+        m = self.robot(robot).model
+        if joint not in m.joint_names:
+            raise UnknownNameError(f"joint of {robot}", joint, m.joint_names)
+        j = m.joint_names.index(joint)
+        lo = m.q_min[j] if lower is None else max(lower, m.q_min[j])
+        hi = m.q_max[j] if upper is None else min(upper, m.q_max[j])
+        if not lo < hi:
+            raise SimError(f"{robot} joint {joint}: empty range [{lo:.4f}, {hi:.4f}]")
+        m.q_min[j], m.q_max[j] = lo, hi
+
+    # -- grasping -------------------------------------------------------------
+    def grasp(self, robot: str, obj: str, grasp: str, grip: GripSpec = GripSpec()) -> Grasp:
+        """Close ``robot``'s gripper on ``obj`` at its named grasp point; `GraspError` if out of reach."""
+        if robot in self.grasps:
+            raise GraspError(f"{robot} already holds '{self.grasps[robot].obj.name}'; release it first")
+        g = Grasp(self.robot(robot), self.object(obj), grasp, grip, self.client)
+        self.grasps[robot] = g
+        self._internal_key = None
+        g.robot.wrist = lambda: self.internal_wrench_W(robot)
+        self._event(EventKind.GRASPED, robot, f"{robot} grasped {obj} at {grasp}")
+        return g
+
+    def release(self, robot: str, why: EventKind = EventKind.RELEASED) -> None:
+        g = self.grasps.pop(robot, None)
+        if g is None:
+            return
+        g.release()
+        self._internal_key = None
+        g.robot.wrench_ff_W = np.zeros(6)
+        g.robot.wrist = None
+        verb = "slipped off" if why is EventKind.SLIP else "released"
+        self._event(why, robot, f"{robot} {verb} {g.obj.name}")
+
+    def holders(self, obj: str) -> list[Grasp]:
+        return [g for g in self.grasps.values() if g.obj.name == obj]
+
+    def internal_wrenches_W(self, obj: str) -> dict[str, np.ndarray]:
+        """Per holder, the part of its wrench on ``obj`` that only squeezes (world axes, at its grasp).
+
+        Computed once a tick from every holder's wrist sensor; zero with a single holder.
+        """
+        key = (obj, self.tick)
+        if self._internal_key != key:
+            held = self.holders(obj)
+            if len(held) < 2:
+                self._internal = {g.robot.name: np.zeros(6) for g in held}
+            else:
+                X = self.object(obj).pose_W()
+                points = np.array([(X * g.X_obj_tool).translation for g in held])
+                wrenches = np.array([g.wrench_on_object_W() for g in held])
+                parts = internal_wrench(points, wrenches, X.translation)
+                self._internal = {g.robot.name: w for g, w in zip(held, parts, strict=True)}
+            self._internal_key = key
+        return self._internal
+
+    def internal_wrench_W(self, robot: str) -> np.ndarray:
+        g = self.grasps[robot]
+        return self.internal_wrenches_W(g.obj.name)[robot]
+
+    def internal_force_N(self, obj: str) -> float:
+        """The largest internal force at any grasp of ``obj`` (0 with fewer than two holders)."""
+        parts = self.internal_wrenches_W(obj)
+        return max((float(np.linalg.norm(w[:3])) for w in parts.values()), default=0.0)
+
+    # -- running --------------------------------------------------------------
+    def step(self) -> None:
+        if self.payload_feedforward:
+            self._share_payloads()
+        for r in self.robots.values():
+            r.apply(self.dt_s)
+        pb.stepSimulation(physicsClientId=self.client)
+        for r in self.robots.values():
+            r.read()
+            if r.fault:
+                self._event(EventKind.FAULT, r.name, r.fault)
+                r.fault = ""
+        self.tick += 1
+        self.t_s = self.tick * self.dt_s
+        for name, g in list(self.grasps.items()):
+            if g.slipped():
+                self.release(name, EventKind.SLIP)
+
+    def _share_payloads(self) -> None:
+        by_object: dict[str, list[Grasp]] = {}
+        for g in self.grasps.values():
+            by_object.setdefault(g.obj.name, []).append(g)
+        for name, held in by_object.items():
+            X = self.objects[name].pose_W()
+            points = np.array([(X * g.X_obj_tool).translation for g in held])
+            shares = payload_shares(points, X.translation, self.objects[name].spec.mass_kg)
+            for g, h in zip(held, shares, strict=True):
+                g.robot.wrench_ff_W = h
+
+    def _event(self, kind: EventKind, source: str, message: str) -> None:
+        self.events.append(Event(kind, source, self.t_s, message))
+
+    def drain_events(self) -> list[Event]:
+        out, self.events = self.events, []
+        return out
+
+    def close(self) -> None:
+        if self.client >= 0:
+            pb.disconnect(physicsClientId=self.client)
+            self.client = -1
+            self._tmp.cleanup()
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
