@@ -37,7 +37,9 @@ class NaivePaths:
         self.dt_s = dt_s
         self._gain, self._max, self._limit_gain = drift_gain_per_s, drift_max, limit_gain_per_s
         ticks = round(path.duration_s / dt_s) + 1
-        self.q_paths = [self._ik_path(r, g, X_W_B, path, ticks) for r, g, X_W_B in zip(robots, grasps, bases)]
+        self.q_paths = [
+            self._ik_path(r, g, X_W_B, path, ticks) for r, g, X_W_B in zip(robots, grasps, bases, strict=True)
+        ]
         self.qd_paths = [np.gradient(qp, dt_s, axis=0) for qp in self.q_paths]
         self.tick = 0
 
@@ -55,7 +57,7 @@ class NaivePaths:
         """Command every robot for this tick (then step the world)."""
         k = min(self.tick, len(self.q_paths[0]) - 1)
         moving = self.tick < len(self.q_paths[0])
-        for r, qp, qdp in zip(self.robots, self.q_paths, self.qd_paths):
+        for r, qp, qdp in zip(self.robots, self.q_paths, self.qd_paths, strict=True):
             m, q = r.model, r.measure().q
             q_ref = qp[k]
             qd = (qdp[k] if moving else 0.0) + clip(self._gain * (q_ref - q), -self._max, self._max)

@@ -153,11 +153,11 @@ class World:
         m.q_min[j], m.q_max[j] = lo, hi
 
     # -- grasping -------------------------------------------------------------
-    def grasp(self, robot: str, obj: str, grasp: str, grip: GripSpec = GripSpec()) -> Grasp:
+    def grasp(self, robot: str, obj: str, grasp: str, grip: GripSpec | None = None) -> Grasp:
         """Close ``robot``'s gripper on ``obj`` at its named grasp point; `GraspError` if out of reach."""
         if robot in self.grasps:
             raise GraspError(f"{robot} already holds '{self.grasps[robot].obj.name}'; release it first")
-        g = Grasp(self.robot(robot), self.object(obj), grasp, grip, self.client)
+        g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client)
         self.grasps[robot] = g
         self._internal_key = None
         g.robot.wrist = lambda: self.internal_wrench_W(robot)
