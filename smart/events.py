@@ -18,6 +18,7 @@ class EventKind(Enum):
     GRASPED = "grasped"  # a gripper closed on its grasp point
     RELEASED = "released"  # a gripper let go
     SLIP = "slip"  # a grasp was overstressed and let go
+    CLEARANCE = "clearance"  # two robots were held apart at their clearance
 
 
 @dataclass(frozen=True)

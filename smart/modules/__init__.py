@@ -8,6 +8,7 @@ from smart.modules.path import Path, PathConstants
 from smart.modules.raw_delay import RawDelay, RawDelayConstants
 from smart.modules.robot_joints import RobotJoints, RobotJointsConstants
 from smart.modules.robot_kin import RobotKin, RobotKinConstants, joint_impedance
+from smart.modules.runway import Runway, RunwayConstants
 from smart.modules.wall import Wall, WallConstants
 
 __all__ = [
@@ -27,6 +28,8 @@ __all__ = [
     "RobotJointsConstants",
     "RobotKin",
     "RobotKinConstants",
+    "Runway",
+    "RunwayConstants",
     "Wall",
     "WallConstants",
     "joint_impedance",

@@ -74,7 +74,7 @@ class RobotJoints(Module):
             np.array(constants.B_joint),
         )
         m = robot.model
-        self._q_min, self._q_max, self._qd_max = m.q_min, m.q_max, m.qd_max
+        self._q_min, self._q_max, self._qd_max = m.q_min.copy(), m.q_max.copy(), m.qd_max
         self._a_prev = np.zeros(n)
         self._qd_w_prev = np.zeros(n)
         self._opposing_prev = np.zeros(n)
@@ -175,6 +175,13 @@ class RobotJoints(Module):
             f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
             float(q[j]),
         )
+
+    def restrict(self, joint: int, lower: float, upper: float) -> None:
+        """Limits for this tick inside the robot's own (e.g. where another robot is): the soft
+        limit and the passive clamp then hold the joint there, reflecting what pushes past."""
+        m = self.robot.model
+        self._q_min[joint] = min(max(lower, m.q_min[joint]), m.q_max[joint])
+        self._q_max[joint] = max(min(upper, m.q_max[joint]), self._q_min[joint])
 
     def _admittance(self, q: np.ndarray, dt_s: float) -> np.ndarray:
         """The reference offset that yields to the sensed excess wrist load (zero without one)."""
