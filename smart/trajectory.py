@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from enum import Enum
 
 import numpy as np
@@ -47,14 +48,23 @@ class PoseTrajectory:
         if not self.duration_s > 0:
             raise ValueError(f"trajectory duration must be positive, got {self.duration_s} s")
 
+    @cached_property
+    def _geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Start position and rotation, the straight move, the rotation vector (constant)."""
+        p0, R0 = self.X0.translation, self.X0.rotation
+        return p0, R0, self.X1.translation - p0, pin.log3(self.X1.rotation @ R0.T)
+
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         """Pose and twist ``[v; ω]`` (world axes) at ``t_s`` after the start."""
         s, ds = timing_profile(self.timing, t_s / self.duration_s)
-        dp = self.X1.translation - self.X0.translation
-        w = pin.log3(self.X1.rotation @ self.X0.rotation.T)
-        X = pin.SE3(pin.exp3(s * w) @ self.X0.rotation, self.X0.translation + s * dp)
+        p0, R0, dp, w = self._geometry
         rate = ds / self.duration_s
-        return X, np.concatenate([rate * dp, rate * w])
+        V = np.empty(6)
+        V[:3] = rate * dp
+        V[3:] = rate * w
+        if s == 0.0:
+            return pin.SE3(R0, p0), V
+        return pin.SE3(pin.exp3(s * w) @ R0, p0 + s * dp), V
 
 
 @dataclass(frozen=True)

@@ -70,7 +70,8 @@ class RobotKin(Module):
             PortSpec("joint", n, Role.DOWN, Space.JOINT, "joint velocities/torques"),
             np.array(constants.B_joint),
         )
-        self._I = np.eye(n)
+        self._n = n
+        self._rhs = np.zeros((6, 2))
         self.J = np.zeros((6, n))
         self._handover = Handover()
         self._a1_prev: np.ndarray | None = None
@@ -100,15 +101,19 @@ class RobotKin(Module):
         X, J = self.model.fk_jacobian(q)
         self.J = J
         Jn = self._Wt * J * self._Wj_inv
-        JtJ = Jn.T @ Jn
+        JnT = Jn.T
+        M = JnT @ Jn
+        M.flat[:: self._n + 1] += 1.0
         a1, a2 = self._blended(self.task.a, dt_s), self.joint.a
-        rhs = 2.0 * (Jn.T @ a1) - (JtJ @ a2 - a2)
-        b2 = _ul.solve1(self._I + JtJ, rhs)
-        self.joint.b[:] = b2
-        self.task.b[:] = Jn @ (a2 + b2) - a1
+        # b₂ = (I + J̃ᵀJ̃)⁻¹(2J̃ᵀa₁ − (J̃ᵀJ̃ − I)a₂) = 2y − a₂ with y = (I + J̃ᵀJ̃)⁻¹(J̃ᵀa₁ + a₂)
+        y2 = 2.0 * _ul.solve1(M, JnT @ a1 + a2)
+        np.subtract(y2, a2, out=self.joint.b)
+        np.subtract(Jn @ y2, a1, out=self.task.b)
         ref = self.task.fwd.value
         if ref is not None:
-            rhs = np.stack([pose_error(ref.x, X), ref.v], axis=1)
+            rhs = self._rhs
+            rhs[:, 0] = pose_error(ref.x, X)
+            rhs[:, 1] = ref.v
             step = self._dls(J, rhs)
             q_ref = q + step[:, 0]
             over = (q_ref > self.model.q_max) | (q_ref < self.model.q_min)

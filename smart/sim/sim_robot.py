@@ -54,6 +54,7 @@ class SimRobot:
         self.tau = np.zeros(n)
         self.fault = ""
         self._R_BW = X_W_B.rotation.T
+        self._R6_BW = np.kron(np.eye(2), self._R_BW)
         model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
         self.read()
         self.hold_here()
@@ -93,19 +94,25 @@ class SimRobot:
         """The torque for this step, clipped at the joints' effort limits."""
         m, q, qd = self.model, self._state.q, self._state.qd
         cmd = self._cmd
-        q_ref = np.minimum(np.maximum(cmd.q_ref, m.q_min), m.q_max)
-        self._integral += dt_s * (q_ref - q)
-        tau = pin.computeGeneralizedGravity(m.model, m.data, q) + self._K_d * (cmd.qd - qd)
-        tau += self._K_i * self._integral
+        self._integral += dt_s * (np.minimum(np.maximum(cmd.q_ref, m.q_min), m.q_max) - q)
+        tau = pin.computeGeneralizedGravity(m.model, m.data, q)
+        tau += self._K_d * (cmd.qd - qd) + self._K_i * self._integral
         if cmd.tau_ff is not None:
             tau += cmd.tau_ff
-        if self.wrench_ff_W.any():
+        if self._ff_active:
             J = pin.computeFrameJacobian(m.model, m.data, q, m.tool_id, _LWA)
-            R = self._R_BW
-            h = np.concatenate([R @ self.wrench_ff_W[:3], R @ self.wrench_ff_W[3:]])
-            tau += J.T @ h
+            tau += J.T @ (self._R6_BW @ self.wrench_ff_W)
         self.tau = np.minimum(np.maximum(tau, -m.effort), m.effort)
         return self.tau
+
+    @property
+    def wrench_ff_W(self) -> np.ndarray:
+        return self._wrench_ff_W
+
+    @wrench_ff_W.setter
+    def wrench_ff_W(self, w: np.ndarray) -> None:
+        self._wrench_ff_W = np.asarray(w, dtype=float)
+        self._ff_active = bool(self._wrench_ff_W.any())
 
     def apply(self, dt_s: float) -> None:
         pb.setJointMotorControlArray(

@@ -50,6 +50,7 @@ class World:
         self.t_s = 0.0
         self.tick = 0
         self.payload_feedforward = payload_feedforward
+        self.check_every = 5
         self.events: list[Event] = []
         self.client = pb.connect(pb.GUI if mode is Mode.GUI else pb.DIRECT)
         if self.client < 0:
@@ -192,7 +193,7 @@ class World:
                 X = self.object(obj).pose_W()
                 points = np.array([(X * g.X_obj_tool).translation for g in held])
                 wrenches = np.array([g.wrench_on_object_W() for g in held])
-                parts = internal_wrench(points, wrenches, X.translation)
+                parts = internal_wrench(points, wrenches)
                 self._internal = {g.robot.name: w for g, w in zip(held, parts, strict=True)}
             self._internal_key = key
         return self._internal
@@ -208,7 +209,10 @@ class World:
 
     # -- running --------------------------------------------------------------
     def step(self) -> None:
-        if self.payload_feedforward:
+        """One physics step.  Payload shares are refreshed and slips checked every
+        ``check_every`` ticks (5 ms): the geometry moves slowly, a slip is seen within that."""
+        checking = self.tick % self.check_every == 0
+        if self.payload_feedforward and checking:
             self._share_payloads()
         for r in self.robots.values():
             r.apply(self.dt_s)
@@ -220,9 +224,10 @@ class World:
                 r.fault = ""
         self.tick += 1
         self.t_s = self.tick * self.dt_s
-        for name, g in list(self.grasps.items()):
-            if g.slipped():
-                self.release(name, EventKind.SLIP)
+        if checking:
+            for name, g in list(self.grasps.items()):
+                if g.slipped():
+                    self.release(name, EventKind.SLIP)
 
     def _share_payloads(self) -> None:
         by_object: dict[str, list[Grasp]] = {}
