@@ -24,6 +24,8 @@ from smart.modules import (
     RobotJointsConstants,
     RobotKin,
     RobotKinConstants,
+    Runway,
+    RunwayConstants,
     Wall,
     WallConstants,
     joint_impedance,
@@ -41,6 +43,8 @@ def _examples() -> list[Module]:
     Bj = joint_impedance(robot.model, robot.q, 200.0, 10.0)
     B6 = tuple(task_impedance(200.0, 10.0))
     grasp = pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.45, 0.0, 0.0]))
+    joints = RobotJoints("robot_joints", robot, RobotJointsConstants(Bj))
+    gantry = RobotJoints("gantry_joints", robot, RobotJointsConstants(Bj))
     makers: list[Callable[[], Module]] = [
         lambda: Path("path", PathConstants(B6), target=pin.SE3.Identity(), duration_s=1.0),
         lambda: Hold("hold", HoldConstants(B6)),
@@ -48,7 +52,8 @@ def _examples() -> list[Module]:
         lambda: FrameChange("frame", FrameChangeConstants(pin.SE3.Identity())),
         lambda: DualKin("dual_kin", DualKinConstants(g_n=grasp, g_t=grasp.inverse())),
         lambda: RobotKin("robot_kin", robot, RobotKinConstants(Bj)),
-        lambda: RobotJoints("robot_joints", robot, RobotJointsConstants(Bj)),
+        lambda: joints,
+        lambda: Runway("runway", joints, gantry, pin.SE3.Identity(), pin.SE3.Identity(), RunwayConstants()),
         lambda: Wall("wall", WallConstants(point_m=(0, 0, 0), normal=(0, 0, 1))),
         lambda: RawDelay("raw_delay", RawDelayConstants(100)),
     ]

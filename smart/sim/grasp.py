@@ -7,10 +7,10 @@ from math import degrees
 
 import numpy as np
 import pinocchio as pin
-import pybullet as pb
 
 from smart.errors import GraspError
 from smart.sim.objects import SimObject
+from smart.sim.quiet_pybullet import pb
 from smart.sim.sim_robot import SimRobot
 
 

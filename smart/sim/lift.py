@@ -7,6 +7,7 @@ come from one scenario.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -162,8 +163,16 @@ class Lift:
         bases = [self.believed_base(n) for n in self.plan.robots]
         return NaivePaths(robots, grasps, bases, self.path(), self.world.dt_s)
 
-    def run(self, seconds: float | None = None, naive: NaivePaths | None = None) -> LiftReport:
-        """Step the network (or the ``naive`` baseline) and physics together; measure every tick."""
+    def run(
+        self,
+        seconds: float | None = None,
+        naive: NaivePaths | None = None,
+        progress: Callable[[float, float], None] | None = None,
+    ) -> LiftReport:
+        """Step the network (or the ``naive`` baseline) and physics together; measure every tick.
+
+        ``progress(t_s, total_s)`` is called every 100 ms of simulated time.
+        """
         p = self.plan
         ticks = round((seconds if seconds is not None else p.duration_s + p.settle_s) / self.world.dt_s)
         internal, tracking, grasp_err = np.zeros(ticks), np.zeros(ticks), np.zeros(ticks)
@@ -183,6 +192,8 @@ class Lift:
             net_s += t1 - t0
             phys_s += t2 - t1
             internal[i] = self.world.internal_force_N("beam")
+            if progress is not None and (i % 100 == 99 or i == ticks - 1):
+                progress(self.world.t_s, ticks * self.world.dt_s)
             tracking[i], grasp_err[i] = self._errors()
         wall = clock() - start
         events += self.world.drain_events()

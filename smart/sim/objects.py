@@ -6,9 +6,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
-import pybullet as pb
 
 from smart.errors import SimError
+from smart.sim.quiet_pybullet import pb
 
 
 @dataclass(frozen=True)

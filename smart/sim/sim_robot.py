@@ -6,10 +6,10 @@ from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
-import pybullet as pb
 
 from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointState
+from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

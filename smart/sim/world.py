@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import pybullet as pb
 
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
@@ -18,6 +17,7 @@ from smart.robots import CATALOG, to_urdf
 from smart.sim.cell import CellSpec, RobotPlacement
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.objects import BoxSpec, SimObject
+from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 

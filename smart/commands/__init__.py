@@ -1,0 +1,1 @@
+"""The subcommands of `smart`, one per file; each exposes ``add_parser(sub)``."""
