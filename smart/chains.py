@@ -97,9 +97,13 @@ def autonomous(
     Z: Impedances = Impedances(),
     kbi: KbiConstants | None = None,
     tail: tuple[RobotKin, RobotJoints] | None = None,
+    name: str | None = None,
 ) -> Chain:
-    """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates."""
-    n = arm.name
+    """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates.
+
+    The head's modules are named after ``name`` (default: the robot's name).
+    """
+    n = name or arm.name
     path, k = _head(
         n,
         Z,

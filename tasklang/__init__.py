@@ -1,3 +1,30 @@
-"""The ``.task`` language (Lark grammar, AST, checks).  Not built yet: see the project issues."""
+"""The ``.task`` language: a Lark grammar, a syntax tree, checks, and the compiled `Program`.
 
-__all__: list[str] = []
+program = load("job.task")   # parse + check; raises TaskError with located diagnostics
+"""
+
+from pathlib import Path
+
+from tasklang.checker import check
+from tasklang.errors import Diagnostic, TaskCheckError, TaskError, TaskFileError, TaskSyntaxError
+from tasklang.parser import parse, read_source
+from tasklang.program import Program
+
+
+def load(path: str | Path) -> Program:
+    """Read, parse and check a ``.task`` file."""
+    return check(parse(read_source(path), str(path)))
+
+
+__all__ = [
+    "Diagnostic",
+    "Program",
+    "TaskCheckError",
+    "TaskError",
+    "TaskFileError",
+    "TaskSyntaxError",
+    "check",
+    "load",
+    "parse",
+    "read_source",
+]

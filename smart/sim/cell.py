@@ -78,14 +78,17 @@ def sandia() -> CellSpec:
 
     The PUMAs face each other across the table (2.6 m apart); the runway (8 m,
     along world x) is 3.5 m up, so either gantry reaches the table from above.
-    The PUMA 560 stands at the table's side; it is optional.
+    The PUMA 560 stands at the table's side; it is optional.  The PUMA 760s
+    start ready above the table's ends (tools 1.25 m up, pointing down), clear
+    of anything placed on it.
     """
     X_W_table = pin.SE3(np.eye(3), np.array([1.3, 0.19, 0.4]))
     table = BoxSpec("table", (0.6, 0.6, 0.8), 0.0, X_W_table, rgba=(0.5, 0.5, 0.55, 1.0))
+    ready = (0.0, -1.1157, -0.1084, 0.0, 1.2241, 0.0)  # tool 0.85 m out, 1.25 m up, pointing down
     robots = (
-        RobotPlacement("puma_a", "puma760", pin.SE3.Identity()),
-        RobotPlacement("puma_b", "puma760", pin.SE3(_rotz(pi), np.array([2.6, 0.38, 0.0]))),
-        RobotPlacement("par_a", "par6", RUNWAY_ORIGIN, (3.3, 2.0, 1.3, 0.0, 0.0, 0.0)),
+        RobotPlacement("puma_a", "puma760", pin.SE3.Identity(), ready),
+        RobotPlacement("puma_b", "puma760", pin.SE3(_rotz(pi), np.array([2.6, 0.38, 0.0])), ready),
+        RobotPlacement("par_a", "par6", RUNWAY_ORIGIN, (3.3, 2.0, 0.9, 0.0, 0.0, 0.0)),
         RobotPlacement("par_b", "par6", RUNWAY_ORIGIN, (7.0, 2.0, 0.5, 0.0, 0.0, 0.0)),
         RobotPlacement(
             "puma_560",

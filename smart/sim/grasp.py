@@ -32,7 +32,9 @@ class GripSpec:
 class Grasp:
     """A robot's tool welded to an object at the tool's present pose (zero initial error)."""
 
-    def __init__(self, robot: SimRobot, obj: SimObject, grasp: str, grip: GripSpec, client: int) -> None:
+    def __init__(
+        self, robot: SimRobot, obj: SimObject, grasp: str, grip: GripSpec, client: int, t_s: float = 0.0
+    ) -> None:
         X_tool = robot.tool_pose_W()
         X_goal = obj.grasp_W(grasp)
         err_m, err_deg = _distance(X_tool, X_goal)
@@ -42,6 +44,7 @@ class Grasp:
                 f"{err_deg:.1f}° away (tolerance {grip.tolerance_m * 1e3:.1f} mm, {grip.tolerance_deg:.1f}°)"
             )
         self.robot, self.obj, self.grasp, self.grip = robot, obj, grasp, grip
+        self.t_s = t_s  # when it closed
         self._client = client
         self.X_obj_tool = obj.pose_W().actInv(X_tool)  # the weld, in the object frame
         q = pin.Quaternion(self.X_obj_tool.rotation).coeffs()

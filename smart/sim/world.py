@@ -21,6 +21,8 @@ from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
+PAYLOAD_RAMP_S = 0.05
+
 
 class Mode(Enum):
     DIRECT = "direct"
@@ -114,6 +116,10 @@ class World:
             raise SimError(f"the cell already has something named '{spec.name}'")
         obj = SimObject(spec, self.client)
         self.objects[spec.name] = obj
+        if spec.mass_kg > 0:  # an open gripper closes around a part: its fingers never push it
+            for r in self.robots.values():
+                for link in (r.joint_ids[-1], r.tool_link):
+                    pb.setCollisionFilterPair(r.body, obj.body, link, -1, 0, physicsClientId=self.client)
         return obj
 
     def robot(self, name: str) -> SimRobot:
@@ -158,7 +164,7 @@ class World:
         """Close ``robot``'s gripper on ``obj`` at its named grasp point; `GraspError` if out of reach."""
         if robot in self.grasps:
             raise GraspError(f"{robot} already holds '{self.grasps[robot].obj.name}'; release it first")
-        g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client)
+        g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client, self.t_s)
         self.grasps[robot] = g
         self._internal_key = None
         g.robot.wrist = lambda: self.internal_wrench_W(robot)
@@ -171,6 +177,10 @@ class World:
             return
         g.release()
         self._internal_key = None
+        r = g.robot
+        for link in range(-1, pb.getNumJoints(r.body, physicsClientId=self.client)):
+            if link not in (r.joint_ids[-1], r.tool_link):  # the arm touches the part again
+                pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
         g.robot.wrench_ff_W = np.zeros(6)
         g.robot.wrist = None
         verb = "slipped off" if why is EventKind.SLIP else "released"
@@ -237,8 +247,11 @@ class World:
             X = self.objects[name].pose_W()
             points = np.array([(X * g.X_obj_tool).translation for g in held])
             shares = payload_shares(points, X.translation, self.objects[name].spec.mass_kg)
+            # Taken up over PAYLOAD_RAMP_S after the last grip closed: a part resting on a table
+            # is not yanked up by the weight it does not yet hang with.
+            ramp = min(1.0, (self.t_s - max(g.t_s for g in held)) / PAYLOAD_RAMP_S)
             for g, h in zip(held, shares, strict=True):
-                g.robot.wrench_ff_W = h
+                g.robot.wrench_ff_W = ramp * h
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))

@@ -1,4 +1,4 @@
-"""The `smart` command: show cells and modules, run the demo, measure speed."""
+"""The `smart` command: run and check tasks, show cells and modules, measure speed."""
 
 from __future__ import annotations
 
@@ -8,16 +8,19 @@ from collections.abc import Sequence
 
 from smart.commands import bench, cell, demo, modules
 from smart.errors import SmartError
+from tasks.commands import check, graph
+from tasks.commands import run as run_cmd
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="smart",
-        description="smart-tasks: command several industrial robots from one network of passive "
-        "SMART modules (wave variables, DUAL-KIN for robots that hold one object).",
+        description="smart-tasks: command several industrial robots from a .task file. Each state's "
+        "behaviours become a network of passive SMART modules (wave variables; DUAL-KIN for robots "
+        "that hold one object), rebuilt at run time on the simulated Sandia cell.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for command in (demo, cell, modules, bench):
+    for command in (run_cmd, check, graph, demo, cell, modules, bench):
         command.add_parser(sub)
     return parser
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from smart.cli import main
+from tasks.cli import main
 
 
 def test_modules_lists_every_module_with_ports_and_constants(capsys):
@@ -37,7 +37,7 @@ def test_bad_arguments_exit_two_with_a_message_and_no_traceback():
         (["cell", "lab"], "invalid choice: 'lab'"),
     ]
     for argv, message in cases:
-        r = subprocess.run([sys.executable, "-m", "smart.cli", *argv], capture_output=True, text=True)
+        r = subprocess.run([sys.executable, "-m", "tasks.cli", *argv], capture_output=True, text=True)
         assert r.returncode == 2, argv
         assert message in r.stderr
         assert "Traceback" not in r.stderr

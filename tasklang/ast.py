@@ -1,0 +1,211 @@
+"""The syntax tree of a ``.task`` file: frozen dataclasses, each with its source position."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Pos:
+    line: int
+    column: int
+
+
+@dataclass(frozen=True)
+class Quantity:
+    value: float
+    unit: str | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Vector:
+    x: Quantity
+    y: Quantity
+    z: Quantity
+    unit: str | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class WorldPose:
+    """A position in the world, the tool's facing (``down`` unless ``up``) and a yaw."""
+
+    at: Vector
+    facing: str | None
+    yaw: Quantity | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class RelativePose:
+    """``obj.grip`` (a grasp point) or ``pose`` (a named pose), optionally ``above`` it."""
+
+    name: str
+    part: str | None
+    above: Quantity | None
+    pos: Pos
+
+
+Pose = WorldPose | RelativePose
+
+
+@dataclass(frozen=True)
+class GripPoint:
+    name: str
+    at: Vector
+    facing: str | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class ObjectDecl:
+    name: str
+    size: tuple[Quantity, Quantity, Quantity] | None
+    mass: Quantity | None
+    at: Vector | None
+    yaw: Quantity | None
+    grips: tuple[GripPoint, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class PoseDecl:
+    name: str
+    pose: Pose
+    pos: Pos
+
+
+# -- behaviours ---------------------------------------------------------------
+@dataclass(frozen=True)
+class Hold:
+    actor: str  # a robot or "all"
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Move:
+    actor: str
+    target: Pose
+    duration: Quantity
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Grip:
+    robot: str
+    obj: str
+    grip: str
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Release:
+    robot: str
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    robots: tuple[str, ...]
+    obj: str
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Carry:
+    obj: str
+    target: Pose
+    duration: Quantity
+    pos: Pos
+
+
+Behaviour = Hold | Move | Grip | Release | Coordinate | Carry
+
+
+# -- conditions -----------------------------------------------------------------
+@dataclass(frozen=True)
+class Happened:
+    """``[who] event``: who is a robot, ``all``, ``any`` or None (everything in the state)."""
+
+    who: str | None
+    event: str
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class OperatorEvent:
+    name: str
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Sensor:
+    sensor: str
+    subject: str
+    compare: str
+    threshold: Quantity
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Either:
+    left: Condition
+    right: Condition
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Both:
+    left: Condition
+    right: Condition
+    pos: Pos
+
+
+Condition = Happened | OperatorEvent | Sensor | Either | Both
+
+
+@dataclass(frozen=True)
+class When:
+    condition: Condition
+    target: str
+    pos: Pos
+    target_pos: Pos
+
+
+@dataclass(frozen=True)
+class After:
+    delay: Quantity
+    target: str
+    pos: Pos
+    target_pos: Pos
+
+
+Transition = When | After
+
+
+@dataclass(frozen=True)
+class StateDecl:
+    name: str
+    initial: bool
+    final: str | None  # None, "success" or "failure"
+    behaviours: tuple[Behaviour, ...]
+    transitions: tuple[Transition, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class TaskFile:
+    path: str
+    source: str
+    name: str | None
+    title: str | None
+    cell: str | None
+    cell_pos: Pos | None
+    objects: tuple[ObjectDecl, ...]
+    poses: tuple[PoseDecl, ...]
+    states: tuple[StateDecl, ...]
+
+    def line(self, n: int) -> str:
+        lines = self.source.splitlines()
+        return lines[n - 1] if 0 < n <= len(lines) else ""

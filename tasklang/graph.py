@@ -1,0 +1,117 @@
+"""Checks on the state diagram: one initial state, reachability, ways out, who holds what."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from tasklang import ast
+from tasklang import program as prog
+from tasklang.checker import Checker
+
+Holdings = frozenset[tuple[str, str, str]]  # (robot, object, grip)
+
+
+def check_graph(c: Checker, tree: ast.TaskFile, states: dict[str, prog.State]) -> str:
+    """Report diagram errors; fill each coordinated group's grips.  Returns the initial state."""
+    decls = {d.name: d for d in tree.states}
+    initial = [d for d in tree.states if d.initial]
+    if tree.states and not initial:
+        first = tree.states[0]
+        c.error(first.pos, f"no initial state: mark where the task starts, e.g. 'initial state {first.name}'")
+    for extra in initial[1:]:
+        c.error(extra.pos, f"a second initial state '{extra.name}' (the first is '{initial[0].name}')")
+    if tree.states and not any(d.final for d in tree.states):
+        c.error(tree.states[-1].pos, "no final state: end the task with 'final state NAME { all hold }'")
+    start = initial[0].name if initial else (tree.states[0].name if tree.states else "")
+    for name, s in states.items():
+        if s.final is None and not s.transitions:
+            c.error(
+                decls[name].pos,
+                f"state '{name}' has no way out: add 'when ... -> STATE' or 'after T s -> STATE'",
+            )
+    seen = _reachable(start, states)
+    for name in states:
+        if name not in seen:
+            c.error(decls[name].pos, f"state '{name}' cannot be reached from the initial state '{start}'")
+    if start in states:
+        _holdings(c, decls, states, start)
+    return start
+
+
+def _reachable(start: str, states: dict[str, prog.State]) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        s = todo.pop()
+        if s in seen or s not in states:
+            continue
+        seen.add(s)
+        todo.extend(t.target for t in states[s].transitions)
+    return seen
+
+
+def _exit(state: prog.State, entry: Holdings) -> Holdings:
+    held = set(entry)
+    for b in state.behaviours:
+        if isinstance(b, prog.Release):
+            held = {h for h in held if h[0] != b.robot}
+        elif isinstance(b, prog.Grip):
+            held.add((b.robot, b.obj, b.grip))
+    return frozenset(held)
+
+
+def _holdings(c: Checker, decls, states: dict[str, prog.State], start: str) -> None:
+    """What each robot surely holds on entering each state (the meet over every way in)."""
+    entry: dict[str, Holdings] = {start: frozenset()}
+    changed = True
+    while changed:
+        changed = False
+        for name in list(entry):
+            out = _exit(states[name], entry[name])
+            for t in states[name].transitions:
+                if t.target not in states:
+                    continue
+                new = out if t.target not in entry else entry[t.target] & out
+                if t.target == start:
+                    new = frozenset()
+                if entry.get(t.target) != new:
+                    entry[t.target] = new
+                    changed = True
+    for name, state in states.items():
+        held = entry.get(name)
+        if held is None:
+            continue
+        filled = []
+        for b in state.behaviours:
+            if isinstance(b, prog.Grip) and any(h[0] == b.robot for h in held):
+                obj = next(h[1] for h in held if h[0] == b.robot)
+                c.error(_pos(decls[name], b), f"{b.robot} already holds '{obj}' here: release it first")
+            if isinstance(b, prog.Release) and not any(h[0] == b.robot for h in held):
+                c.error(_pos(decls[name], b), f"{b.robot} holds nothing to release in state '{name}'")
+            if isinstance(b, prog.Coordinated):
+                grips = []
+                for r in b.robots:
+                    mine = [h for h in held if h[0] == r and h[1] == b.obj]
+                    if not mine:
+                        c.error(
+                            _pos(decls[name], b),
+                            f"{r} does not hold '{b.obj}' on entering state '{name}': grip it in every "
+                            "state that leads here",
+                        )
+                        grips.append("")
+                    else:
+                        grips.append(mine[0][2])
+                b = dataclasses.replace(b, grips=tuple(grips))
+            filled.append(b)
+        states[name] = dataclasses.replace(state, behaviours=tuple(filled))
+
+
+def _pos(decl: ast.StateDecl, b: prog.Behaviour) -> ast.Pos:
+    """The source position of the behaviour ``b`` compiled from ``decl``."""
+    robot = getattr(b, "robot", None) or (b.robots[0] if isinstance(b, prog.Coordinated) else None)
+    for a in decl.behaviours:
+        actor = getattr(a, "robot", None) or getattr(a, "actor", None)
+        if isinstance(a, ast.Coordinate) and isinstance(b, prog.Coordinated) and a.obj == b.obj:
+            return a.pos
+        if actor == robot and not isinstance(a, ast.Coordinate):
+            return a.pos
+    return decl.pos

@@ -1,0 +1,266 @@
+"""Text → syntax tree, with syntax errors in words a robot programmer reads."""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib.resources import files
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, v_args
+from lark.exceptions import VisitError
+
+from tasklang import ast
+from tasklang.errors import Diagnostic, TaskFileError, TaskSyntaxError
+
+_WORDS = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "UNIT": "a unit (m, mm, deg, s, kg, N, ...)",
+    "STRING": "a quoted title",
+    "ARROW": "'->'",
+    "EVENT": "an event (done, grasped, released, slip, limit, fault)",
+    "SENSOR": "a sensor (internal_force, wrench)",
+    "COMPARE": "a comparison (>, <, >=, <=)",
+    "DIRECTION": "'down' or 'up'",
+    "OUTCOME": "'success' or 'failure'",
+    "ALL": "'all'",
+    "ANY": "'any'",
+    "$END": "the end of the file",
+}
+
+
+@cache
+def _parser() -> Lark:
+    grammar = files("tasklang").joinpath("task.lark").read_text(encoding="utf-8")
+    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False)
+
+
+def _word(terminal: str) -> str:
+    if terminal in _WORDS:
+        return _WORDS[terminal]
+    try:
+        pattern = _parser().get_terminal(terminal).pattern
+    except KeyError:
+        return terminal.lower()
+    return f"'{pattern.value}'"
+
+
+def _expected(names: set[str]) -> str:
+    words = sorted({_word(n) for n in names})
+    if len(words) > 8:
+        words = words[:8] + ["..."]
+    return ", ".join(words)
+
+
+def _syntax_message(err: UnexpectedInput, text: str) -> str:
+    expected = set(getattr(err, "expected", None) or getattr(err, "allowed", None) or ())
+    if isinstance(err, UnexpectedCharacters):
+        ch = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
+        if ch in "-=>" and "ARROW" in expected:
+            return "a transition needs '->' before its target state"
+        return f"unexpected character {ch!r}" + (f"; expected {_expected(expected)}" if expected else "")
+    at_end = getattr(err, "token", None) is not None and err.token.type == "$END"
+    if isinstance(err, UnexpectedEOF) or at_end:
+        if "RBRACE" in expected:
+            return "the file ends inside a block: a '}' is missing"
+        return f"the file ends too early; expected {_expected(expected)}"
+    token: Token = err.token
+    if "ARROW" in expected and (token.type == "NAME" or token.value.startswith("=")):
+        return f"a transition needs '->' before its target state, found {token.value!r}"
+    if expected and expected <= {"UNIT", "NUMBER"}:
+        return f"expected a number, found {token.value!r}"
+    got = f"'{token.value}'" if token.type != "NAME" else f"name '{token.value}'"
+    return f"unexpected {got}; expected {_expected(expected)}"
+
+
+def _pos(meta_or_token) -> ast.Pos:
+    return ast.Pos(meta_or_token.line, meta_or_token.column)
+
+
+@v_args(meta=True)
+class _ToAst(Transformer):
+    """Lark tree → `tasklang.ast` dataclasses."""
+
+    def start(self, meta, items):
+        return items
+
+    def task_decl(self, meta, c):
+        title = c[1][1:-1] if len(c) > 1 else None
+        return ("task", str(c[0]), title, _pos(meta))
+
+    def cell_decl(self, meta, c):
+        return ("cell", str(c[0]), _pos(c[0]))
+
+    def quantity(self, meta, c):
+        return ast.Quantity(float(c[0]), str(c[1]) if len(c) > 1 else None, _pos(c[0]))
+
+    def vector(self, meta, c):
+        return ast.Vector(c[0], c[1], c[2], str(c[3]) if len(c) > 3 else None, _pos(meta))
+
+    def facing(self, meta, c):
+        return ("facing", str(c[0]))
+
+    def yaw(self, meta, c):
+        return ("yaw", c[0])
+
+    def above(self, meta, c):
+        return ("above", c[0])
+
+    def _options(self, parts):
+        return {p[0]: p[1] for p in parts if isinstance(p, tuple)}
+
+    def world_pose(self, meta, c):
+        opts = self._options(c[1:])
+        return ast.WorldPose(c[0], opts.get("facing"), opts.get("yaw"), _pos(meta))
+
+    def place_ref(self, meta, c):
+        return (str(c[0]), str(c[1]) if len(c) > 1 else None)
+
+    def relative_pose(self, meta, c):
+        (name, part), opts = c[0], self._options(c[1:])
+        return ast.RelativePose(name, part, opts.get("above"), _pos(meta))
+
+    def box(self, meta, c):
+        return ("box", tuple(c))
+
+    def mass(self, meta, c):
+        return ("mass", c[0])
+
+    def placed(self, meta, c):
+        return ("at", (c[0], self._options(c[1:]).get("yaw")))
+
+    def grip_point(self, meta, c):
+        facing = self._options(c[2:]).get("facing")
+        return ("grip", ast.GripPoint(str(c[0]), c[1], facing, _pos(meta)))
+
+    def object_decl(self, meta, c):
+        parts = c[1:]
+        opts = {k: v for k, v in parts if k != "grip"}
+        at, yaw = opts.get("at", (None, None))
+        grips = tuple(v for k, v in parts if k == "grip")
+        return ast.ObjectDecl(str(c[0]), opts.get("box"), opts.get("mass"), at, yaw, grips, _pos(meta))
+
+    def pose_decl(self, meta, c):
+        return ast.PoseDecl(str(c[0]), c[1], _pos(meta))
+
+    # behaviours
+    def actor(self, meta, c):
+        return str(c[0])
+
+    def timing(self, meta, c):
+        return c[0]
+
+    def hold(self, meta, c):
+        return ast.Hold(c[0], _pos(meta))
+
+    def move(self, meta, c):
+        return ast.Move(c[0], c[1], c[2], _pos(meta))
+
+    def grip(self, meta, c):
+        return ast.Grip(str(c[0]), str(c[1]), str(c[2]), _pos(meta))
+
+    def release(self, meta, c):
+        return ast.Release(str(c[0]), _pos(meta))
+
+    def coordinate(self, meta, c):
+        return ast.Coordinate(tuple(str(t) for t in c[:-1]), str(c[-1]), _pos(meta))
+
+    def carry(self, meta, c):
+        return ast.Carry(str(c[0]), c[1], c[2], _pos(meta))
+
+    # conditions and transitions
+    def who(self, meta, c):
+        return str(c[0])
+
+    def happened(self, meta, c):
+        who = c[0] if len(c) > 1 else None
+        return ast.Happened(who, str(c[-1]), _pos(meta))
+
+    def operator(self, meta, c):
+        return ast.OperatorEvent(str(c[0]), _pos(meta))
+
+    def sensor(self, meta, c):
+        return ast.Sensor(str(c[0]), str(c[1]), str(c[2]), c[3], _pos(meta))
+
+    def either(self, meta, c):
+        return ast.Either(c[0], c[1], _pos(meta))
+
+    def both(self, meta, c):
+        return ast.Both(c[0], c[1], _pos(meta))
+
+    def when(self, meta, c):
+        return ast.When(c[0], str(c[2]), _pos(meta), _pos(c[2]))
+
+    def after(self, meta, c):
+        return ast.After(c[0], str(c[2]), _pos(meta), _pos(c[2]))
+
+    def initial(self, meta, c):
+        return ("initial", True)
+
+    def final(self, meta, c):
+        return ("final", str(c[0]) if c else "success")
+
+    def state_decl(self, meta, c):
+        opts = {p[0]: p[1] for p in c if isinstance(p, tuple)}
+        name_i = next(i for i, p in enumerate(c) if isinstance(p, Token))
+        parts = c[name_i + 1 :]
+        behaviours = tuple(p for p in parts if not isinstance(p, ast.When | ast.After))
+        transitions = tuple(p for p in parts if isinstance(p, ast.When | ast.After))
+        return ast.StateDecl(
+            str(c[name_i]), opts.get("initial", False), opts.get("final"), behaviours, transitions, _pos(meta)
+        )
+
+
+def read_source(path: str | Path) -> str:
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as err:
+        raise TaskFileError([Diagnostic(str(path), 1, 1, f"cannot read the file: {err.strerror}")]) from err
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data[: err.start].count(b"\n") + 1
+        raise TaskFileError([Diagnostic(str(path), line, 1, "the file is not UTF-8 text")]) from err
+
+
+def parse(text: str, path: str = "<task>") -> ast.TaskFile:
+    """Parse ``.task`` source; `TaskSyntaxError` with a located, worded message on failure."""
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise TaskSyntaxError([Diagnostic(path, line, 1, "the file contains binary data (a NUL byte)")])
+    lines = text.splitlines()
+    try:
+        items = _ToAst().transform(_parser().parse(text))
+    except UnexpectedInput as err:
+        line, col = max(err.line, 1), max(err.column, 1)
+        if isinstance(err, UnexpectedEOF) or err.line < 0:
+            line = max(len(lines), 1)
+            col = len(lines[-1]) + 1 if lines else 1
+        src = lines[line - 1] if 0 < line <= len(lines) else ""
+        raise TaskSyntaxError([Diagnostic(path, line, col, _syntax_message(err, text), src)]) from None
+    except VisitError as err:  # a number too large for a float, and the like
+        meta = getattr(err.obj, "meta", None)
+        line = getattr(meta, "line", 1) if meta is not None else 1
+        col = getattr(meta, "column", 1) if meta is not None else 1
+        src = lines[line - 1] if 0 < line <= len(lines) else ""
+        msg = f"cannot read this value: {err.orig_exc}"
+        raise TaskSyntaxError([Diagnostic(path, line, col, msg, src)]) from None
+    return _assemble(items, text, path)
+
+
+def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
+    task = next((i for i in items if isinstance(i, tuple) and i[0] == "task"), None)
+    cells = [i for i in items if isinstance(i, tuple) and i[0] == "cell"]
+    cell = cells[0] if cells else None
+    return ast.TaskFile(
+        path=path,
+        source=text,
+        name=task[1] if task else None,
+        title=task[2] if task else None,
+        cell=cell[1] if cell else None,
+        cell_pos=cell[2] if cell else None,
+        objects=tuple(i for i in items if isinstance(i, ast.ObjectDecl)),
+        poses=tuple(i for i in items if isinstance(i, ast.PoseDecl)),
+        states=tuple(i for i in items if isinstance(i, ast.StateDecl)),
+    )

@@ -1,0 +1,123 @@
+"""A state's behaviours as network heads on the robots' persistent tails.
+
+Each robot keeps one ROBOT-KIN and one ROBOT-JOINTS for the whole run (they
+keep their state across every switch); a state adds the heads that drive them:
+a PATH and KBI per robot that moves or holds, or one PATH, KBI and N−1
+DUAL-KINs per coordinated object.  A robot the state does not mention holds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import pinocchio as pin
+
+from smart.chains import Arm, Chain, autonomous, coordinated, measured_grasps
+from smart.module import Module
+from smart.modules import RobotJoints, RobotKin
+from smart.sim.world import World
+from tasklang import program as prog
+
+HOLD_S = 0.5  # a hold eases to a stop over this long
+PAIR_YIELD_PER_S, GROUP_YIELD_PER_S = 30.0, 5.0  # see smart.sim.lift.LiftPlan.yield_rate_per_s
+
+
+@dataclass
+class Heads:
+    """What one state added: its modules (to remove on leaving) and who answers for what."""
+
+    modules: list[Module] = field(default_factory=list)
+    links: list = field(default_factory=list)
+    robots_of: dict[str, tuple[str, ...]] = field(default_factory=dict)  # module name → robots
+    targets: dict[str, pin.SE3] = field(default_factory=dict)  # where each moving robot's tool goes
+
+    def add(self, chain: Chain, tails: set[str], robots: tuple[str, ...]) -> None:
+        for m in chain.modules:
+            if m.name not in tails:
+                self.modules.append(m)
+                self.robots_of[m.name] = robots
+        self.links.extend(link for link in chain.links if link.down.split(".")[0] not in tails)
+
+
+class Tails:
+    """Every robot's ROBOT-KIN and ROBOT-JOINTS, built once from the start pose."""
+
+    def __init__(self, world: World, robots: tuple[str, ...]) -> None:
+        from smart.chains import arm_tail
+
+        self.arms = {r: Arm(world.robot(r), world.robot(r).X_W_B) for r in robots}
+        self.pairs: dict[str, tuple[RobotKin, RobotJoints]] = {
+            r: arm_tail(a, admittance_rate_per_s=PAIR_YIELD_PER_S) for r, a in self.arms.items()
+        }
+        self.names = {m.name for pair in self.pairs.values() for m in pair}
+
+    def modules(self) -> list[Module]:
+        return [m for pair in self.pairs.values() for m in pair]
+
+    def links(self) -> list:
+        from smart.link import LinkSpec
+
+        return [LinkSpec(k.name + ".joint", j.name + ".joint") for k, j in self.pairs.values()]
+
+    def tool_W(self, robot: str) -> pin.SE3:
+        arm = self.arms[robot]
+        return arm.X_W_B * arm.robot.model.fk(arm.robot.measure().q)
+
+    def yield_rate(self, robot: str, rate: float) -> None:
+        joints = self.pairs[robot][1]
+        if joints.constants.admittance_rate_per_s != rate:
+            joints.set_constants(dataclasses.replace(joints.constants, admittance_rate_per_s=rate))
+
+
+def tool_target(target: prog.ToolTarget, world: World) -> pin.SE3:
+    """Where a tool target is now (a grasp point follows its object)."""
+    if target.X_W is not None:
+        return target.X_W
+    X = world.object(target.obj).pose_W() * world.object(target.obj).spec.grasps[target.grip]
+    return pin.SE3(X.rotation, X.translation + [0.0, 0.0, target.above_m])
+
+
+def heads_for(state: prog.State, program: prog.Program, world: World, tails: Tails, k: int) -> Heads:
+    """The heads of ``state`` (``k`` makes module names unique to this entry)."""
+    heads = Heads()
+    busy: set[str] = set()
+    for b in state.behaviours:
+        if isinstance(b, prog.Coordinated):
+            arms = [tails.arms[r] for r in b.robots]
+            declared = [program.objects[b.obj].grips[g] for g in b.grips]
+            grasps = measured_grasps(arms, declared)
+            if b.X_W is not None:
+                target, duration = b.X_W, b.duration_s
+            else:  # hold the object where it is
+                target, duration = tails.tool_W(b.robots[0]) * declared[0].inverse(), HOLD_S
+            rate = PAIR_YIELD_PER_S if len(b.robots) == 2 else GROUP_YIELD_PER_S
+            for r in b.robots:
+                tails.yield_rate(r, rate)
+            chain = coordinated(
+                f"{b.obj}{k}",
+                arms,
+                grasps,
+                target_W=target,
+                duration_s=duration,
+                tails=[tails.pairs[r] for r in b.robots],
+            )
+            heads.add(chain, tails.names, b.robots)
+            busy.update(b.robots)
+        elif isinstance(b, prog.Move):
+            target = tool_target(b.target, world)
+            heads.add(_own(tails, b.robot, target, b.duration_s, k), tails.names, (b.robot,))
+            heads.targets[b.robot] = target
+            busy.add(b.robot)
+    for r in program.robots:
+        if r not in busy:  # hold, grip, release, or not mentioned: stay put
+            tails.yield_rate(r, PAIR_YIELD_PER_S)
+            heads.add(_own(tails, r, tails.tool_W(r), HOLD_S, k), tails.names, (r,))
+    return heads
+
+
+def _own(tails: Tails, robot: str, target: pin.SE3, duration_s: float, k: int) -> Chain:
+    arm = tails.arms[robot]
+    return autonomous(
+        arm, target_W=target, duration_s=duration_s, tail=tails.pairs[robot], name=f"{robot}{k}"
+    )

@@ -1,0 +1,1 @@
+"""The task subcommands of `smart` (run, check, graph), one per file."""

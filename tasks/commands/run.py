@@ -1,0 +1,83 @@
+"""`smart run FILE.task`: execute a task on the simulated cell."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import tasklang
+from smart.errors import SmartError
+from tasks.runner import RunOptions, format_summary, run
+
+EXIT_HELP = """exit status:
+  0  the task reached a success final state
+  1  the .task file has errors (nothing moved)
+  2  bad command line or a problem with the cell
+  3  the task ended in a failure state, a fault no state handled, or ran out of time"""
+
+
+def _event(text: str) -> tuple[str, float]:
+    name, at, t = text.partition("@")
+    try:
+        when = float(t.rstrip("s")) if at else 0.0
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME@SECONDS, e.g. go@2.5, got '{text}'") from None
+    if not name.isidentifier():
+        raise argparse.ArgumentTypeError(f"'{name}' is not an event name")
+    return name, when
+
+
+def _progress(state: str, t_s: float, wall_s: float) -> None:
+    rtf = t_s / wall_s if wall_s > 0 else 0.0
+    print(f"\r  {state:18s} t = {t_s:7.2f} s  ({rtf:.2f}× real time)   ", end="", file=sys.stderr, flush=True)
+
+
+def cmd(args: argparse.Namespace) -> int:
+    try:
+        program = tasklang.load(args.file)
+    except tasklang.TaskError as err:
+        print(err, file=sys.stderr)
+        return 1
+    print(f"smart run: {program.name}" + (f" ({program.title})" if program.title else ""))
+    options = RunOptions(gui=args.gui, max_seconds=args.max_seconds, events=tuple(args.event))
+    tty = sys.stderr.isatty()
+    try:
+        summary = run(program, options, progress=_progress if tty else None)
+    except SmartError as err:
+        print(f"smart: error: {err}", file=sys.stderr)
+        return 2
+    if tty:
+        print(file=sys.stderr)
+    for line in summary.log:
+        print(f"  {line}")
+    print(format_summary(summary))
+    if args.json:
+        Path(args.json).write_text(json.dumps(summary.as_dict(), indent=2) + "\n")
+    return 0 if summary.outcome == "success" else 3
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "run",
+        help="run a .task file on the simulated cell (headless unless --gui)",
+        description="Check, then run a .task file on its cell in pybullet, rebuilding the SMART network "
+        "on every state entry. Prints the states visited, the events and the peak internal force "
+        "per object.",
+        epilog=EXIT_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("file", help="the .task file")
+    p.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display)")
+    p.add_argument(
+        "--event",
+        type=_event,
+        action="append",
+        default=[],
+        metavar="NAME@T",
+        help="inject operator event NAME at simulated time T s (repeatable)",
+    )
+    p.add_argument("--max-seconds", type=float, default=600.0, help="stop after this much simulated time")
+    p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
+    p.set_defaults(func=cmd)

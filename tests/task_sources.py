@@ -1,0 +1,39 @@
+"""A small valid task that the malformed-file tests mutate."""
+
+BASE = """\
+task demo "a valid task"
+use cell sandia
+object beam {
+    box 1.2 x 0.1 x 0.1 m
+    mass 20 kg
+    at (1.3, 0.19, 0.85)
+    grip left at (-0.45, 0, 0.05) facing down
+    grip right at (0.45, 0, 0.05) facing down
+}
+pose raised = (1.3, 0.45, 1.15) yaw 20 deg
+initial state reach {
+    puma_a move to beam.left in 2 s
+    puma_b move to beam.right in 2 s
+    when all done -> close
+    after 10 s -> failed
+}
+state close {
+    puma_a grip beam.left
+    puma_b grip beam.right
+    when all grasped -> lift
+    when fault -> failed
+}
+state lift {
+    coordinate puma_a, puma_b holding beam
+    carry beam to raised in 3 s
+    when done -> finished
+    when internal_force(beam) > 80 N or slip -> failed
+}
+final success state finished { all hold }
+final failure state failed { all hold }
+"""
+
+
+def mutate(old: str, new: str, text: str = BASE) -> str:
+    assert old in text, old
+    return text.replace(old, new, 1)

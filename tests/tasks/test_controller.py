@@ -1,0 +1,94 @@
+"""The task controller on the simulated cell: transitions, faults, operator events, determinism."""
+
+from pathlib import Path
+
+import pytest
+
+import tasklang
+from tasks.runner import RunOptions, run
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+BOX = """
+use cell sandia
+object box {
+    box 0.12 x 0.12 x 0.1 m  mass 2 kg  at (1.15, 0.19, 0.85)
+    grip top at (0, 0, 0.05) facing down
+}
+"""
+
+
+def _run(source: str, **options):
+    return run(tasklang.check(tasklang.parse(BOX + source, "job.task")), RunOptions(**options))
+
+
+def test_a_move_then_a_timeout_visit_the_states_in_order():
+    s = _run("""
+        initial state go { puma_a move to box.top above 0.25 m in 2 s  when done -> wait }
+        state wait { after 0.2 s -> finished }
+        final state finished { all hold }
+    """)
+    assert s.outcome == "success" and [v.state for v in s.visits] == ["go", "wait", "finished"]
+    go, wait, _ = s.visits
+    assert 2.0 <= go.left_s < 2.5 and go.reason == "when done -> wait"
+    assert wait.left_s - wait.entered_s == pytest.approx(0.2, abs=2e-3)
+
+
+def test_a_failed_grip_is_a_fault_the_task_handles():
+    s = _run("""
+        initial state grab { puma_a grip box.top  when grasped -> finished  when fault -> failed }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """)
+    assert s.outcome == "failure" and s.final_state == "failed"
+    assert "puma_a cannot grasp 'box' at 'top': tool is" in "\n".join(s.log)
+    assert s.visits[0].reason == "when fault -> failed"
+
+
+def test_an_unhandled_fault_goes_to_the_failure_state_or_to_a_safe_hold():
+    handled = _run("""
+        initial state grab { puma_a grip box.top  when grasped -> finished  after 5 s -> failed }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """)
+    assert handled.final_state == "failed" and handled.visits[0].reason.startswith(
+        "unhandled fault: puma_a cannot"
+    )
+    unhandled = _run("""
+        initial state grab { puma_a grip box.top  when grasped -> finished  after 5 s -> finished }
+        final state finished { all hold }
+    """)
+    assert unhandled.outcome == "failure" and unhandled.final_state == "_safe_hold"
+    assert unhandled.sim_s < 1.0, "it stops at once, holding"
+
+
+def test_operator_events_and_the_time_limit():
+    waiting = """
+        initial state wait { puma_a hold  when event go -> finished  after 5 s -> failed }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """
+    s = _run(waiting, events=(("go", 0.3),))
+    assert s.outcome == "success" and s.visits[0].left_s == pytest.approx(0.301, abs=2e-3)
+    s = _run(waiting, max_seconds=1.0)
+    assert s.outcome == "timeout" and s.final_state == "wait"
+
+
+def test_the_same_file_gives_the_same_run():
+    task = """
+        initial state go { puma_a move to box.top above 0.1 m in 0.8 s  when done -> finished }
+        final state finished { all hold }
+    """
+    assert _run(task).as_dict() == _run(task).as_dict()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["pick_place", "beam_carry", "triple_lift"])
+def test_every_example_reaches_success_within_the_internal_force_goal(name):
+    program = tasklang.load(EXAMPLES / f"{name}.task")
+    s = run(program)
+    assert s.outcome == "success", "\n".join(s.log)
+    for obj, peak in s.peak_internal_N.items():
+        weight = 9.81 * program.objects[obj].mass_kg
+        assert peak <= 0.15 * weight, f"{obj}: peak internal force {peak:.1f} N > 15% of {weight:.0f} N"
+    assert not any("slip" in line for line in s.log)
