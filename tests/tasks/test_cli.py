@@ -66,3 +66,61 @@ def test_bench_prints_the_network_and_the_lift_tables(capsys):
     out = capsys.readouterr().out
     assert "3 robots, 2 DUAL-KIN" in out and "median µs" in out
     assert "lift in the pybullet cell (puma_a + puma_b + par_a)" in out and "real-time factor" in out
+
+
+TASK = """
+use cell sandia
+object box { box 0.12 x 0.12 x 0.1 m  mass 2 kg  at (1.15, 0.19, 0.85)  grip top at (0, 0, 0.05) }
+initial state wait { puma_a hold  when event go -> done  after 2 s -> failed }
+final state done { all hold }
+final failure state failed { all hold }
+"""
+
+
+def test_run_exits_zero_on_success_and_writes_the_json_summary(tmp_path, capsys):
+    path, out = tmp_path / "job.task", tmp_path / "summary.json"
+    path.write_text(TASK)
+    assert main(["run", str(path), "--event", "go@0.2", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "wait: when event go -> done" in text and "result: success (final state done)" in text
+    summary = json.loads(out.read_text())
+    assert summary["outcome"] == "success"
+    assert [s["state"] for s in summary["states"]] == ["wait", "done"]
+
+
+def test_run_exits_three_on_a_failure_state_and_one_on_a_bad_file(tmp_path, capsys):
+    path = tmp_path / "job.task"
+    path.write_text(TASK)
+    assert main(["run", str(path)]) == 3
+    assert "result: failure (final state failed)" in capsys.readouterr().out
+    path.write_text(TASK.replace("-> done", "-> dome"))
+    assert main(["run", str(path)]) == 1
+    assert "unknown state 'dome'; did you mean 'done'?" in capsys.readouterr().err
+    r = subprocess.run(
+        [sys.executable, "-m", "tasks.cli", "run", str(path), "--event", "go"], capture_output=True, text=True
+    )
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    r = subprocess.run(
+        [sys.executable, "-m", "tasks.cli", "run", str(path), "--event", "go@soon"],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "expected NAME@SECONDS, e.g. go@2.5, got 'go@soon'" in r.stderr
+
+
+def test_graph_prints_the_state_diagram_as_mermaid_or_dot(tmp_path, capsys):
+    path = tmp_path / "job.task"
+    path.write_text(TASK)
+    assert main(["graph", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[:3] == ["stateDiagram-v2", "    [*] --> wait", "    wait --> done: when event go"]
+    assert main(["graph", str(path), "--format", "dot"]) == 0
+    assert '"failed" [shape=doublecircle, color=red3];' in capsys.readouterr().out
+
+
+def test_check_accepts_every_example(capsys):
+    examples = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.task"))
+    assert len(examples) >= 3
+    for path in examples:
+        assert main(["check", str(path)]) == 0, capsys.readouterr().err
+        assert f"{path}: ok: task " in capsys.readouterr().out
