@@ -101,20 +101,22 @@ class TaskController:
         self._grips = [(b, t) for b in state.behaviours if isinstance(b, prog.Grip)]
 
     def _close_grippers(self) -> None:
-        """A gripper closes once its robot is still (every joint slower than STILL), or after
-        STILL_WAIT_S: welding a part to a tool that still moves squeezes it."""
+        """The state's grippers close together, once all their robots are still (every joint
+        slower than STILL) or after STILL_WAIT_S: welding a part to a tool that still moves,
+        or to one robot before the others, squeezes it."""
         t = self.world.t_s
-        waiting = []
-        for b, since in self._grips:
-            qd = self.world.robot(b.robot).measure().qd
-            if float(np.abs(qd).max()) < STILL or t - since >= STILL_WAIT_S:
-                try:
-                    self.world.grasp(b.robot, b.obj, b.grip)
-                except GraspError as err:
-                    self.world.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
-            else:
-                waiting.append((b, since))
-        self._grips = waiting
+        since = self._grips[0][1]
+        still = all(
+            float(np.abs(self.world.robot(b.robot).measure().qd).max()) < STILL for b, _ in self._grips
+        )
+        if not (still or t - since >= STILL_WAIT_S):
+            return
+        for b, _ in self._grips:
+            try:
+                self.world.grasp(b.robot, b.obj, b.grip)
+            except GraspError as err:
+                self.world.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
+        self._grips = []
 
     # -- every tick -----------------------------------------------------------------
     @property

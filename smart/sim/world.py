@@ -21,8 +21,6 @@ from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
-PAYLOAD_RAMP_S = 0.05
-
 
 class Mode(Enum):
     DIRECT = "direct"
@@ -247,11 +245,8 @@ class World:
             X = self.objects[name].pose_W()
             points = np.array([(X * g.X_obj_tool).translation for g in held])
             shares = payload_shares(points, X.translation, self.objects[name].spec.mass_kg)
-            # Taken up over PAYLOAD_RAMP_S after the last grip closed: a part resting on a table
-            # is not yanked up by the weight it does not yet hang with.
-            ramp = min(1.0, (self.t_s - max(g.t_s for g in held)) / PAYLOAD_RAMP_S)
             for g, h in zip(held, shares, strict=True):
-                g.robot.wrench_ff_W = ramp * h
+                g.robot.wrench_ff_W = h
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))
