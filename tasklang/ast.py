@@ -205,7 +205,7 @@ class TaskFile:
     objects: tuple[ObjectDecl, ...]
     poses: tuple[PoseDecl, ...]
     states: tuple[StateDecl, ...]
+    lines: tuple[str, ...] = ()
 
     def line(self, n: int) -> str:
-        lines = self.source.splitlines()
-        return lines[n - 1] if 0 < n <= len(lines) else ""
+        return self.lines[n - 1] if 0 < n <= len(self.lines) else ""

@@ -62,20 +62,17 @@ def _exit(state: prog.State, entry: Holdings) -> Holdings:
 def _holdings(c: Checker, decls, states: dict[str, prog.State], start: str) -> None:
     """What each robot surely holds on entering each state (the meet over every way in)."""
     entry: dict[str, Holdings] = {start: frozenset()}
-    changed = True
-    while changed:
-        changed = False
-        for name in list(entry):
-            out = _exit(states[name], entry[name])
-            for t in states[name].transitions:
-                if t.target not in states:
-                    continue
-                new = out if t.target not in entry else entry[t.target] & out
-                if t.target == start:
-                    new = frozenset()
-                if entry.get(t.target) != new:
-                    entry[t.target] = new
-                    changed = True
+    todo = [start]
+    while todo:  # a worklist: only states whose entry changed are looked at again
+        name = todo.pop()
+        out = _exit(states[name], entry[name])
+        for t in states[name].transitions:
+            if t.target not in states:
+                continue
+            new = frozenset() if t.target == start else (out if t.target not in entry else entry[t.target] & out)
+            if entry.get(t.target) != new:
+                entry[t.target] = new
+                todo.append(t.target)
     for name, state in states.items():
         held = entry.get(name)
         if held is None:

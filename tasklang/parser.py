@@ -263,4 +263,5 @@ def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
         objects=tuple(i for i in items if isinstance(i, ast.ObjectDecl)),
         poses=tuple(i for i in items if isinstance(i, ast.PoseDecl)),
         states=tuple(i for i in items if isinstance(i, ast.StateDecl)),
+        lines=tuple(text.splitlines()),
     )
