@@ -69,7 +69,11 @@ def _holdings(c: Checker, decls, states: dict[str, prog.State], start: str) -> N
         for t in states[name].transitions:
             if t.target not in states:
                 continue
-            new = frozenset() if t.target == start else (out if t.target not in entry else entry[t.target] & out)
+            new = (
+                frozenset()
+                if t.target == start
+                else (out if t.target not in entry else entry[t.target] & out)
+            )
             if entry.get(t.target) != new:
                 entry[t.target] = new
                 todo.append(t.target)

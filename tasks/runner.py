@@ -32,6 +32,7 @@ class RunSummary:
     visits: list[Visit]
     peak_internal_N: dict[str, float]
     log: list[str] = field(default_factory=list)
+    internal_by_visit: list[dict[str, tuple[float, float]]] = field(default_factory=list)  # (peak, RMS) N
 
     @property
     def real_time_factor(self) -> float:
@@ -44,8 +45,14 @@ class RunSummary:
             "final_state": self.final_state,
             "sim_s": round(self.sim_s, 6),
             "states": [
-                {"state": v.state, "entered_s": round(v.entered_s, 6), "left_s": v.left_s, "reason": v.reason}
-                for v in self.visits
+                {
+                    "state": v.state,
+                    "entered_s": round(v.entered_s, 6),
+                    "left_s": v.left_s,
+                    "reason": v.reason,
+                    "internal_N": {o: {"peak": round(p, 3), "rms": round(r, 3)} for o, (p, r) in f.items()},
+                }
+                for v, f in zip(self.visits, self.internal_by_visit, strict=False)
             ],
             "peak_internal_N": {k: round(v, 3) for k, v in self.peak_internal_N.items()},
             "log": self.log,
@@ -71,6 +78,7 @@ def run(
         ctl = TaskController(program, world, net)
         pending = sorted(options.events, key=lambda e: e[1])
         peaks = dict.fromkeys(program.objects, 0.0)
+        per_visit: list[dict[str, list[float]]] = []  # obj → [peak, sum of squares, ticks]
         start = time.perf_counter()
         end_at: float | None = None
         max_ticks = round(options.max_seconds / world.dt_s)
@@ -81,8 +89,12 @@ def run(
             world.step()
             ctl.observe(events + world.drain_events())
             ctl.step()
-            for obj in peaks:
-                peaks[obj] = max(peaks[obj], world.internal_force_N(obj))
+            while len(per_visit) < len(ctl.visits):
+                per_visit.append({o: [0.0, 0.0, 0] for o in peaks})
+            for obj, acc in per_visit[-1].items():
+                f = world.internal_force_N(obj)
+                peaks[obj] = max(peaks[obj], f)
+                acc[0], acc[1], acc[2] = max(acc[0], f), acc[1] + f * f, acc[2] + 1
             if ctl.finished and end_at is None:
                 end_at = world.t_s + SETTLE_S
             if end_at is not None and world.t_s >= end_at:
@@ -92,16 +104,27 @@ def run(
         wall = time.perf_counter() - start
         ctl.close_visit()
         outcome = ctl.outcome if ctl.finished else "timeout"
-        return RunSummary(program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log)
+        by_visit = [
+            {o: (a[0], (a[1] / a[2]) ** 0.5 if a[2] else 0.0) for o, a in d.items()} for d in per_visit
+        ]
+        return RunSummary(
+            program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log, by_visit
+        )
     finally:
         world.close()
 
 
 def format_summary(s: RunSummary) -> str:
-    lines = [f"{'state':18s} {'entered':>9s} {'left':>9s}  left because"]
-    for v in s.visits:
-        left = f"{v.left_s:9.3f}" if v.left_s is not None else " " * 9
-        lines.append(f"{v.state:18s} {v.entered_s:9.3f} {left}  {v.reason}")
+    objs = list(s.peak_internal_N)
+    head = "".join(f" {o[:14] + ' peak/RMS N':>22s}" for o in objs)
+    lines = [f"{'state':14s} {'entered':>8s} {'left':>8s}{head}  left because"]
+    for i, v in enumerate(s.visits):
+        left = f"{v.left_s:8.3f}" if v.left_s is not None else " " * 8
+        forces = s.internal_by_visit[i] if i < len(s.internal_by_visit) else {}
+        cells = "".join(
+            f" {forces[o][0]:11.1f} /{forces[o][1]:8.1f}" if o in forces else " " * 22 for o in objs
+        )
+        lines.append(f"{v.state:14s} {v.entered_s:8.3f} {left}{cells}  {v.reason}")
     for obj, peak in s.peak_internal_N.items():
         lines.append(f"peak internal force on {obj}: {peak:.1f} N")
     lines.append(

@@ -198,7 +198,13 @@ class RobotJoints(Module):
         return q_off
 
     def rewired(self) -> None:
-        """Upstream changed: hand the reference over gently instead of jumping to the new one."""
+        """Upstream changed: hand the reference over gently instead of jumping to the new one.
+
+        The yield offset is folded into the old reference and so handed over too: the new
+        network starts from where the robot really is, and the old squeeze is gone."""
+        if self._last is not None:
+            self._last = (self._last[0] + self.q_off, self._last[1])
+        self.q_off = np.zeros_like(self.q_off)
         self._handover.arm()
 
     def _reference(self, ref, dt_s: float) -> np.ndarray:

@@ -21,6 +21,8 @@ from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
+REDISTRIBUTE_S = 0.3
+
 
 class Mode(Enum):
     DIRECT = "direct"
@@ -68,6 +70,8 @@ class World:
         self.grasps: dict[str, Grasp] = {}
         self._internal_key: tuple[str, int] | None = None
         self._internal: dict[str, np.ndarray] = {}
+        self._sharing: dict[str, tuple[tuple[str, ...], float, list[np.ndarray]]] = {}
+        self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
         for obstacle in cell.obstacles:
@@ -159,14 +163,20 @@ class World:
 
     # -- grasping -------------------------------------------------------------
     def grasp(self, robot: str, obj: str, grasp: str, grip: GripSpec | None = None) -> Grasp:
-        """Close ``robot``'s gripper on ``obj`` at its named grasp point; `GraspError` if out of reach."""
+        """Close ``robot``'s gripper on ``obj`` at its named grasp point; `GraspError` if out of reach.
+
+        GRASPED is reported once the grip holds its share: at once, or, joining robots
+        already holding ``obj``, when the weight has moved over to it.
+        """
         if robot in self.grasps:
             raise GraspError(f"{robot} already holds '{self.grasps[robot].obj.name}'; release it first")
+        joining = any(h.t_s < self.t_s for h in self.holders(obj))  # grips of this tick close together
         g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client, self.t_s)
         self.grasps[robot] = g
         self._internal_key = None
         g.robot.wrist = lambda: self.internal_wrench_W(robot)
-        self._event(EventKind.GRASPED, robot, f"{robot} grasped {obj} at {grasp}")
+        settle = REDISTRIBUTE_S if joining else 0.0
+        self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
         return g
 
     def release(self, robot: str, why: EventKind = EventKind.RELEASED) -> None:
@@ -181,6 +191,8 @@ class World:
                 pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
         g.robot.wrench_ff_W = np.zeros(6)
         g.robot.wrist = None
+        if self.payload_feedforward:  # the others take the share it carried, at once
+            self._share_payloads()
         verb = "slipped off" if why is EventKind.SLIP else "released"
         self._event(why, robot, f"{robot} {verb} {g.obj.name}")
 
@@ -220,7 +232,7 @@ class World:
         """One physics step.  Payload shares are refreshed and slips checked every
         ``check_every`` ticks (5 ms): the geometry moves slowly, a slip is seen within that."""
         checking = self.tick % self.check_every == 0
-        if self.payload_feedforward and checking:
+        if self.payload_feedforward and (checking or self._redistributing):
             self._share_payloads()
         for r in self.robots.values():
             r.apply(self.dt_s)
@@ -232,12 +244,19 @@ class World:
                 r.fault = ""
         self.tick += 1
         self.t_s = self.tick * self.dt_s
+        while self._announce and self._announce[0][0] <= self.t_s + 1e-9:
+            _, robot, message = self._announce.pop(0)
+            if robot in self.grasps:
+                self._event(EventKind.GRASPED, robot, message)
         if checking:
             for name, g in list(self.grasps.items()):
                 if g.slipped():
                     self.release(name, EventKind.SLIP)
 
     def _share_payloads(self) -> None:
+        """Each holder's feedforward share of its object's weight.  When a robot joins others
+        already holding, the split blends from the old to the new one over REDISTRIBUTE_S,
+        so the weight moves over gently instead of in one tick."""
         by_object: dict[str, list[Grasp]] = {}
         for g in self.grasps.values():
             by_object.setdefault(g.obj.name, []).append(g)
@@ -245,8 +264,25 @@ class World:
             X = self.objects[name].pose_W()
             points = np.array([(X * g.X_obj_tool).translation for g in held])
             shares = payload_shares(points, X.translation, self.objects[name].spec.mass_kg)
-            for g, h in zip(held, shares, strict=True):
-                g.robot.wrench_ff_W = h
+            holders = tuple(g.robot.name for g in held)
+            last = self._sharing.get(name)
+            if last is None or last[0] != holders:
+                joined = last is not None and set(last[0]) < set(holders)
+                # Sums stay equal to the weight: a newcomer starts from nothing while the others
+                # still carry it all; when one lets go, the others take its share at once.
+                start = [g.robot.wrench_ff_W.copy() for g in held] if joined else list(shares)
+                self._sharing[name] = (holders, self.t_s, start)
+            _, since, start = self._sharing[name]
+            ramp = min(1.0, (self.t_s - since) / REDISTRIBUTE_S)
+            for g, h, h0 in zip(held, shares, start, strict=True):
+                g.robot.wrench_ff_W = h0 + ramp * (h - h0)
+        for name in list(self._sharing):
+            if name not in by_object:
+                del self._sharing[name]
+
+    @property
+    def _redistributing(self) -> bool:
+        return any(self.t_s - since < REDISTRIBUTE_S for _, since, _ in self._sharing.values())
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))

@@ -85,15 +85,25 @@ def test_the_same_file_gives_the_same_run():
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.task")))
 def test_every_example_reaches_success_within_the_internal_force_goal(name):
+    """The work cell's goal holds in every coordinated carry: RMS ≤ 5% and peak ≤ 15% of the weight.
+
+    (When a robot grips a part others hold, its weld starts with no load and the weight moves
+    over in 0.3 s; that state's figures are reported, not bounded here.)
+    """
     program = tasklang.load(EXAMPLES / f"{name}.task")
     s = run(program)
     assert s.outcome == "success", "\n".join(s.log)
-    coordinated = {b.obj for st in program.states.values() for b in st.behaviours if hasattr(b, "grips")}
-    for obj, peak in s.peak_internal_N.items():
-        weight = 9.81 * program.objects[obj].mass_kg
-        # The goal is the coordinated lift's; a hand-off's two welds meet in a brief transient.
-        limit = 0.15 if obj in coordinated else 0.6
-        assert peak <= limit * weight, (
-            f"{obj}: peak internal force {peak:.1f} N > {limit:.0%} of {weight:.0f} N"
-        )
     assert not any("slip" in line for line in s.log)
+    carries = 0
+    for visit, forces in zip(s.visits, s.internal_by_visit, strict=False):
+        state = program.states.get(visit.state)
+        for b in state.behaviours if state else ():
+            if getattr(b, "X_W", None) is not None:  # a coordinated carry
+                weight = 9.81 * program.objects[b.obj].mass_kg
+                peak, rms = forces[b.obj]
+                assert peak <= 0.15 * weight, f"{visit.state}: peak {peak:.1f} N of {weight:.0f} N"
+                assert rms <= 0.05 * weight, f"{visit.state}: RMS {rms:.1f} N of {weight:.0f} N"
+                carries += 1
+    assert carries == sum(
+        1 for st in program.states.values() for b in st.behaviours if getattr(b, "X_W", None)
+    )
