@@ -18,6 +18,7 @@ SETTLE_S = 0.5  # after a final state is entered, keep running this long, then s
 @dataclass(frozen=True)
 class RunOptions:
     gui: bool = False
+    realtime: bool = False  # pace the run to the wall clock (for watching it in the GUI)
     max_seconds: float = 600.0
     events: tuple[tuple[str, float], ...] = ()  # operator events (name, simulated time)
 
@@ -99,6 +100,8 @@ def run(
                 end_at = world.t_s + SETTLE_S
             if end_at is not None and world.t_s >= end_at:
                 break
+            if options.realtime and (ahead := world.t_s - (time.perf_counter() - start)) > 0:
+                time.sleep(ahead)
             if progress is not None and tick % 100 == 0:
                 progress(ctl.state, world.t_s, time.perf_counter() - start)
         wall = time.perf_counter() - start

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from math import degrees
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,19 @@ from smart.robots import CATALOG, to_urdf
 from smart.sim.cell import CELLS, CellSpec, cell_named
 
 
-def describe(cell: CellSpec) -> str:
+def _joints(spec) -> list[str]:
+    out = []
+    for j in spec.joints:
+        revolute = j.type.value == "revolute"
+        scale, unit, speed = (degrees(1.0), "°", "°/s") if revolute else (1.0, " m", " m/s")
+        out.append(
+            f"      {j.name:6s} {j.type.value:9s} {j.lower * scale:8.1f} … {j.upper * scale:6.1f}{unit}  "
+            f"{j.velocity * scale:5.1f}{speed}  {j.effort:g} {'N·m' if revolute else 'N'}"
+        )
+    return out
+
+
+def describe(cell: CellSpec, verbose: bool = False) -> str:
     lines = [f"cell {cell.name}: {cell.notes}".rstrip(": "), "robots:"]
     for r in cell.robots:
         spec = CATALOG[r.model]()
@@ -25,6 +38,8 @@ def describe(cell: CellSpec) -> str:
             f"  {r.name:9s} {r.model:8s} {spec.dof} axes, payload {spec.payload_kg:g} kg, "
             f"base at ({x:.2f}, {y:.2f}, {z:.2f}) m, yaw {yaw:.0f}°{extra}"
         )
+        if verbose:
+            lines.extend(_joints(spec))
     for o in cell.obstacles:
         x, y, z = o.X_W.translation
         size = " × ".join(f"{s:g}" for s in o.size_m)
@@ -73,7 +88,7 @@ def export(cell: CellSpec, out: Path) -> list[Path]:
 
 def run(args: argparse.Namespace) -> int:
     cell = cell_named(args.cell)
-    print(describe(cell))
+    print(describe(cell, args.joints))
     if args.export:
         for path in export(cell, Path(args.export)):
             print(f"wrote {path}")
@@ -89,4 +104,5 @@ def add_parser(sub) -> None:
     )
     p.add_argument("cell", nargs="?", default="sandia", choices=sorted(CELLS), help="cell (default: sandia)")
     p.add_argument("--export", metavar="DIR", help="directory to write the URDFs and cell.json into")
+    p.add_argument("--joints", action="store_true", help="list each robot's joints: range, speed, effort")
     p.set_defaults(func=run)

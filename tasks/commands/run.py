@@ -41,7 +41,9 @@ def cmd(args: argparse.Namespace) -> int:
         print(err, file=sys.stderr)
         return 1
     print(f"smart run: {program.name}" + (f" ({program.title})" if program.title else ""))
-    options = RunOptions(gui=args.gui, max_seconds=args.max_seconds, events=tuple(args.event))
+    options = RunOptions(
+        gui=args.gui, realtime=args.realtime, max_seconds=args.max_seconds, events=tuple(args.event)
+    )
     tty = sys.stderr.isatty()
     try:
         summary = run(program, options, progress=_progress if tty else None)
@@ -70,6 +72,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("file", help="the .task file")
     p.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display)")
+    p.add_argument("--realtime", action="store_true", help="run no faster than the wall clock")
     p.add_argument(
         "--event",
         type=_event,

@@ -52,6 +52,10 @@ def _check_urdf() -> str:
 def test_cell_export_writes_urdfs_that_check_urdf_accepts(tmp_path, capsys):
     assert main(["cell", "--export", str(tmp_path)]) == 0
     assert "runway: par_a and par_b share a rail" in capsys.readouterr().out
+    assert main(["cell", "--joints"]) == 0
+    out = capsys.readouterr().out
+    assert "j1     revolute    -160.0 …  160.0°   90.0°/s  1200 N·m" in out
+    assert "z      prismatic      0.0 …    2.0 m    0.5 m/s  20000 N" in out
     doc = json.loads((tmp_path / "cell.json").read_text())
     assert [r["name"] for r in doc["robots"]] == ["puma_a", "puma_b", "par_a", "par_b", "puma_560"]
     for robot in doc["robots"]:
