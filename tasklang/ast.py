@@ -192,6 +192,15 @@ class StateDecl:
     behaviours: tuple[Behaviour, ...]
     transitions: tuple[Transition, ...]
     pos: Pos
+    uses: tuple[str, ...] = ()
+    regions: tuple[RegionDecl, ...] = ()  # a parallel state's regions
+
+
+@dataclass(frozen=True)
+class RegionDecl:
+    name: str
+    states: tuple[StateDecl, ...]
+    pos: Pos
 
 
 @dataclass(frozen=True)
@@ -202,6 +211,7 @@ class TaskFile:
     title: str | None
     cell: str | None
     cell_pos: Pos | None
+    resources: tuple[tuple[str, Pos], ...]
     objects: tuple[ObjectDecl, ...]
     poses: tuple[PoseDecl, ...]
     states: tuple[StateDecl, ...]

@@ -6,6 +6,7 @@ state-graph and reachability checks are in `tasklang.graph` and `tasklang.reach`
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 from collections.abc import Iterable
 
@@ -178,12 +179,16 @@ class Checker:
 class Context:
     """What a state's behaviours and conditions are checked against."""
 
-    def __init__(self, cell: CellSpec, robots: list[str], objects, poses, states: list[str]) -> None:
+    def __init__(
+        self, cell: CellSpec, robots: list[str], objects, poses, states: list[str], resources: list[str]
+    ) -> None:
         self.cell = cell
         self.robots = robots
         self.objects = objects
         self.poses = poses
         self.states = states
+        self.resources = resources
+        self.regions: list[str] = []  # of the parallel state being compiled
 
 
 def check(tree: ast.TaskFile) -> prog.Program:
@@ -197,19 +202,32 @@ def check(tree: ast.TaskFile) -> prog.Program:
     objects = c.objects()
     poses = c.poses(objects)
     names = [s.name for s in tree.states]
-    ctx = Context(cell, [r.name for r in cell.robots], objects, poses, names)
+    resources = []
+    for name, pos in tree.resources:
+        if name in resources:
+            c.error(pos, f"resource '{name}' is declared twice")
+        resources.append(name)
+    ctx = Context(cell, [r.name for r in cell.robots], objects, poses, names, resources)
     states: dict[str, prog.State] = {}
     for decl in tree.states:
         if decl.name in states:
             c.error(decl.pos, f"state '{decl.name}' is declared twice")
             continue
-        states[decl.name] = compile_state(c, ctx, decl)
+        ctx.regions = [r.name for r in decl.regions]
+        state = compile_state(c, ctx, decl)
+        ctx.regions = []
+        if decl.regions:
+            state = dataclasses.replace(state, regions=check_regions(c, ctx, decl, set(names)))
+        states[decl.name] = state
     initial = check_graph(c, tree, states)
-    robots = tuple(r for r in ctx.robots if any(_uses(s, r) for s in states.values()))
+    robots = tuple(r for r in ctx.robots if any(_uses(s, r) for s in _all_states(states)))
     if not tree.states:
         c.error(ast.Pos(1, 1), "the file has no states: a task needs 'initial state NAME { ... }'")
     if not c.errors:
         check_reach(c, tree, cell, objects, states, initial)
+        for s in states.values():
+            for region, decl in zip(s.regions, _region_decls(tree, s.name), strict=True):
+                check_reach(c, decl, cell, objects, region.states, region.initial)
     if c.errors:
         raise TaskCheckError(sorted(c.errors, key=lambda d: (d.line, d.column)))
     try:
@@ -217,8 +235,73 @@ def check(tree: ast.TaskFile) -> prog.Program:
     except SmartError as err:  # pragma: no cover - names were checked above
         raise TaskCheckError([Diagnostic(tree.path, 1, 1, str(err))]) from err
     return prog.Program(
-        tree.name or "task", tree.title or "", tree.path, used, robots, objects, states, initial
+        tree.name or "task",
+        tree.title or "",
+        tree.path,
+        used,
+        robots,
+        objects,
+        states,
+        initial,
+        tuple(resources),
     )
+
+
+def _all_states(states: dict[str, prog.State]):
+    for s in states.values():
+        yield s
+        for region in s.regions:
+            yield from region.states.values()
+
+
+def _region_decls(tree: ast.TaskFile, name: str):
+    decl = next(d for d in tree.states if d.name == name)
+    return [_RegionTree(tree, r) for r in decl.regions]
+
+
+class _RegionTree:
+    """A region seen as a small task file (its states), for the graph and reach checks."""
+
+    def __init__(self, tree: ast.TaskFile, region: ast.RegionDecl) -> None:
+        self.path, self.states, self.line, self.region = tree.path, region.states, tree.line, region
+
+
+def check_regions(c: Checker, ctx: Context, decl: ast.StateDecl, top: set[str]) -> tuple[prog.Region, ...]:
+    """Each region: its own states, one initial, a final, and robots no other region uses."""
+    from tasklang.graph import check_graph
+    from tasklang.states import compile_state
+
+    regions, owner = [], {}
+    for r in decl.regions:
+        names = [s.name for s in r.states]
+        sub = Context(ctx.cell, ctx.robots, ctx.objects, ctx.poses, names, ctx.resources)
+        states: dict[str, prog.State] = {}
+        for s in r.states:
+            if s.name in states or s.name in top:
+                c.error(s.pos, f"state '{s.name}' is declared twice")
+            elif s.regions:
+                c.error(s.pos, "a region cannot hold another parallel state")
+            else:
+                states[s.name] = compile_state(c, sub, s)
+        if not r.states:
+            c.error(r.pos, f"region '{r.name}' has no states")
+            continue
+        initial = check_graph(c, _RegionTree(c.tree, r), states)
+        robots = tuple(x for x in ctx.robots if any(_uses(s, x) for s in states.values()))
+        for x in robots:
+            if x in owner:
+                c.error(
+                    r.pos,
+                    f"{x} is used by regions '{owner[x]}' and '{r.name}' of '{decl.name}': a robot "
+                    "follows one region at a time",
+                )
+            owner[x] = r.name
+        regions.append(prog.Region(r.name, states, initial, robots))
+    for b in decl.behaviours:
+        robot = getattr(b, "robot", None) or getattr(b, "actor", None)
+        if robot in owner:
+            c.error(b.pos, f"{robot} belongs to region '{owner[robot]}' of '{decl.name}'")
+    return tuple(regions)
 
 
 def _uses(state: prog.State, robot: str) -> bool:

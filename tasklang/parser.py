@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
@@ -87,6 +88,20 @@ class _ToAst(Transformer):
     def task_decl(self, meta, c):
         title = c[1][1:-1] if len(c) > 1 else None
         return ("task", str(c[0]), title, _pos(meta))
+
+    def resource_decl(self, meta, c):
+        return ("resource", tuple((str(t), _pos(t)) for t in c))
+
+    def uses(self, meta, c):
+        return ("uses", tuple(str(t) for t in c))
+
+    def region(self, meta, c):
+        return ("region", ast.RegionDecl(str(c[0]), tuple(c[1:]), _pos(meta)))
+
+    def parallel_decl(self, meta, c):
+        state = self.state_decl(meta, [p for p in c if not (isinstance(p, tuple) and p[0] == "region")])
+        regions = tuple(p[1] for p in c if isinstance(p, tuple) and p[0] == "region")
+        return replace(state, regions=regions)
 
     def cell_decl(self, meta, c):
         return ("cell", str(c[0]), _pos(c[0]))
@@ -201,13 +216,21 @@ class _ToAst(Transformer):
         return ("final", str(c[0]) if c else "success")
 
     def state_decl(self, meta, c):
-        opts = {p[0]: p[1] for p in c if isinstance(p, tuple)}
+        opts = {p[0]: p[1] for p in c if isinstance(p, tuple) and p[0] in ("initial", "final")}
         name_i = next(i for i, p in enumerate(c) if isinstance(p, Token))
         parts = c[name_i + 1 :]
+        uses = tuple(r for p in parts if isinstance(p, tuple) and p[0] == "uses" for r in p[1])
+        parts = [p for p in parts if not isinstance(p, tuple)]
         behaviours = tuple(p for p in parts if not isinstance(p, ast.When | ast.After))
         transitions = tuple(p for p in parts if isinstance(p, ast.When | ast.After))
         return ast.StateDecl(
-            str(c[name_i]), opts.get("initial", False), opts.get("final"), behaviours, transitions, _pos(meta)
+            str(c[name_i]),
+            opts.get("initial", False),
+            opts.get("final"),
+            behaviours,
+            transitions,
+            _pos(meta),
+            uses,
         )
 
 
@@ -260,6 +283,7 @@ def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
         title=task[2] if task else None,
         cell=cell[1] if cell else None,
         cell_pos=cell[2] if cell else None,
+        resources=tuple(r for i in items if isinstance(i, tuple) and i[0] == "resource" for r in i[1]),
         objects=tuple(i for i in items if isinstance(i, ast.ObjectDecl)),
         poses=tuple(i for i in items if isinstance(i, ast.PoseDecl)),
         states=tuple(i for i in items if isinstance(i, ast.StateDecl)),

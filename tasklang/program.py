@@ -79,13 +79,14 @@ class Who(Enum):
     ALL = "all"
     ANY = "any"
     ROBOT = "robot"
+    REGION = "region"  # ``REGION finished``, in a parallel state
 
 
 @dataclass(frozen=True)
 class Happened:
-    event: str  # done, grasped, released, slip, limit, fault
+    event: str  # done, grasped, released, slip, limit, fault, finished
     who: Who
-    robot: str | None = None
+    robot: str | None = None  # the robot, or the region for ``finished``
 
 
 @dataclass(frozen=True)
@@ -132,6 +133,8 @@ class State:
     transitions: tuple[Transition, ...]
     final: str | None  # "success", "failure" or None
     line: int = 0
+    uses: tuple[str, ...] = ()  # resources held while in this state
+    regions: tuple[Region, ...] = ()  # a parallel state's regions, run at the same time
 
     @property
     def robots_moving(self) -> tuple[str, ...]:
@@ -145,6 +148,16 @@ class State:
 
 
 @dataclass(frozen=True)
+class Region:
+    """States run side by side with the other regions of a parallel state, on its own robots."""
+
+    name: str
+    states: dict[str, State]
+    initial: str
+    robots: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class Program:
     name: str
     title: str
@@ -154,6 +167,7 @@ class Program:
     objects: dict[str, ObjectSpec]
     states: dict[str, State]
     initial: str
+    resources: tuple[str, ...] = ()
 
     def state(self, name: str) -> State:
         return self.states[name]

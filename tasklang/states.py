@@ -17,7 +17,13 @@ def compile_state(c: Checker, ctx: Context, decl: ast.StateDecl) -> prog.State:
         c.error(
             decl.transitions[0].pos, f"final state '{decl.name}' cannot have transitions: the task ends there"
         )
-    return prog.State(decl.name, behaviours, transitions, decl.final, decl.pos.line)
+    for r in decl.uses:
+        if r not in ctx.resources:
+            c.error(
+                decl.pos,
+                f"state '{decl.name}' uses '{r}', which is not declared" + did_you_mean(r, ctx.resources),
+            )
+    return prog.State(decl.name, behaviours, transitions, decl.final, decl.pos.line, decl.uses)
 
 
 def _robot(c: Checker, ctx: Context, name: str, pos: ast.Pos) -> bool:
@@ -148,6 +154,14 @@ def _condition(c: Checker, ctx: Context, decl, cond: ast.Condition, behaviours) 
             )
         return prog.Sensor(cond.sensor, cond.subject, cond.compare, c.quantity(cond.threshold, Kind.FORCE))
     who, robot = prog.Who.STATE, None
+    if cond.event == "finished":
+        if not ctx.regions:
+            c.error(cond.pos, f"'finished' is about the regions of a parallel state; '{decl.name}' has none")
+        elif cond.who not in (None, "all", "any"):
+            if cond.who not in ctx.regions:
+                c.error(cond.pos, f"unknown region '{cond.who}'" + did_you_mean(cond.who, ctx.regions))
+            return prog.Happened("finished", prog.Who.REGION, cond.who)
+        return prog.Happened("finished", prog.Who.ANY if cond.who == "any" else prog.Who.ALL)
     if cond.who == "all":
         who = prog.Who.ALL
     elif cond.who == "any":

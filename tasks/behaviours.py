@@ -78,8 +78,15 @@ def tool_target(target: prog.ToolTarget, world: World) -> pin.SE3:
     return pin.SE3(X.rotation, X.translation + [0.0, 0.0, target.above_m])
 
 
-def heads_for(state: prog.State, program: prog.Program, world: World, tails: Tails, k: int) -> Heads:
-    """The heads of ``state`` (``k`` makes module names unique to this entry)."""
+def heads_for(
+    state: prog.State,
+    program: prog.Program,
+    world: World,
+    tails: Tails,
+    k: int,
+    robots: tuple[str, ...] | None = None,
+) -> Heads:
+    """The heads of ``state`` for ``robots`` (default: all; ``k`` makes names unique to this entry)."""
     heads = Heads()
     busy: set[str] = set()
     for b in state.behaviours:
@@ -109,7 +116,7 @@ def heads_for(state: prog.State, program: prog.Program, world: World, tails: Tai
             heads.add(_own(tails, b.robot, target, b.duration_s, k), tails.names, (b.robot,))
             heads.targets[b.robot] = target
             busy.add(b.robot)
-    for r in program.robots:
+    for r in program.robots if robots is None else robots:
         if r not in busy:  # hold, grip, release, or not mentioned: stay put
             tails.yield_rate(r, PAIR_YIELD_PER_S)
             heads.add(_own(tails, r, tails.tool_W(r), HOLD_S, k), tails.names, (r,))

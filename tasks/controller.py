@@ -1,25 +1,29 @@
-"""The task sequence controller: a checked program on a `transitions` state machine,
-stepped once per tick, rebuilding the SMART network on every state entry."""
+"""The task sequence controller: a checked program on `transitions` state machines, stepped
+once per tick, rebuilding the SMART network on every state entry.
+
+The top level is one machine; a parallel state runs one more per region, side by
+side, each on its own robots.  Shared resources are taken on entering a state
+that uses them and given back on leaving it: a state whose resource is taken
+is not entered until it is free (its robots hold meanwhile).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
-from transitions import Machine
 
-from smart.errors import GraspError
 from smart.events import Event, EventKind
 from smart.network import Network
 from smart.sim.world import World
 from tasklang import program as prog
 from tasks.behaviours import Heads, Tails, heads_for
-from tasks.situation import Situation, holds, mentions
+from tasks.scope import SAFE_HOLD, Scope
+from tasks.situation import holds
 
-ARRIVED_M, ARRIVED_DEG, ARRIVAL_WAIT_S = 2e-3, 0.5, 1.0
-STILL, STILL_WAIT_S = 2e-3, 1.0  # rad/s or m/s
-SAFE_HOLD = "_safe_hold"  # entered on a fault no state handles, when the task declares no failure state
+__all__ = ["SAFE_HOLD", "TaskController", "Visit"]
+
+_WAIT = prog.State("waiting", (), (), None)  # a region waiting for a resource: its robots hold
 
 
 @dataclass(frozen=True)
@@ -33,8 +37,8 @@ class Visit:
 
 
 class TaskController:
-    """Owns the state machine.  Each tick: `observe` the events, then `step` checks the current
-    state's transitions in order and fires the first that holds."""
+    """Each tick: `observe` the events, then `step` fires, in every running scope, the first
+    transition of its current state that holds."""
 
     def __init__(self, program: prog.Program, world: World, network: Network) -> None:
         self.program = program
@@ -44,126 +48,151 @@ class TaskController:
         self.visits: list[Visit] = []
         self.log: list[str] = []
         self._entries = 0
-        self._heads = Heads()
         self._operator: list[str] = []
-        names = [*program.states, SAFE_HOLD]
-        self.machine = Machine(
-            model=self,
-            states=names,
-            initial=program.initial,
-            auto_transitions=False,
-            after_state_change="_entered",
-        )
-        self._checks: dict[str, list[tuple[str, prog.Transition]]] = {}
-        for name, state in program.states.items():
-            checks = []
-            for i, t in enumerate(state.transitions):
-                trigger = f"go_{name}_{i}"
-                self.machine.add_transition(trigger, name, t.target)
-                checks.append((trigger, t))
-            self._checks[name] = checks
-        self.failure = next((n for n, s in program.states.items() if s.final == "failure"), None)
-        self.machine.add_transition("fault_unhandled", "*", self.failure or SAFE_HOLD)
-        self._handles_faults = {
-            name: any(mentions(t.condition, {"fault", "slip"}) for t in s.transitions)
-            for name, s in program.states.items()
-        }
-        self._enter(program.initial, first=True)
+        self.taken: dict[str, str] = {}  # resource → scope key
+        failure = next((n for n, s in program.states.items() if s.final == "failure"), None)
+        self.failure = failure
+        self.top = Scope("", program.states, program.initial, program.robots, failure)
+        self.regions: list[Scope] = []
+        self._open: dict[str, int] = {}  # scope key → index of its open visit
+        self._previous_regions: list[Scope] = []
+        self._enter_top(first=True)
 
-    # -- state entry --------------------------------------------------------------
-    def _entered(self) -> None:
-        self._enter(self.state)
+    # -- state names ----------------------------------------------------------------
+    @property
+    def state(self) -> str:
+        return self.top.state
 
-    def _enter(self, name: str, first: bool = False) -> None:
-        t = self.world.t_s
-        if self.visits and self.visits[-1].left_s is None:
-            self.visits[-1] = Visit(self.visits[-1].state, self.visits[-1].entered_s, t, self._reason)
-        self.visits.append(Visit(name, t))
-        self._entries += 1
-        state = self.program.states.get(name) or prog.State(name, (), (), "failure")
-        grippers = tuple(b.robot for b in state.behaviours if isinstance(b, prog.Grip))
-        releasers = tuple(b.robot for b in state.behaviours if isinstance(b, prog.Release))
-        self.situation = Situation(t, state.robots_moving, grippers, releasers, self.program.robots)
-        self._arriving: dict[str, float] = {}
-        heads = heads_for(state, self.program, self.world, self.tails, self._entries)
-        with self.network.edit() as e:
-            if first:  # the robots' tails stay for the whole run
-                e.add(*self.tails.modules())
-                e.links.extend(self.tails.links())
-            e.remove(*[m.name for m in self._heads.modules])
-            e.add(*heads.modules)
-            e.links.extend(heads.links)
-        self._heads = heads
-        self.log.append(f"[{t:8.3f} s] enter {name}")
-        for b in state.behaviours:
-            if isinstance(b, prog.Release):
-                self.world.release(b.robot)
-        self._grips = [(b, t) for b in state.behaviours if isinstance(b, prog.Grip)]
-
-    def _close_grippers(self) -> None:
-        """The state's grippers close together, once all their robots are still (every joint
-        slower than STILL) or after STILL_WAIT_S: welding a part to a tool that still moves,
-        or to one robot before the others, squeezes it."""
-        t = self.world.t_s
-        since = self._grips[0][1]
-        still = all(
-            float(np.abs(self.world.robot(b.robot).measure().qd).max()) < STILL for b, _ in self._grips
-        )
-        if not (still or t - since >= STILL_WAIT_S):
-            return
-        for b, _ in self._grips:
-            try:
-                self.world.grasp(b.robot, b.obj, b.grip)
-            except GraspError as err:
-                self.world.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
-        self._grips = []
-
-    # -- every tick -----------------------------------------------------------------
     @property
     def finished(self) -> bool:
-        s = self.program.states.get(self.state)
+        s = self.program.states.get(self.top.state)
         return s is None or s.final is not None
 
     @property
     def outcome(self) -> str:
-        s = self.program.states.get(self.state)
+        s = self.program.states.get(self.top.state)
         return "failure" if s is None else (s.final or "running")
 
+    # -- entering states ----------------------------------------------------------------
+    def _visit(self, scope: Scope, name: str) -> None:
+        t = self.world.t_s
+        if scope.key in self._open:
+            i = self._open.pop(scope.key)
+            v = self.visits[i]
+            self.visits[i] = Visit(v.state, v.entered_s, t, scope.reason)
+        self._open[scope.key] = len(self.visits)
+        self.visits.append(Visit(name, t))
+        self.log.append(f"[{t:8.3f} s] enter {name}")
+
+    def _heads(self, scope: Scope, state: prog.State) -> Heads:
+        self._entries += 1
+        return heads_for(state, self.program, self.world, self.tails, self._entries, scope.robots)
+
+    def _enter_top(self, first: bool = False) -> None:
+        """The top level entered a state: new heads everywhere, regions started afresh."""
+        for region in self.regions:
+            self._release_all(region)
+            if region.key in self._open:
+                region.reason = f"left with {self.top.state}"
+                self._close(region)
+        self._release_all(self.top)
+        state = self.top.current
+        region_robots = {r for reg in state.regions for r in reg.robots}
+        own = tuple(r for r in self.program.robots if r not in region_robots)
+        self.top.robots = own
+        self.regions = [Scope(reg.name, reg.states, reg.initial, reg.robots, None) for reg in state.regions]
+        self._visit(self.top, self.top.state)
+        self.top.start_situation(self.world.t_s, tuple(reg.name for reg in state.regions))
+        self._take(self.top, state)
+        old = [m.name for s in (self.top, *self._previous_regions) for m in s.heads.modules]
+        heads = [(self.top, self._heads(self.top, state))]
+        for region in self.regions:
+            entered = self._can_take(region, region.current)
+            region.pending = None if entered else region.state
+            heads.append((region, self._heads(region, region.current if entered else _WAIT)))
+            if entered:
+                self._take(region, region.current)
+                self._visit(region, region.state)
+            region.start_situation(self.world.t_s)
+        with self.network.edit() as e:
+            if first:  # the robots' tails stay for the whole run
+                e.add(*self.tails.modules())
+                e.links.extend(self.tails.links())
+            e.remove(*old)
+            for scope, h in heads:
+                e.add(*h.modules)
+                e.links.extend(h.links)
+                scope.heads = h
+        self._previous_regions = list(self.regions)
+        self._grippers(self.top)
+        for region in self.regions:
+            if region.pending is None:
+                self._grippers(region)
+
+    def _enter_region(self, region: Scope) -> None:
+        """A region entered a state: only its own robots' heads change."""
+        state = region.current
+        self._take(region, state)
+        self._visit(region, region.state)
+        region.start_situation(self.world.t_s)
+        heads = self._heads(region, state)
+        with self.network.edit() as e:
+            e.remove(*[m.name for m in region.heads.modules])
+            e.add(*heads.modules)
+            e.links.extend(heads.links)
+        region.heads = heads
+        self._grippers(region)
+        if state.final is not None:
+            self.top.situation.happened["finished"].add(region.key)
+
+    def _grippers(self, scope: Scope) -> None:
+        for b in scope.current.behaviours:
+            if isinstance(b, prog.Release):
+                self.world.release(b.robot)
+
+    def _close(self, scope: Scope) -> None:
+        i = self._open.pop(scope.key)
+        v = self.visits[i]
+        self.visits[i] = Visit(v.state, v.entered_s, self.world.t_s, scope.reason)
+
+    # -- resources ------------------------------------------------------------------------
+    def _can_take(self, scope: Scope, state: prog.State) -> bool:
+        return all(self.taken.get(r, scope.key) == scope.key for r in state.uses)
+
+    def _take(self, scope: Scope, state: prog.State) -> None:
+        for r in state.uses:
+            self.taken[r] = scope.key
+
+    def _release_all(self, scope: Scope) -> None:
+        for r in [r for r, k in self.taken.items() if k == scope.key]:
+            del self.taken[r]
+
+    # -- every tick -------------------------------------------------------------------------
     def inject(self, name: str) -> None:
-        """An operator event, seen by the current state's conditions from the next tick on."""
+        """An operator event, seen by the current states' conditions from the next tick on."""
         self._operator.append(name)
 
     def observe(self, events: list[Event]) -> None:
-        robots_of = self._heads.robots_of
+        scopes = [self.top, *self.regions]
+        robots_of: dict[str, tuple[str, ...]] = {}
+        for s in scopes:
+            robots_of.update(s.heads.robots_of)
         for ev in events:
             robots = robots_of.get(ev.source) or self._robot_of(ev.source)
-            if ev.kind is EventKind.MOTION_DONE:
-                self._arriving.update({r: ev.t_s for r in robots if r in self._heads.targets})
-                robots = tuple(r for r in robots if r not in self._heads.targets)
-            self.situation.record(ev, robots)
+            for s in scopes:
+                mine = tuple(r for r in robots if r in s.robots)
+                if mine or (s is self.top and ev.kind in (EventKind.FAULT, EventKind.SLIP)):
+                    s.record(ev, mine or robots)
             if ev.kind in (EventKind.FAULT, EventKind.SLIP, EventKind.GRASPED, EventKind.RELEASED):
                 self.log.append(str(ev))
-        if self._arriving:
-            self._arrivals()
-        if self._grips:
-            self._close_grippers()
-        if self._operator:
-            self.situation.operator.update(self._operator)
-            self._operator.clear()
-
-    def _arrivals(self) -> None:
-        """A moving robot is done when its path has ended and its tool has arrived (within
-        ARRIVED_M and ARRIVED_DEG of the target), or ARRIVAL_WAIT_S after its path ended."""
-        t = self.world.t_s
-        for r, t_end in list(self._arriving.items()):
-            X = self.tails.tool_W(r).actInv(self._heads.targets[r])
-            arrived = (
-                np.linalg.norm(X.translation) < ARRIVED_M
-                and np.degrees(np.linalg.norm(pin.log3(X.rotation))) < ARRIVED_DEG
-            )
-            if arrived or t - t_end >= ARRIVAL_WAIT_S:
-                self.situation.happened["done"].add(r)
-                del self._arriving[r]
+        for s in scopes:
+            if self._operator:
+                s.situation.operator.update(self._operator)
+            if s.arriving:
+                s.arrivals(self.world.t_s, self.tails.tool_W)
+            if s.grips and s.pending is None:
+                s.close_grippers(self.world)
+        self._operator.clear()
 
     def _robot_of(self, source: str) -> tuple[str, ...]:
         for r in self.program.robots:
@@ -172,24 +201,65 @@ class TaskController:
         return ()
 
     def step(self) -> str | None:
-        """Fire the first transition of the current state that holds; return its text."""
-        name = self.state
-        s = self.situation
-        if s.faults and not self._handles_faults.get(name, False) and not self.finished:
+        """Fire what holds: regions first (a region's state change), then the top level."""
+        for region in self.regions:
+            self._step_region(region)
+        return self._step_top()
+
+    def _step_region(self, region: Scope) -> None:
+        if region.pending is not None:  # waiting for a resource
+            if self._can_take(region, region.current):
+                region.pending = None
+                self._enter_region(region)
+            return
+        fired = self._first(region)
+        if fired is not None:
+            trigger, t = fired
+            target = region.states[t.target]
+            if not self._can_take(region, target):
+                return  # the resource is busy: stay, and try again next tick
+            region.reason = t.text
+            self._release_all(region)
+            self.log.append(f"[{self.world.t_s:8.3f} s] {region.state}: {t.text}")
+            getattr(region, trigger)()
+            self._enter_region(region)
+
+    def _step_top(self) -> str | None:
+        top = self.top
+        s = top.situation
+        if s.faults and not self.finished and not self._fault_handled():
             first = s.faults[0]
-            self._reason = f"unhandled {first.kind.value}: {first.message}"
-            self.log.append(f"[{self.world.t_s:8.3f} s] {self._reason}; to {self.failure or 'a safe hold'}")
-            self.fault_unhandled()
-            return self._reason
+            top.reason = f"unhandled {first.kind.value}: {first.message}"
+            self.log.append(f"[{self.world.t_s:8.3f} s] {top.reason}; to {self.failure or 'a safe hold'}")
+            top.fault_unhandled()
+            self._enter_top()
+            return top.reason
+        fired = self._first(top)
+        if fired is None:
+            return None
+        trigger, t = fired
+        target = self.program.states.get(t.target)
+        if target is not None and not self._can_take(top, target):
+            return None
+        top.reason = t.text
+        self.log.append(f"[{self.world.t_s:8.3f} s] {top.state}: {t.text}")
+        getattr(top, trigger)()
+        self._enter_top()
+        return t.text
+
+    def _fault_handled(self) -> bool:
+        if self.top.handles_faults.get(self.top.state, False):
+            return True
+        return any(r.handles_faults.get(r.state, False) and r.situation.faults for r in self.regions)
+
+    def _first(self, scope: Scope) -> tuple[str, prog.Transition] | None:
+        s = scope.situation
         elapsed = self.world.t_s - s.entered_s
-        for trigger, t in self._checks.get(name, ()):
+        for trigger, t in scope.checks.get(scope.state, ()):
             if (t.after_s is not None and elapsed >= t.after_s) or (
                 t.condition is not None and holds(t.condition, s, self._sensor)
             ):
-                self._reason = t.text
-                self.log.append(f"[{self.world.t_s:8.3f} s] {name}: {t.text}")
-                getattr(self, trigger)()
-                return t.text
+                return trigger, t
         return None
 
     def _sensor(self, sensor: str, subject: str) -> float:
@@ -199,8 +269,7 @@ class TaskController:
         return float(np.linalg.norm(g.wrench_on_object_W()[:3])) if g else 0.0
 
     def close_visit(self) -> None:
-        if self.visits and self.visits[-1].left_s is None:
-            v = self.visits[-1]
-            self.visits[-1] = Visit(v.state, v.entered_s, self.world.t_s, "end of run")
-
-    _reason = ""
+        for scope in (*self.regions, self.top):
+            if scope.key in self._open:
+                scope.reason = "end of run"
+                self._close(scope)

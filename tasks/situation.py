@@ -27,9 +27,12 @@ class Situation:
     grippers: tuple[str, ...]
     releasers: tuple[str, ...]
     robots: tuple[str, ...]
-    happened: dict[str, set[str]] = field(default_factory=lambda: {w: set() for w in _EVENT_OF.values()})
+    happened: dict[str, set[str]] = field(
+        default_factory=lambda: {w: set() for w in (*_EVENT_OF.values(), "finished")}
+    )
     operator: set[str] = field(default_factory=set)
     faults: list[Event] = field(default_factory=list)
+    regions: tuple[str, ...] = ()  # a parallel state's regions, for ``finished``
 
     def record(self, event: Event, robots: tuple[str, ...]) -> None:
         word = _EVENT_OF.get(event.kind)
@@ -46,6 +49,10 @@ class Situation:
 
     def has(self, c: prog.Happened) -> bool:
         got = self.happened[c.event]
+        if c.event == "finished":
+            if c.who is prog.Who.REGION:
+                return c.robot in got
+            return bool(got) if c.who is prog.Who.ANY else all(r in got for r in self.regions)
         if c.who is prog.Who.ROBOT:
             return c.robot in got
         if c.event in ("slip", "limit", "fault"):

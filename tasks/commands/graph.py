@@ -9,14 +9,29 @@ import tasklang
 from tasklang.program import Program
 
 
-def mermaid(p: Program) -> str:
-    lines = ["stateDiagram-v2", f"    [*] --> {p.initial}"]
-    for name, s in p.states.items():
+def _edges(states, indent: str) -> list[str]:
+    lines = []
+    for name, s in states.items():
         for t in s.transitions:
             label = t.text.split("->")[0].strip().replace(":", " ")
-            lines.append(f"    {name} --> {t.target}: {label}")
+            lines.append(f"{indent}{name} --> {t.target}: {label}")
         if s.final:
-            lines.append(f"    {name} --> [*]")
+            lines.append(f"{indent}{name} --> [*]")
+    return lines
+
+
+def mermaid(p: Program) -> str:
+    lines = ["stateDiagram-v2", f"    [*] --> {p.initial}"]
+    lines += _edges(p.states, "    ")
+    for name, s in p.states.items():
+        if s.regions:  # a parallel state: its regions side by side, split by "--"
+            lines.append(f"    state {name} {{")
+            for i, region in enumerate(s.regions):
+                if i:
+                    lines.append("        --")
+                lines.append(f"        [*] --> {region.initial}")
+                lines += _edges(region.states, "        ")
+            lines.append("    }")
     return "\n".join(lines)
 
 

@@ -1,7 +1,7 @@
 """A corpus of malformed files: each gives one located, worded error, never a traceback."""
 
 import pytest
-from task_sources import BASE, mutate
+from task_sources import BASE, PARALLEL, mutate
 
 import tasklang
 from tasks.cli import main
@@ -14,7 +14,7 @@ CASES = {  # name: (source, line, column, message)
         mutate("initial state reach", "initial stat reach"),
         11,
         9,
-        "unexpected name 'stat'; expected 'final', 'state'",
+        "unexpected name 'stat'; expected 'final', 'parallel', 'state'",
     ),
     "missing arrow": (
         mutate("when all done -> close", "when all done close"),
@@ -237,6 +237,36 @@ CASES = {  # name: (source, line, column, message)
         "unexpected name 'sideways'; expected 'down' or 'up'",
     ),
     "stray number": (mutate("puma_a grip beam.left", "puma_a grip beam.left 3"), 18, 27, "unexpected '3'"),
+    "a robot in two regions": (
+        mutate("puma_b move to over_b", "puma_a move to over_b", PARALLEL),
+        10,
+        5,
+        "puma_a is used by regions 'a' and 'b' of 'fetch': a robot follows one region at a time",
+    ),
+    "an undeclared resource": (
+        mutate("uses bin  puma_a", "uses bins  puma_a", PARALLEL),
+        7,
+        9,
+        "state 'a_pick' uses 'bins', which is not declared; did you mean 'bin'?",
+    ),
+    "finished outside a parallel state": (
+        mutate("when all done -> close", "when all finished -> close"),
+        14,
+        10,
+        "'finished' is about the regions of a parallel state; 'reach' has none",
+    ),
+    "an unknown region": (
+        mutate("when all finished -> finished", "when c finished -> finished", PARALLEL),
+        14,
+        10,
+        "unknown region 'c'; valid choices: a, b",
+    ),
+    "a region state leaving its region": (
+        mutate("when done -> a_done", "when done -> finished", PARALLEL),
+        7,
+        85,
+        "unknown state 'finished'; valid choices: a_done, a_pick",
+    ),
 }
 
 

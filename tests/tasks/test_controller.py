@@ -74,6 +74,18 @@ def test_operator_events_and_the_time_limit():
     assert s.outcome == "timeout" and s.final_state == "wait"
 
 
+def test_parallel_regions_take_turns_at_a_shared_resource_and_join():
+    from task_sources import PARALLEL
+
+    s = run(tasklang.check(tasklang.parse(PARALLEL, "bin.task")))
+    assert s.outcome == "success"
+    v = {x.state: x for x in s.visits}
+    assert v["a_pick"].entered_s == 0.0, "region a takes the bin first"
+    assert v["b_pick"].entered_s == pytest.approx(v["a_pick"].left_s), "b waits until a leaves the bin"
+    assert v["fetch"].left_s == pytest.approx(max(v["a_done"].entered_s, v["b_done"].entered_s))
+    assert v["fetch"].reason == "when all finished -> finished"
+
+
 def test_the_same_file_gives_the_same_run():
     task = """
         initial state go { puma_a move to box.top above 0.1 m in 0.8 s  when done -> finished }

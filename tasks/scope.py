@@ -1,0 +1,106 @@
+"""One sequence of states being run: the task's top level, or one region of a parallel state.
+
+A scope owns a `transitions` machine over its states, the robots it drives,
+the network heads of its current state, and what has happened since that
+state was entered.  The controller steps every scope once a tick.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from transitions import Machine
+
+from smart.errors import GraspError
+from smart.events import Event, EventKind
+from tasklang import program as prog
+from tasks.behaviours import Heads
+from tasks.situation import Situation, mentions
+
+ARRIVED_M, ARRIVED_DEG, ARRIVAL_WAIT_S = 2e-3, 0.5, 1.0
+STILL, STILL_WAIT_S = 2e-3, 1.0  # rad/s or m/s
+SAFE_HOLD = "_safe_hold"  # entered on a fault no state handles, when the task declares no failure state
+
+
+class Scope:
+    """States, a machine over them, and the live parts of the current state."""
+
+    def __init__(
+        self,
+        key: str,
+        states: dict[str, prog.State],
+        initial: str,
+        robots: tuple[str, ...],
+        failure: str | None,
+    ) -> None:
+        self.key = key  # "" for the top level, else the region's name
+        self.states = states
+        self.robots = robots
+        self.heads = Heads()
+        self.situation = Situation(0.0, (), (), (), robots)
+        self.arriving: dict[str, float] = {}
+        self.grips: list[tuple[prog.Grip, float]] = []
+        self.pending: str | None = None  # a state waiting for its resources
+        self.reason = ""
+        self.machine = Machine(
+            model=self, states=[*states, SAFE_HOLD], initial=initial, auto_transitions=False, send_event=False
+        )
+        self.checks: dict[str, list[tuple[str, prog.Transition]]] = {}
+        for name, state in states.items():
+            self.checks[name] = []
+            for i, t in enumerate(state.transitions):
+                trigger = f"go_{name}_{i}"
+                self.machine.add_transition(trigger, name, t.target)
+                self.checks[name].append((trigger, t))
+        self.machine.add_transition("fault_unhandled", "*", failure or SAFE_HOLD)
+        self.handles_faults = {
+            name: any(mentions(t.condition, {"fault", "slip"}) for t in s.transitions)
+            for name, s in states.items()
+        }
+
+    @property
+    def current(self) -> prog.State:
+        return self.states.get(self.state) or prog.State(self.state, (), (), "failure")
+
+    def start_situation(self, t_s: float, regions: tuple[str, ...] = ()) -> None:
+        s = self.current
+        grippers = tuple(b.robot for b in s.behaviours if isinstance(b, prog.Grip))
+        releasers = tuple(b.robot for b in s.behaviours if isinstance(b, prog.Release))
+        self.situation = Situation(t_s, s.robots_moving, grippers, releasers, self.robots, regions=regions)
+        self.arriving = {}
+        self.grips = [(b, t_s) for b in s.behaviours if isinstance(b, prog.Grip)]
+
+    def record(self, ev: Event, robots: tuple[str, ...]) -> None:
+        if ev.kind is EventKind.MOTION_DONE:
+            self.arriving.update({r: ev.t_s for r in robots if r in self.heads.targets})
+            robots = tuple(r for r in robots if r not in self.heads.targets)
+        self.situation.record(ev, robots)
+
+    def arrivals(self, t_s: float, tool_W) -> None:
+        """A moving robot is done when its path has ended and its tool has arrived (within
+        ARRIVED_M and ARRIVED_DEG of the target), or ARRIVAL_WAIT_S after its path ended."""
+        for r, t_end in list(self.arriving.items()):
+            X = tool_W(r).actInv(self.heads.targets[r])
+            arrived = (
+                np.linalg.norm(X.translation) < ARRIVED_M
+                and np.degrees(np.linalg.norm(pin.log3(X.rotation))) < ARRIVED_DEG
+            )
+            if arrived or t_s - t_end >= ARRIVAL_WAIT_S:
+                self.situation.happened["done"].add(r)
+                del self.arriving[r]
+
+    def close_grippers(self, world) -> None:
+        """The state's grippers close together, once all their robots are still (every joint
+        slower than STILL) or after STILL_WAIT_S: welding a part to a tool that still moves,
+        or to one robot before the others, squeezes it."""
+        t = world.t_s
+        since = self.grips[0][1]
+        still = all(float(np.abs(world.robot(b.robot).measure().qd).max()) < STILL for b, _ in self.grips)
+        if not (still or t - since >= STILL_WAIT_S):
+            return
+        for b, _ in self.grips:
+            try:
+                world.grasp(b.robot, b.obj, b.grip)
+            except GraspError as err:
+                world.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
+        self.grips = []
