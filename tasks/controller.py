@@ -56,6 +56,7 @@ class TaskController:
         self.regions: list[Scope] = []
         self._open: dict[str, int] = {}  # scope key → index of its open visit
         self._previous_regions: list[Scope] = []
+        self.halted = False  # the network failed and every robot was stopped
         self._enter_top(first=True)
 
     # -- state names ----------------------------------------------------------------

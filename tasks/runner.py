@@ -86,7 +86,11 @@ def run(
         for tick in range(max_ticks):
             while pending and pending[0][1] <= world.t_s:
                 ctl.inject(pending.pop(0)[0])
-            events = net.step()
+            try:
+                events = net.step()
+            except Exception as err:  # a module failed: nothing it computed reaches a robot
+                _hold_everything(world, ctl, f"{type(err).__name__}: {err}")
+                break
             world.step()
             ctl.observe(events + world.drain_events())
             ctl.step()
@@ -106,7 +110,7 @@ def run(
                 progress(ctl.state, world.t_s, time.perf_counter() - start)
         wall = time.perf_counter() - start
         ctl.close_visit()
-        outcome = ctl.outcome if ctl.finished else "timeout"
+        outcome = "failure" if ctl.halted else (ctl.outcome if ctl.finished else "timeout")
         by_visit = [
             {o: (a[0], (a[1] / a[2]) ** 0.5 if a[2] else 0.0) for o, a in d.items()} for d in per_visit
         ]
@@ -115,6 +119,16 @@ def run(
         )
     finally:
         world.close()
+
+
+def _hold_everything(world: World, ctl: TaskController, why: str) -> None:
+    """A network fault: every robot holds where it is, for SETTLE_S, and the run ends."""
+    ctl.log.append(f"[{world.t_s:8.3f} s] network fault: {why}; every robot holds")
+    ctl.halted = True
+    for r in world.robots.values():
+        r.hold_here()
+    for _ in range(round(SETTLE_S / world.dt_s)):
+        world.step()
 
 
 def format_summary(s: RunSummary) -> str:

@@ -86,6 +86,31 @@ def test_parallel_regions_take_turns_at_a_shared_resource_and_join():
     assert v["fetch"].reason == "when all finished -> finished"
 
 
+def test_a_module_that_raises_stops_every_robot_and_fails_the_run(monkeypatch):
+    from smart.modules.robot_kin import RobotKin
+
+    calls = {"n": 0}
+    update = RobotKin.update
+
+    def flaky(self, t_s, dt_s):
+        calls["n"] += 1
+        if calls["n"] > 300:
+            raise FloatingPointError("singular matrix in the test")
+        update(self, t_s, dt_s)
+
+    monkeypatch.setattr(RobotKin, "update", flaky)
+    s = _run("""
+        initial state go { puma_a move to box.top above 0.2 m in 2 s  when done -> finished }
+        final state finished { all hold }
+    """)
+    assert s.outcome == "failure"
+    assert any(
+        "network fault: FloatingPointError: singular matrix in the test; every robot holds" in x
+        for x in s.log
+    )
+    assert s.sim_s == pytest.approx(0.3 + 0.5, abs=2e-3), "stopped at once, then held for the settle time"
+
+
 def test_the_same_file_gives_the_same_run():
     task = """
         initial state go { puma_a move to box.top above 0.1 m in 0.8 s  when done -> finished }
