@@ -220,6 +220,8 @@ class TaskController:
             if not self._can_take(region, target):
                 return  # the resource is busy: stay, and try again next tick
             region.reason = t.text
+            if region.handles_faults.get(region.state) and region.situation.faults:
+                self.top.situation.faults.clear()  # the region dealt with it
             self._release_all(region)
             self.log.append(f"[{self.world.t_s:8.3f} s] {region.state}: {t.text}")
             getattr(region, trigger)()

@@ -86,6 +86,28 @@ def test_parallel_regions_take_turns_at_a_shared_resource_and_join():
     assert v["fetch"].reason == "when all finished -> finished"
 
 
+def test_a_fault_a_region_handles_stays_in_that_region():
+    s = _run("""
+        initial parallel state work {
+            region a {
+                initial state a_grab { puma_a grip box.top  when grasped -> a_done  when fault -> a_recover }
+                state a_recover { puma_a hold  after 0.3 s -> a_done }
+                final state a_done { puma_a hold }
+            }
+            region b {
+                initial state b_wait { puma_b hold  after 0.5 s -> b_done }
+                final state b_done { puma_b hold }
+            }
+            when all finished -> finished
+            after 10 s -> failed
+        }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """)
+    assert s.outcome == "success"
+    assert [v.state for v in s.visits if v.state.startswith("a_")] == ["a_grab", "a_recover", "a_done"]
+
+
 def test_a_module_that_raises_stops_every_robot_and_fails_the_run(monkeypatch):
     from smart.modules.robot_kin import RobotKin
 
