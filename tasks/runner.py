@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from smart.network import Network
+from smart.recording import Recorder
 from smart.sim.objects import BoxSpec
 from smart.sim.world import Mode, World
 from tasklang import program as prog
@@ -21,6 +22,7 @@ class RunOptions:
     realtime: bool = False  # pace the run to the wall clock (for watching it in the GUI)
     max_seconds: float = 600.0
     events: tuple[tuple[str, float], ...] = ()  # operator events (name, simulated time)
+    rerun: str | None = None  # write a Rerun recording here
 
 
 @dataclass
@@ -74,6 +76,7 @@ def run(
 ) -> RunSummary:
     """Run until a final state has held for `SETTLE_S`, or ``max_seconds`` of simulated time."""
     world = build_world(program, options.gui)
+    recorder = Recorder(options.rerun, recording_id=program.name) if options.rerun else None
     try:
         net = Network(dt_s=world.dt_s)
         ctl = TaskController(program, world, net)
@@ -83,6 +86,9 @@ def run(
         start = time.perf_counter()
         end_at: float | None = None
         max_ticks = round(options.max_seconds / world.dt_s)
+        seen = [0, 0]  # visits and log lines already recorded
+        if recorder is not None:
+            _record(recorder, ctl, world, net, seen)
         for tick in range(max_ticks):
             while pending and pending[0][1] <= world.t_s:
                 ctl.inject(pending.pop(0)[0])
@@ -94,6 +100,8 @@ def run(
             world.step()
             ctl.observe(events + world.drain_events())
             ctl.step()
+            if recorder is not None:
+                _record(recorder, ctl, world, net, seen)
             while len(per_visit) < len(ctl.visits):
                 per_visit.append({o: [0.0, 0.0, 0] for o in peaks})
             for obj, acc in per_visit[-1].items():
@@ -118,7 +126,38 @@ def run(
             program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log, by_visit
         )
     finally:
+        if recorder is not None:
+            recorder.close()
         world.close()
+
+
+def _record(rec: Recorder, ctl: TaskController, world: World, net: Network, seen: list[int]) -> None:
+    """This tick into the recording: joints, internal forces; new states, events, the network."""
+    t, tick = world.t_s, world.tick
+    for name, r in world.robots.items():
+        rec.signal(f"signals/{name}/q", r.measure().q)
+    for obj in world.objects:
+        if world.objects[obj].spec.mass_kg > 0:
+            rec.signal(f"signals/{obj}/internal_force_N", world.internal_force_N(obj))
+    rec.end_tick(t, tick)
+    if len(ctl.visits) > seen[0]:
+        for v in ctl.visits[seen[0] :]:
+            rec.state(v.entered_s, round(v.entered_s / world.dt_s), _lane(ctl.program, v.state), v.state)
+        nodes = [(m.name, f"{m.KIND} {m.name}") for m in net.modules.values()]
+        edges = [(link.down.split(".")[0], link.up.split(".")[0]) for link in net.links]
+        rec.graph(t, tick, nodes, edges)
+        seen[0] = len(ctl.visits)
+    for line in ctl.log[seen[1] :]:
+        rec.event(t, tick, line, warning="fault" in line or "slip" in line)
+    seen[1] = len(ctl.log)
+
+
+def _lane(program: prog.Program, state: str) -> str:
+    for s in program.states.values():
+        for region in s.regions:
+            if state in region.states:
+                return region.name
+    return "state"
 
 
 def _hold_everything(world: World, ctl: TaskController, why: str) -> None:

@@ -42,7 +42,11 @@ def cmd(args: argparse.Namespace) -> int:
         return 1
     print(f"smart run: {program.name}" + (f" ({program.title})" if program.title else ""))
     options = RunOptions(
-        gui=args.gui, realtime=args.realtime, max_seconds=args.max_seconds, events=tuple(args.event)
+        gui=args.gui,
+        realtime=args.realtime,
+        max_seconds=args.max_seconds,
+        events=tuple(args.event),
+        rerun=args.rerun,
     )
     tty = sys.stderr.isatty()
     try:
@@ -55,6 +59,8 @@ def cmd(args: argparse.Namespace) -> int:
     for line in summary.log:
         print(f"  {line}")
     print(format_summary(summary))
+    if args.rerun:
+        print(f"recording: {args.rerun} (open it with: rerun {args.rerun})")
     if args.json:
         Path(args.json).write_text(json.dumps(summary.as_dict(), indent=2) + "\n")
     return 0 if summary.outcome == "success" else 3
@@ -83,4 +89,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--max-seconds", type=float, default=600.0, help="stop after this much simulated time")
     p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
+    p.add_argument(
+        "--rerun", metavar="RUN.rrd", help="record the run for Rerun (open it with: rerun RUN.rrd)"
+    )
     p.set_defaults(func=cmd)
