@@ -17,7 +17,7 @@ class RecordingError(SmartError):
 
 
 def _blueprint():
-    """States and events on the left, signals and the network graph on the right."""
+    """States and events on the left; forces, joints and the network graph on the right."""
     import rerun.blueprint as rrb
 
     return rrb.Blueprint(
@@ -27,7 +27,8 @@ def _blueprint():
                 rrb.TextLogView(origin="/events", name="events"),
             ),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="/signals", name="signals"),
+                rrb.TimeSeriesView(origin="/forces", name="internal force (N)"),
+                rrb.TimeSeriesView(origin="/joints", name="joints (rad, m)"),
                 rrb.GraphView(origin="/network", name="network"),
             ),
         ),

@@ -23,6 +23,7 @@ class RunOptions:
     max_seconds: float = 600.0
     events: tuple[tuple[str, float], ...] = ()  # operator events (name, simulated time)
     rerun: str | None = None  # write a Rerun recording here
+    record_every: int = 1  # keep one tick in this many for the per-tick signals
 
 
 @dataclass
@@ -76,7 +77,11 @@ def run(
 ) -> RunSummary:
     """Run until a final state has held for `SETTLE_S`, or ``max_seconds`` of simulated time."""
     world = build_world(program, options.gui)
-    recorder = Recorder(options.rerun, recording_id=program.name) if options.rerun else None
+    recorder = (
+        Recorder(options.rerun, recording_id=program.name, every=options.record_every)
+        if options.rerun
+        else None
+    )
     try:
         net = Network(dt_s=world.dt_s)
         ctl = TaskController(program, world, net)
@@ -135,10 +140,10 @@ def _record(rec: Recorder, ctl: TaskController, world: World, net: Network, seen
     """This tick into the recording: joints, internal forces; new states, events, the network."""
     t, tick = world.t_s, world.tick
     for name, r in world.robots.items():
-        rec.signal(f"signals/{name}/q", r.measure().q)
+        rec.signal(f"joints/{name}/q", r.measure().q)
     for obj in world.objects:
         if world.objects[obj].spec.mass_kg > 0:
-            rec.signal(f"signals/{obj}/internal_force_N", world.internal_force_N(obj))
+            rec.signal(f"forces/{obj}/internal_N", world.internal_force_N(obj))
     rec.end_tick(t, tick)
     if len(ctl.visits) > seen[0]:
         for v in ctl.visits[seen[0] :]:

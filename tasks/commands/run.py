@@ -47,6 +47,7 @@ def cmd(args: argparse.Namespace) -> int:
         max_seconds=args.max_seconds,
         events=tuple(args.event),
         rerun=args.rerun,
+        record_every=args.record_every,
     )
     tty = sys.stderr.isatty()
     try:

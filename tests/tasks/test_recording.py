@@ -37,7 +37,7 @@ def test_the_recording_holds_states_events_network_and_signals(tmp_path):
     s = run(program, RunOptions(rerun=str(path)))
     assert s.outcome == "success"
     entities = _read(path)
-    for entity in ("/task/state", "/task/a", "/task/b", "/events", "/network", "/signals/puma_a/q"):
+    for entity in ("/task/state", "/task/a", "/task/b", "/events", "/network", "/joints/puma_a/q"):
         assert entity in entities, sorted(entities)
     # The state timelines hold exactly the transitions the run made, at their ticks.
     expected = {lane: [] for lane in ("state", "a", "b")}
@@ -46,7 +46,7 @@ def test_the_recording_holds_states_events_network_and_signals(tmp_path):
         expected[lane].append((round(v.entered_s / 1e-3), v.state))
     for lane, rows in expected.items():
         assert _states(entities[f"/task/{lane}"]) == rows
-    assert _rows(entities["/signals/puma_a/q"]) == round(s.sim_s / 1e-3) + 1
+    assert _rows(entities["/joints/puma_a/q"]) == round(s.sim_s / 1e-3) + 1
     changes = {round(v.entered_s / 1e-3) for v in s.visits}
     assert sorted(c["tick"][0] for c in entities["/network"]) == sorted(changes), "a graph at each change"
     assert all("log_time" not in c for chunks in entities.values() for c in chunks), "no wall-clock timeline"
@@ -65,4 +65,4 @@ def test_an_interrupted_run_leaves_a_valid_recording(tmp_path):
         run(program, RunOptions(rerun=str(path)), progress=interrupt)
     r = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert _rows(_read(path)["/signals/puma_a/q"]) >= 500
+    assert _rows(_read(path)["/joints/puma_a/q"]) >= 500
