@@ -93,4 +93,11 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--rerun", metavar="RUN.rrd", help="record the run for Rerun (open it with: rerun RUN.rrd)"
     )
+    p.add_argument(
+        "--record-every",
+        type=int,
+        default=1,
+        metavar="N",
+        help="record joints and forces every N ticks (default 1)",
+    )
     p.set_defaults(func=cmd)
