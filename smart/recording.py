@@ -11,6 +11,8 @@ import rerun as rr
 
 from smart.errors import SmartError
 
+ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
+
 
 class RecordingError(SmartError):
     """The recording file cannot be written."""
@@ -23,8 +25,10 @@ def _blueprint():
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
+                rrb.Spatial3DView(origin="/", name="cell"),
                 rrb.StateTimelineView(origin="/task", name="states"),
                 rrb.TextLogView(origin="/events", name="events"),
+                row_shares=[3, 1, 2],
             ),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="/forces", name="internal force (N)"),
@@ -60,6 +64,38 @@ class Recorder:
         self._ticks: list[int] = []
         self._pending: dict[str, np.ndarray] = {}
         self._closed = False
+        self._robots: dict[str, list] = {}  # robot → its URDF joints, in the model's order
+
+    def robot(self, name: str, urdf: str, X_W_B, joint_names: list[str]) -> None:
+        """A robot of the cell in 3D, from its URDF, on its base; animated by `joints`."""
+        import tempfile
+
+        import rerun.urdf as ru
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"{name}.urdf"
+            path.write_text(urdf)
+            tree = ru.UrdfTree.from_file_path(
+                path,
+                entity_path_prefix=f"cell_{name}",  # one path part: the URDF loader escapes "/"
+                frame_prefix=f"{name}/",
+                static_transform_entity_path=f"/tf_static/{name}",
+            )
+            tree.log_urdf_to_recording(self.rec)
+        root = tree.root_link().name
+        base = rr.Transform3D(
+            translation=X_W_B.translation,
+            mat3x3=X_W_B.rotation,
+            parent_frame="world",
+            child_frame=f"{name}/{root}",
+        )
+        self.rec.log(f"/tf_static/{name}_base", base, static=True)
+        joints = {j.name: j for j in tree.joints()}
+        self._robots[name] = [joints[n] for n in joint_names]
+
+    def joints(self, robot: str, q) -> None:
+        """This tick's joint values of a robot added with `robot` (plotted and animated)."""
+        self.signal(f"joints/{robot}/q", q)
 
     def signal(self, entity: str, values) -> None:
         self._pending[entity] = np.atleast_1d(np.asarray(values, dtype=float))
@@ -80,10 +116,20 @@ class Recorder:
         n = len(self._ticks)
         times = [rr.TimeColumn("sim_time", duration=self._times), rr.TimeColumn("tick", sequence=self._ticks)]
         for entity, rows in self._values.items():
-            if len(rows) == n:
-                self.rec.send_columns(
-                    entity, indexes=times, columns=rr.Scalars.columns(scalars=np.stack(rows))
-                )
+            if len(rows) != n:
+                continue
+            values = np.stack(rows)
+            self.rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=values))
+            robot = entity.split("/")[1] if entity.startswith("joints/") else None
+            if robot in self._robots:  # the 3D cell moves at 1/ANIMATE_EVERY of the plots' rate
+                keep = slice(None, None, ANIMATE_EVERY)
+                frames = [
+                    rr.TimeColumn("sim_time", duration=self._times[keep]),
+                    rr.TimeColumn("tick", sequence=self._ticks[keep]),
+                ]
+                for i, joint in enumerate(self._robots[robot]):
+                    columns = joint.compute_transform_columns(values[keep, i].tolist(), clamp=False)
+                    self.rec.send_columns(f"/tf/{robot}/{joint.name}", indexes=frames, columns=columns)
         self._values, self._times, self._ticks = {}, [], []
 
     def _at(self, t_s: float, tick: int) -> None:

@@ -93,6 +93,8 @@ def run(
         max_ticks = round(options.max_seconds / world.dt_s)
         seen = [0, 0]  # visits and log lines already recorded
         if recorder is not None:
+            for name, r in world.robots.items():
+                recorder.robot(name, r.model.urdf, r.X_W_B, r.model.joint_names)
             _record(recorder, ctl, world, net, seen)
         for tick in range(max_ticks):
             while pending and pending[0][1] <= world.t_s:
@@ -140,7 +142,7 @@ def _record(rec: Recorder, ctl: TaskController, world: World, net: Network, seen
     """This tick into the recording: joints, internal forces; new states, events, the network."""
     t, tick = world.t_s, world.tick
     for name, r in world.robots.items():
-        rec.signal(f"joints/{name}/q", r.measure().q)
+        rec.joints(name, r.measure().q)
     for obj in world.objects:
         if world.objects[obj].spec.mass_kg > 0:
             rec.signal(f"forces/{obj}/internal_N", world.internal_force_N(obj))

@@ -50,6 +50,12 @@ def test_the_recording_holds_states_events_network_and_signals(tmp_path):
     changes = {round(v.entered_s / 1e-3) for v in s.visits}
     assert sorted(c["tick"][0] for c in entities["/network"]) == sorted(changes), "a graph at each change"
     assert all("log_time" not in c for chunks in entities.values() for c in chunks), "no wall-clock timeline"
+    # The cell in 3D: each robot's URDF, its joints animated (one frame every ANIMATE_EVERY ticks).
+    assert any(e.startswith("/cell_puma_a/") for e in entities) and any(
+        e.startswith("/cell_puma_b/") for e in entities
+    )
+    frames = _rows(entities["/tf/puma_a/j1"])
+    assert frames == pytest.approx(s.sim_s / 1e-3 / 10, abs=30)
     assert subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True).returncode == 0
 
 
