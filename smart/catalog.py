@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
+from smart.kinematics import DOWN
 from smart.module import Module
 from smart.modules import (
     DualKin,
@@ -42,7 +43,7 @@ def _examples() -> list[Module]:
     robot = IdealRobot("puma760", RobotModel.from_spec(spec), spec.home_q())
     Bj = joint_impedance(robot.model, robot.q, 200.0, 10.0)
     B6 = tuple(task_impedance(200.0, 10.0))
-    grasp = pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([0.45, 0.0, 0.0]))
+    grasp = pin.SE3(DOWN, np.array([0.45, 0.0, 0.0]))
     joints = RobotJoints("robot_joints", robot, RobotJointsConstants(Bj))
     gantry = RobotJoints("gantry_joints", robot, RobotJointsConstants(Bj))
     makers: list[Callable[[], Module]] = [

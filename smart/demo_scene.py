@@ -9,11 +9,9 @@ import pinocchio as pin
 
 from smart.chains import Arm
 from smart.errors import RobotModelError
-from smart.kinematics import RobotModel, solve_ik
+from smart.kinematics import DOWN, RobotModel, rotz, solve_ik
 from smart.robot import IdealRobot
 from smart.robots import puma760
-
-DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing at the floor
 
 _MODEL: RobotModel | None = None
 
@@ -23,10 +21,6 @@ def puma_model() -> RobotModel:
     if _MODEL is None:
         _MODEL = RobotModel.from_spec(puma760())
     return _MODEL
-
-
-def rotz(angle: float) -> np.ndarray:
-    return pin.exp3(np.array([0.0, 0.0, angle]))
 
 
 @dataclass

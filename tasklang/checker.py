@@ -14,13 +14,13 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SmartError
+from smart.kinematics import DOWN, rotz
 from smart.sim.cell import CELLS, CellSpec, cell_named
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.errors import Diagnostic, TaskCheckError
 from tasklang.units import Kind, si
 
-DOWN = np.diag([1.0, -1.0, -1.0])
 EVENTS_WITH_ACTORS = {"done", "grasped", "released", "slip", "limit", "fault"}
 
 
@@ -30,10 +30,6 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str:
     if close:
         return f"; did you mean '{close[0]}'?"
     return f"; valid choices: {', '.join(choices)}" if choices else ""
-
-
-def _rotz(angle: float) -> np.ndarray:
-    return pin.exp3(np.array([0.0, 0.0, angle]))
 
 
 class Checker:
@@ -98,7 +94,7 @@ class Checker:
             )
             mass = self.positive(o.mass, Kind.MASS)
             yaw = self.quantity(o.yaw, Kind.ANGLE) if o.yaw else 0.0
-            X_W = pin.SE3(_rotz(yaw), self.vector(o.at))
+            X_W = pin.SE3(rotz(yaw), self.vector(o.at))
             grips: dict[str, pin.SE3] = {}
             for g in o.grips:
                 if g.name in grips:
@@ -123,7 +119,7 @@ class Checker:
     def tool_target(self, pose: ast.Pose, ctx: Context, depth: int = 0) -> prog.ToolTarget | None:
         if isinstance(pose, ast.WorldPose):
             yaw = self.quantity(pose.yaw, Kind.ANGLE) if pose.yaw else 0.0
-            R = _rotz(yaw) @ (np.eye(3) if pose.facing == "up" else DOWN)
+            R = rotz(yaw) @ (np.eye(3) if pose.facing == "up" else DOWN)
             p = self.vector(pose.at)
             return prog.ToolTarget(f"({p[0]:g}, {p[1]:g}, {p[2]:g})", X_W=pin.SE3(R, p))
         above = self.quantity(pose.above, Kind.LENGTH) if pose.above else 0.0
@@ -173,7 +169,7 @@ class Checker:
         if pose.facing is not None:
             self.error(pose.pos, "'facing' is for tools; a carried object's pose takes a position and a yaw")
         yaw = self.quantity(pose.yaw, Kind.ANGLE) if pose.yaw else 0.0
-        return pin.SE3(_rotz(yaw), self.vector(pose.at) + [0.0, 0.0, above])
+        return pin.SE3(rotz(yaw), self.vector(pose.at) + [0.0, 0.0, above])
 
 
 class Context:

@@ -10,7 +10,6 @@ import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.fastmath import cross
-from smart.grasp_matrix import load_shares
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.scattering import rigid_junction, skew
@@ -90,13 +89,6 @@ class DualKin(Module):
 
     def grasp_pose_world(self, port: str, X_W_obj: pin.SE3) -> pin.SE3:
         return X_W_obj * self.g[port]
-
-    def payload_shares(self, X_W_obj: pin.SE3, wrench_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Minimum-norm split ``G⁺ w`` of a world wrench at the command point (no internal force)."""
-        xp = (X_W_obj * self.g["p"]).translation
-        points = [(X_W_obj * self.g[port]).translation for port in ("n", "t")]
-        h = load_shares(np.array(points), xp, wrench_W)
-        return h[0], h[1]
 
     # -- steady state ----------------------------------------------------------
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:

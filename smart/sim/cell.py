@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import UnknownNameError
+from smart.kinematics import rotz
 from smart.robots import CATALOG
 from smart.sim.objects import BoxSpec
 
@@ -66,10 +67,6 @@ class CellSpec:
         return CellSpec(self.name, tuple(chosen), self.obstacles, runways, self.notes)
 
 
-def _rotz(angle: float) -> np.ndarray:
-    return pin.exp3(np.array([0.0, 0.0, angle]))
-
-
 RUNWAY_ORIGIN = pin.SE3(np.eye(3), np.array([-2.0, -1.81, 3.5]))
 
 
@@ -87,13 +84,13 @@ def sandia() -> CellSpec:
     ready = (0.0, -1.1157, -0.1084, 0.0, 1.2241, 0.0)  # tool 0.85 m out, 1.25 m up, pointing down
     robots = (
         RobotPlacement("puma_a", "puma760", pin.SE3.Identity(), ready),
-        RobotPlacement("puma_b", "puma760", pin.SE3(_rotz(pi), np.array([2.6, 0.38, 0.0])), ready),
+        RobotPlacement("puma_b", "puma760", pin.SE3(rotz(pi), np.array([2.6, 0.38, 0.0])), ready),
         RobotPlacement("par_a", "par6", RUNWAY_ORIGIN, (3.3, 2.0, 0.9, 0.0, 0.0, 0.0)),
         RobotPlacement("par_b", "par6", RUNWAY_ORIGIN, (7.0, 2.0, 0.5, 0.0, 0.0, 0.0)),
         RobotPlacement(
             "puma_560",
             "puma560",
-            pin.SE3(_rotz(pi / 2), np.array([1.3, -1.1, 0.0])),
+            pin.SE3(rotz(pi / 2), np.array([1.3, -1.1, 0.0])),
             optional=True,
         ),
     )

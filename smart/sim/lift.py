@@ -16,7 +16,7 @@ import pinocchio as pin
 from smart.chains import Arm, Chain, arm_tail, coordinated, measured_grasps
 from smart.errors import SimError
 from smart.events import Event, EventKind
-from smart.kinematics import pose_error, solve_ik
+from smart.kinematics import DOWN, pose_error, rotz, solve_ik
 from smart.network import Network
 from smart.sim.cell import CellSpec, sandia
 from smart.sim.naive import NaivePaths
@@ -24,7 +24,6 @@ from smart.sim.objects import BoxSpec
 from smart.sim.world import World
 from smart.trajectory import PoseTrajectory
 
-DOWN = np.diag([1.0, -1.0, -1.0])  # a tool z axis pointing at the floor
 BEAM_SIZE_M = (1.2, 0.1, 0.1)
 X_W_BEAM = pin.SE3(np.eye(3), np.array([1.3, 0.19, 0.85]))  # resting on the sandia table
 
@@ -125,8 +124,7 @@ class Lift:
             place_tool(self.world, robot, self.spec.X_W * self.spec.grasps[g])
             self.world.grasp(robot, "beam", g)
         self.X_W_start = self.spec.X_W
-        c, s = np.cos(np.radians(plan.turn_deg)), np.sin(np.radians(plan.turn_deg))
-        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        R = rotz(np.radians(plan.turn_deg))
         self.target = pin.SE3(R, self.X_W_start.translation + np.array(plan.offset_m))
         self.network = Network(dt_s=self.world.dt_s)
 
