@@ -64,6 +64,15 @@ class Chain:
         edit.links.extend(self.links)
 
 
+def group_yield_rate_per_s(n_robots: int) -> float:
+    """How fast each robot of a group holding one object yields to the squeeze (s⁻¹).
+
+    30 s⁻¹ for two robots, 5 s⁻¹ for three or more (measured in the pybullet cell:
+    a pair is still stable at 40 s⁻¹, a triple rings from 10 s⁻¹ on).
+    """
+    return 30.0 if n_robots <= 2 else 5.0
+
+
 def arm_tail(
     arm: Arm, Z: Impedances = Impedances(), *, admittance_rate_per_s: float = 0.0
 ) -> tuple[RobotKin, RobotJoints]:

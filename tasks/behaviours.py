@@ -13,14 +13,14 @@ from dataclasses import dataclass, field
 
 import pinocchio as pin
 
-from smart.chains import Arm, Chain, autonomous, coordinated, measured_grasps
+from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.module import Module
 from smart.modules import RobotJoints, RobotKin
 from smart.sim.world import World
 from tasklang import program as prog
 
 HOLD_S = 0.5  # a hold eases to a stop over this long
-PAIR_YIELD_PER_S, GROUP_YIELD_PER_S = 30.0, 5.0  # see smart.sim.lift.LiftPlan.yield_rate_per_s
+ALONE_YIELD_PER_S = group_yield_rate_per_s(2)  # a robot not in a group yields as in a pair
 
 
 @dataclass
@@ -48,7 +48,7 @@ class Tails:
 
         self.arms = {r: Arm(world.robot(r), world.robot(r).X_W_B) for r in robots}
         self.pairs: dict[str, tuple[RobotKin, RobotJoints]] = {
-            r: arm_tail(a, admittance_rate_per_s=PAIR_YIELD_PER_S) for r, a in self.arms.items()
+            r: arm_tail(a, admittance_rate_per_s=ALONE_YIELD_PER_S) for r, a in self.arms.items()
         }
         self.names = {m.name for pair in self.pairs.values() for m in pair}
 
@@ -98,7 +98,7 @@ def heads_for(
                 target, duration = b.X_W, b.duration_s
             else:  # hold the object where it is
                 target, duration = tails.tool_W(b.robots[0]) * declared[0].inverse(), HOLD_S
-            rate = PAIR_YIELD_PER_S if len(b.robots) == 2 else GROUP_YIELD_PER_S
+            rate = group_yield_rate_per_s(len(b.robots))
             for r in b.robots:
                 tails.yield_rate(r, rate)
             chain = coordinated(
@@ -118,7 +118,7 @@ def heads_for(
             busy.add(b.robot)
     for r in program.robots if robots is None else robots:
         if r not in busy:  # hold, grip, release, or not mentioned: stay put
-            tails.yield_rate(r, PAIR_YIELD_PER_S)
+            tails.yield_rate(r, ALONE_YIELD_PER_S)
             heads.add(_own(tails, r, tails.tool_W(r), HOLD_S, k), tails.names, (r,))
     return heads
 

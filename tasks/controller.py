@@ -55,7 +55,6 @@ class TaskController:
         self.top = Scope("", program.states, program.initial, program.robots, failure)
         self.regions: list[Scope] = []
         self._open: dict[str, int] = {}  # scope key → index of its open visit
-        self._previous_regions: list[Scope] = []
         self.halted = False  # the network failed and every robot was stopped
         self._enter_top(first=True)
 
@@ -91,6 +90,7 @@ class TaskController:
 
     def _enter_top(self, first: bool = False) -> None:
         """The top level entered a state: new heads everywhere, regions started afresh."""
+        old = [m.name for s in (self.top, *self.regions) for m in s.heads.modules]
         for region in self.regions:
             self._release_all(region)
             if region.key in self._open:
@@ -105,7 +105,6 @@ class TaskController:
         self._visit(self.top, self.top.state)
         self.top.start_situation(self.world.t_s, tuple(reg.name for reg in state.regions))
         self._take(self.top, state)
-        old = [m.name for s in (self.top, *self._previous_regions) for m in s.heads.modules]
         heads = [(self.top, self._heads(self.top, state))]
         for region in self.regions:
             entered = self._can_take(region, region.current)
@@ -124,11 +123,10 @@ class TaskController:
                 e.add(*h.modules)
                 e.links.extend(h.links)
                 scope.heads = h
-        self._previous_regions = list(self.regions)
-        self._grippers(self.top)
+        self._open_grippers(self.top)
         for region in self.regions:
             if region.pending is None:
-                self._grippers(region)
+                self._open_grippers(region)
 
     def _enter_region(self, region: Scope) -> None:
         """A region entered a state: only its own robots' heads change."""
@@ -142,11 +140,12 @@ class TaskController:
             e.add(*heads.modules)
             e.links.extend(heads.links)
         region.heads = heads
-        self._grippers(region)
+        self._open_grippers(region)
         if state.final is not None:
             self.top.situation.happened["finished"].add(region.key)
 
-    def _grippers(self, scope: Scope) -> None:
+    def _open_grippers(self, scope: Scope) -> None:
+        """The state's releases happen on entry; its grips close later, once still (`Scope`)."""
         for b in scope.current.behaviours:
             if isinstance(b, prog.Release):
                 self.world.release(b.robot)

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from smart.chains import Arm, Chain, arm_tail, coordinated, measured_grasps
+from smart.chains import Arm, Chain, arm_tail, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.errors import SimError
 from smart.events import Event, EventKind
 from smart.kinematics import DOWN, pose_error, rotz, solve_ik
@@ -66,14 +66,11 @@ class LiftPlan:
 
     @property
     def yield_rate_per_s(self) -> float:
-        """How fast each robot yields to the squeeze (0 = not at all).
-
-        Default 30 s⁻¹ for two robots, 5 s⁻¹ for three (measured: a pair is
-        still stable at 40 s⁻¹, a triple rings from 10 s⁻¹ on).
-        """
+        """How fast each robot yields to the squeeze (0 = not at all); by default
+        `smart.chains.group_yield_rate_per_s` for the group's size."""
         if self.admittance_rate_per_s is not None:
             return self.admittance_rate_per_s
-        return 30.0 if len(self.robots) == 2 else 5.0
+        return group_yield_rate_per_s(len(self.robots))
 
 
 @dataclass
