@@ -92,6 +92,8 @@ class Network:
         self._a_idx = np.zeros(0, dtype=np.intp)
         self._offsets = np.zeros(0, dtype=np.intp)
         self._E = np.zeros(0)
+        self._link_base: dict[tuple[str, str], float] = {}  # ports' energies when each link was made
+        self._partner_before: dict[Port, Port] = {}
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -145,12 +147,15 @@ class Network:
         )
         # Everything checked: apply.
         old_values = {p: (p.a.copy(), p.b.copy()) for p in self._partner}
+        self._partner_before = self._partner
         self._energy = dict(zip(self._ports, self._E.tolist(), strict=True))
         self._modules, self._links, self._partner, self._order = modules, links, partner, order
         self._plan = [(m, m.rate_divisor) for m in order]
         for m in modules.values():
             m._events = self._sink
+        old_partner = self._partner_before
         self._rebind(old_values)
+        self._rebase_links(old_partner)
         self._init_new(new, old_values)
         for m in rewired:
             m.rewired()
@@ -202,6 +207,16 @@ class Network:
         self._energy = {}
         self._ports, self._buf, self._nb, self._a_idx = ports, buf, nb, a_idx
         self._offsets = np.array([b_off[p] for p in ports], dtype=np.intp)
+
+    def _rebase_links(self, old_partner: dict[Port, Port]) -> None:
+        """A new link starts empty: its observer counts from its ports' energies now."""
+        E = dict(zip(self._ports, self._E.tolist(), strict=True))
+        base = {}
+        for key in self._links:
+            pd, pu = self.port(key[0]), self.port(key[1])
+            same = key in self._link_base and old_partner.get(pd) is pu
+            base[key] = self._link_base[key] if same else E[pd] + E[pu]
+        self._link_base = base
 
     def _fwd_delay(self, p: Port) -> int:
         spec = self._link_of(p)
@@ -311,12 +326,14 @@ class Network:
         return out
 
     def link_energy(self) -> dict[str, float]:
-        """Energy held by each link (waves in flight), ``down->up`` (J); never below 0."""
+        """Energy held by each link since it was made (waves in flight), ``down->up`` (J).
+
+        Never below minus the waves it was primed with (a bounded initial store).
+        """
         e = {p: float(v) for p, v in zip(self._ports, self._E, strict=True)}
         out = {}
-        for (down, up), _spec in self._links.items():
-            pd, pu = self.port(down), self.port(up)
-            out[f"{down}->{up}"] = -(e[pd] + e[pu])
+        for (down, up), base in self._link_base.items():
+            out[f"{down}->{up}"] = base - (e[self.port(down)] + e[self.port(up)])
         return out
 
 

@@ -7,103 +7,191 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import rerun as rr
 
+from smart import recording_scene as scene
 from smart.errors import SmartError
 
 ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
+EYE_OFFSET_M = np.array([2.6, -2.6, 1.4])  # where the 3D view looks from, relative to what it looks at
+SLOW_EVERY = 5  # recorded ticks per sample of the diagnostic signals (errors, waves, energies)
 
 
 class RecordingError(SmartError):
     """The recording file cannot be written."""
 
 
-def _blueprint():
-    """States and events on the left; forces, joints and the network graph on the right."""
+def viewer_unavailable() -> str | None:
+    """Why no Rerun viewer can be opened here (None: one can)."""
+    import os
+    import shutil
+    import sys
+
+    if shutil.which("rerun") is None and not (Path(sys.executable).parent / "rerun").exists():
+        return "the 'rerun' viewer is not installed (pip install rerun-sdk)"
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        return "no display (DISPLAY and WAYLAND_DISPLAY are unset)"
+    return None
+
+
+def _blueprint(look_at_W: np.ndarray | None):
+    """The cell, states and events on the left; signals and the network graph on the right."""
     import rerun.blueprint as rrb
 
+    eye = None
+    if look_at_W is not None:
+        target = np.asarray(look_at_W, dtype=float)
+        eye = rrb.EyeControls3D(position=target + EYE_OFFSET_M, look_target=target, eye_up=[0.0, 0.0, 1.0])
+    plot = rrb.TimeSeriesView
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.Spatial3DView(origin="/", name="cell"),
+                rrb.Spatial3DView(origin="/", name="cell", eye_controls=eye),
                 rrb.StateTimelineView(origin="/task", name="states"),
                 rrb.TextLogView(origin="/events", name="events"),
                 row_shares=[3, 1, 2],
             ),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="/forces", name="internal force (N)"),
-                rrb.TimeSeriesView(origin="/joints", name="joints (rad, m)"),
+                rrb.Tabs(
+                    plot(origin="/forces/internal", name="internal force (N)"),
+                    plot(origin="/forces/grasps", name="grasp wrenches (N, N·m)"),
+                ),
+                rrb.Tabs(
+                    plot(origin="/errors", name="tool errors (mm, deg)"),
+                    plot(origin="/joints", name="joints (rad, m)"),
+                ),
+                rrb.Tabs(
+                    plot(origin="/waves", name="reflected wave (√W)"),
+                    plot(origin="/energy", name="link energy (J)"),
+                ),
                 rrb.GraphView(origin="/network", name="network"),
             ),
+            column_shares=[3, 2],
         ),
         rrb.TimePanel(timeline="sim_time"),
     )
 
 
+def _us(times_s: np.ndarray) -> np.ndarray:
+    """Simulated times to whole microseconds: exact in the file, however the seconds were summed."""
+    return np.round(times_s * 1e6).astype("timedelta64[us]")
+
+
+class _Series:
+    """One entity's buffered rows and the indexes of their ticks in the batch."""
+
+    __slots__ = ("at", "rows")
+
+    def __init__(self) -> None:
+        self.rows: list[float | np.ndarray] = []
+        self.at: list[int] = []
+
+
 class Recorder:
-    """Call `signal` for each entity every tick, then `end_tick`; `close` flushes everything.
+    """Call `signal` (and `joints`, `pose`) for each entity every tick, then `end_tick`;
+    `close` flushes everything.
 
     Signals are sent every ``flush_ticks`` ticks (one `send_columns` per entity), so a run
-    costs a few array appends a tick; ``every`` keeps one tick in ``every`` for bulky signals.
+    costs a few list appends a tick; ``every`` keeps one tick in ``every`` for bulky signals.
+    An entity may come and go (a link that exists in some states): it is sent at the ticks
+    it was given.
     """
 
     def __init__(
-        self, path: str | Path, *, recording_id: str = "run", flush_ticks: int = 250, every: int = 1
+        self,
+        path: str | Path | None,
+        *,
+        recording_id: str = "run",
+        flush_ticks: int = 250,
+        every: int = 1,
+        spawn: bool = False,
+        look_at_W: np.ndarray | None = None,
     ):
-        self.path = Path(path)
-        try:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as err:
-            raise RecordingError(f"cannot write {path}: {err.strerror}") from err
+        self.path = Path(path) if path is not None else None
         self.rec = rr.RecordingStream("smart-tasks", recording_id=recording_id)
         self.rec.set_log_time_enabled(False)
-        self.rec.save(str(self.path), default_blueprint=_blueprint())
+        self._open_sinks(spawn, _blueprint(look_at_W))
         self.flush_ticks, self.every = flush_ticks, max(1, every)
-        self._values: dict[str, list[np.ndarray]] = {}
+        self._series: dict[str, _Series] = {}
         self._times: list[float] = []
         self._ticks: list[int] = []
-        self._pending: dict[str, np.ndarray] = {}
+        self._pending: dict[str, float | np.ndarray] = {}
         self._closed = False
         self._robots: dict[str, list] = {}  # robot → its URDF joints, in the model's order
+        self._grips: dict[str, dict[str, pin.SE3]] = {}
 
-    def robot(self, name: str, urdf: str, X_W_B, joint_names: list[str]) -> None:
+    def _open_sinks(self, spawn: bool, blueprint) -> None:
+        sinks = []
+        if self.path is not None:
+            try:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                self.path.touch()
+            except OSError as err:
+                raise RecordingError(f"cannot write {self.path}: {err.strerror}") from err
+            sinks.append(rr.FileSink(str(self.path)))
+        if spawn:
+            if (why := viewer_unavailable()) is not None:
+                raise RecordingError(f"cannot open a Rerun viewer: {why}")
+            rr.spawn(connect=False, hide_welcome_screen=True)
+            sinks.append(rr.GrpcSink())
+        if not sinks:
+            raise RecordingError("a recording needs a file, a viewer, or both")
+        self.rec.set_sinks(*sinks, default_blueprint=blueprint)
+
+    # -- the cell -------------------------------------------------------------------
+    def robot(self, name: str, urdf: str, X_W_B: pin.SE3, joint_names: list[str]) -> None:
         """A robot of the cell in 3D, from its URDF, on its base; animated by `joints`."""
-        import tempfile
+        self._robots[name] = scene.log_robot(self.rec, name, urdf, X_W_B, joint_names)
 
-        import rerun.urdf as ru
-
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / f"{name}.urdf"
-            path.write_text(urdf)
-            tree = ru.UrdfTree.from_file_path(
-                path,
-                entity_path_prefix=f"cell_{name}",  # one path part: the URDF loader escapes "/"
-                frame_prefix=f"{name}/",
-                static_transform_entity_path=f"/tf_static/{name}",
-            )
-            tree.log_urdf_to_recording(self.rec)
-        root = tree.root_link().name
-        base = rr.Transform3D(
-            translation=X_W_B.translation,
-            mat3x3=X_W_B.rotation,
-            parent_frame="world",
-            child_frame=f"{name}/{root}",
-        )
-        self.rec.log(f"/tf_static/{name}_base", base, static=True)
-        joints = {j.name: j for j in tree.joints()}
-        self._robots[name] = [joints[n] for n in joint_names]
+    def box(self, name, size_m, rgba, X_W: pin.SE3, grips: dict[str, pin.SE3], fixed: bool = False) -> None:
+        """An object of the cell: a ``fixed`` obstacle at ``X_W``, or a part placed by `pose`."""
+        scene.log_box(self.rec, name, size_m, rgba, X_W, grips, fixed)
+        self._grips[name] = grips
 
     def joints(self, robot: str, q) -> None:
         """This tick's joint values of a robot added with `robot` (plotted and animated)."""
         self.signal(f"joints/{robot}/q", q)
 
-    def signal(self, entity: str, values) -> None:
-        self._pending[entity] = np.atleast_1d(np.asarray(values, dtype=float))
+    def pose(self, obj: str, X_W: pin.SE3) -> None:
+        """This tick's pose of an object added with `box` (animated with the robots)."""
+        self._pending[f"/tf/objects/{obj}"] = scene.pose_row(X_W)
+
+    def holders(self, t_s: float, tick: int, obj: str, held_by: dict[str, str]) -> None:
+        """Who holds which grasp point of ``obj`` from now on."""
+        self._at(t_s, tick)
+        scene.log_grips(self.rec, obj, self._grips[obj], held_by)
+
+    def plan(self, t_s: float, tick: int, key: str, points_W: np.ndarray | None) -> None:
+        """The path ``key`` follows from now on (None: no path)."""
+        self._at(t_s, tick)
+        scene.log_plan(self.rec, key, points_W)
+
+    # -- signals --------------------------------------------------------------------
+    def signal(self, entity: str, values: float | np.ndarray) -> None:
+        """This tick's value(s) of ``entity``; the same number of values every time."""
+        self._pending[entity] = values
+
+    def keeps(self, tick: int, slow: bool = False) -> bool:
+        """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``
+        for the ``slow`` ones): skip computing them if not."""
+        return tick % (self.every * SLOW_EVERY if slow else self.every) == 0
+
+    def names(self, entity: str, names: list[str]) -> None:
+        """Name the series of a multi-valued signal (its plot's legend)."""
+        self.rec.log(entity, rr.SeriesLines(names=names), static=True)
 
     def end_tick(self, t_s: float, tick: int) -> None:
         if tick % self.every == 0:
+            i = len(self._ticks)
             for entity, v in self._pending.items():
-                self._values.setdefault(entity, []).append(v)
+                s = self._series.get(entity)
+                if s is None:
+                    s = self._series[entity] = _Series()
+                s.rows.append(v)
+                s.at.append(i)
             self._times.append(t_s)
             self._ticks.append(tick)
         self._pending = {}
@@ -113,33 +201,62 @@ class Recorder:
     def flush(self) -> None:
         if not self._ticks:
             return
-        n = len(self._ticks)
-        times = [rr.TimeColumn("sim_time", duration=self._times), rr.TimeColumn("tick", sequence=self._ticks)]
-        for entity, rows in self._values.items():
-            if len(rows) != n:
+        times, ticks = _us(np.array(self._times)), np.array(self._ticks)
+        for entity, s in self._series.items():
+            if not s.rows:
                 continue
-            values = np.stack(rows)
-            self.rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=values))
+            at, values = np.array(s.at), np.array(s.rows, dtype=float).reshape(len(s.rows), -1)
+            if entity.startswith("/tf/objects/"):
+                self._send_poses(entity, times[at], ticks[at], values)
+                continue
+            index = [rr.TimeColumn("sim_time", duration=times[at]), rr.TimeColumn("tick", sequence=ticks[at])]
+            self.rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=values))
             robot = entity.split("/")[1] if entity.startswith("joints/") else None
-            if robot in self._robots:  # the 3D cell moves at 1/ANIMATE_EVERY of the plots' rate
-                keep = slice(None, None, ANIMATE_EVERY)
-                frames = [
-                    rr.TimeColumn("sim_time", duration=self._times[keep]),
-                    rr.TimeColumn("tick", sequence=self._ticks[keep]),
-                ]
-                for i, joint in enumerate(self._robots[robot]):
-                    columns = joint.compute_transform_columns(values[keep, i].tolist(), clamp=False)
-                    self.rec.send_columns(f"/tf/{robot}/{joint.name}", indexes=frames, columns=columns)
-        self._values, self._times, self._ticks = {}, [], []
+            if robot in self._robots:
+                self._send_joints(robot, times[at], ticks[at], values)
+        for s in self._series.values():
+            s.rows, s.at = [], []
+        self._times, self._ticks = [], []
 
+    def _frames(self, times: np.ndarray, ticks: np.ndarray) -> tuple[slice, list]:
+        """The 3D cell moves at 1/ANIMATE_EVERY of the plots' rate, on ticks that are multiples."""
+        keep = np.flatnonzero(ticks % (ANIMATE_EVERY * self.every) == 0)
+        return keep, [
+            rr.TimeColumn("sim_time", duration=times[keep]),
+            rr.TimeColumn("tick", sequence=ticks[keep]),
+        ]
+
+    def _send_joints(self, robot: str, times, ticks, values) -> None:
+        keep, frames = self._frames(times, ticks)
+        if not len(keep):
+            return
+        for i, joint in enumerate(self._robots[robot]):
+            columns = joint.compute_transform_columns(values[keep, i].tolist(), clamp=False)
+            self.rec.send_columns(f"/tf/{robot}/{joint.name}", indexes=frames, columns=columns)
+
+    def _send_poses(self, entity: str, times, ticks, values) -> None:
+        keep, frames = self._frames(times, ticks)
+        if len(keep):
+            columns = scene.pose_columns(entity.rsplit("/", 1)[1], values[keep])
+            self.rec.send_columns(entity, indexes=frames, columns=columns)
+
+    # -- what happens ---------------------------------------------------------------
     def _at(self, t_s: float, tick: int) -> None:
-        self.rec.set_time("sim_time", duration=t_s)
+        self.rec.set_time("sim_time", duration=_us(np.array([t_s]))[0])
         self.rec.set_time("tick", sequence=tick)
 
     def event(self, t_s: float, tick: int, text: str, warning: bool = False) -> None:
         self._at(t_s, tick)
         level = rr.TextLogLevel.WARN if warning else rr.TextLogLevel.INFO
         self.rec.log("events", rr.TextLog(text, level=level))
+
+    def lane(self, lane: str, states: list[str], colors: list[int]) -> None:
+        """A state timeline lane and how its states look (logged once, static)."""
+        self.rec.log(
+            f"task/{lane}",
+            rr.StateConfiguration(values=states, colors=np.array(colors, dtype=np.uint32)),
+            static=True,
+        )
 
     def state(self, t_s: float, tick: int, lane: str, state: str) -> None:
         self._at(t_s, tick)

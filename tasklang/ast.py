@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
 class Pos:
     line: int
     column: int
+    file: str = ""  # the included file it is in ("" for the main file)
 
 
 @dataclass(frozen=True)
@@ -216,6 +217,8 @@ class TaskFile:
     poses: tuple[PoseDecl, ...]
     states: tuple[StateDecl, ...]
     lines: tuple[str, ...] = ()
+    included: dict[str, tuple[str, ...]] = field(default_factory=dict)  # path → its lines
 
-    def line(self, n: int) -> str:
-        return self.lines[n - 1] if 0 < n <= len(self.lines) else ""
+    def line(self, n: int, file: str = "") -> str:
+        lines = self.included.get(file, ()) if file else self.lines
+        return lines[n - 1] if 0 < n <= len(lines) else ""

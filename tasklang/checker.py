@@ -41,8 +41,9 @@ class Checker:
 
     # -- reporting ---------------------------------------------------------------
     def error(self, pos: ast.Pos | None, message: str) -> None:
-        line, col = (pos.line, pos.column) if pos else (1, 1)
-        self.errors.append(Diagnostic(self.tree.path, line, col, message, self.tree.line(line)))
+        line, col, file = (pos.line, pos.column, pos.file) if pos else (1, 1, "")
+        src = self.tree.line(line, file)
+        self.errors.append(Diagnostic(file or self.tree.path, line, col, message, src))
 
     def quantity(self, q: ast.Quantity | None, kind: Kind, default: str | None = None) -> float:
         if q is None:
@@ -225,7 +226,7 @@ def check(tree: ast.TaskFile) -> prog.Program:
             for region, decl in zip(s.regions, _region_decls(tree, s.name), strict=True):
                 check_reach(c, decl, cell, objects, region.states, region.initial)
     if c.errors:
-        raise TaskCheckError(sorted(c.errors, key=lambda d: (d.line, d.column)))
+        raise TaskCheckError(sorted(c.errors, key=lambda d: (d.file != tree.path, d.file, d.line, d.column)))
     try:
         used = cell.with_robots(list(robots))
     except SmartError as err:  # pragma: no cover - names were checked above
@@ -282,7 +283,7 @@ def check_regions(c: Checker, ctx: Context, decl: ast.StateDecl, top: set[str]) 
         if not r.states:
             c.error(r.pos, f"region '{r.name}' has no states")
             continue
-        initial = check_graph(c, _RegionTree(c.tree, r), states)
+        initial = check_graph(c, _RegionTree(c.tree, r), states, holdings=False)
         robots = tuple(x for x in ctx.robots if any(_uses(s, x) for s in states.values()))
         for x in robots:
             if x in owner:

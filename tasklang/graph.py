@@ -11,8 +11,9 @@ from tasklang.checker import Checker
 Holdings = frozenset[tuple[str, str, str]]  # (robot, object, grip)
 
 
-def check_graph(c: Checker, tree: ast.TaskFile, states: dict[str, prog.State]) -> str:
-    """Report diagram errors; fill each coordinated group's grips.  Returns the initial state."""
+def check_graph(c: Checker, tree: ast.TaskFile, states: dict[str, prog.State], holdings: bool = True) -> str:
+    """Report diagram errors; with ``holdings``, check who holds what and fill each coordinated
+    group's grips (a region's are checked from its parallel state).  Returns the initial state."""
     decls = {d.name: d for d in tree.states}
     initial = [d for d in tree.states if d.initial]
     if tree.states and not initial:
@@ -33,7 +34,7 @@ def check_graph(c: Checker, tree: ast.TaskFile, states: dict[str, prog.State]) -
     for name in states:
         if name not in seen:
             c.error(decls[name].pos, f"state '{name}' cannot be reached from the initial state '{start}'")
-    if start in states:
+    if holdings and start in states:
         _holdings(c, decls, states, start)
     return start
 
@@ -50,18 +51,30 @@ def _reachable(start: str, states: dict[str, prog.State]) -> set[str]:
 
 
 def _exit(state: prog.State, entry: Holdings) -> Holdings:
+    """What is surely held on leaving ``state``; a parallel state's regions are taken as
+    finished (a timeout out of it should not go on to use what a region gripped)."""
     held = set(entry)
     for b in state.behaviours:
         if isinstance(b, prog.Release):
             held = {h for h in held if h[0] != b.robot}
         elif isinstance(b, prog.Grip):
             held.add((b.robot, b.obj, b.grip))
+    for region in state.regions:
+        inside = _flow(region.states, region.initial, _mine(frozenset(held), region))
+        finals = [_exit(s, inside[n]) for n, s in region.states.items() if s.final and n in inside]
+        held = {h for h in held if h[0] not in region.robots} | set(
+            frozenset.intersection(*finals) if finals else ()
+        )
     return frozenset(held)
 
 
-def _holdings(c: Checker, decls, states: dict[str, prog.State], start: str) -> None:
+def _mine(held: Holdings, region: prog.Region) -> Holdings:
+    return frozenset(h for h in held if h[0] in region.robots)
+
+
+def _flow(states: dict[str, prog.State], start: str, at_start: Holdings) -> dict[str, Holdings]:
     """What each robot surely holds on entering each state (the meet over every way in)."""
-    entry: dict[str, Holdings] = {start: frozenset()}
+    entry: dict[str, Holdings] = {start: at_start}
     todo = [start]
     while todo:  # a worklist: only states whose entry changed are looked at again
         name = todo.pop()
@@ -69,41 +82,51 @@ def _holdings(c: Checker, decls, states: dict[str, prog.State], start: str) -> N
         for t in states[name].transitions:
             if t.target not in states:
                 continue
-            new = (
-                frozenset()
-                if t.target == start
-                else (out if t.target not in entry else entry[t.target] & out)
-            )
+            new = out if t.target not in entry else entry[t.target] & out
             if entry.get(t.target) != new:
                 entry[t.target] = new
                 todo.append(t.target)
+    return entry
+
+
+def _holdings(
+    c: Checker, decls, states: dict[str, prog.State], start: str, at_start: Holdings = frozenset()
+) -> None:
+    """Check each state's grips, releases and groups against what is held on entering it, and
+    fill each group's grips; the same, inside each parallel state, for its regions."""
+    entry = _flow(states, start, at_start)
     for name, state in states.items():
         held = entry.get(name)
         if held is None:
             continue
-        filled = []
-        for b in state.behaviours:
-            if isinstance(b, prog.Grip) and any(h[0] == b.robot for h in held):
-                obj = next(h[1] for h in held if h[0] == b.robot)
-                c.error(_pos(decls[name], b), f"{b.robot} already holds '{obj}' here: release it first")
-            if isinstance(b, prog.Release) and not any(h[0] == b.robot for h in held):
-                c.error(_pos(decls[name], b), f"{b.robot} holds nothing to release in state '{name}'")
-            if isinstance(b, prog.Coordinated):
-                grips = []
-                for r in b.robots:
-                    mine = [h for h in held if h[0] == r and h[1] == b.obj]
-                    if not mine:
-                        c.error(
-                            _pos(decls[name], b),
-                            f"{r} does not hold '{b.obj}' on entering state '{name}': grip it in every "
-                            "state that leads here",
-                        )
-                        grips.append("")
-                    else:
-                        grips.append(mine[0][2])
-                b = dataclasses.replace(b, grips=tuple(grips))
-            filled.append(b)
-        states[name] = dataclasses.replace(state, behaviours=tuple(filled))
+        filled = tuple(_checked(c, decls[name], name, b, held) for b in state.behaviours)
+        regions = []
+        for region, rdecl in zip(state.regions, decls[name].regions, strict=True):
+            inner = dict(region.states)
+            _holdings(c, {d.name: d for d in rdecl.states}, inner, region.initial, _mine(held, region))
+            regions.append(dataclasses.replace(region, states=inner))
+        states[name] = dataclasses.replace(state, behaviours=filled, regions=tuple(regions))
+
+
+def _checked(c: Checker, decl: ast.StateDecl, name: str, b: prog.Behaviour, held: Holdings) -> prog.Behaviour:
+    if isinstance(b, prog.Grip) and any(h[0] == b.robot for h in held):
+        obj = next(h[1] for h in held if h[0] == b.robot)
+        c.error(_pos(decl, b), f"{b.robot} already holds '{obj}' here: release it first")
+    if isinstance(b, prog.Release) and not any(h[0] == b.robot for h in held):
+        c.error(_pos(decl, b), f"{b.robot} holds nothing to release in state '{name}'")
+    if not isinstance(b, prog.Coordinated):
+        return b
+    grips = []
+    for r in b.robots:
+        mine = [h for h in held if h[0] == r and h[1] == b.obj]
+        if not mine:
+            c.error(
+                _pos(decl, b),
+                f"{r} does not hold '{b.obj}' on entering state '{name}': "
+                "grip it in every state that leads here",
+            )
+        grips.append(mine[0][2] if mine else "")
+    return dataclasses.replace(b, grips=tuple(grips))
 
 
 def _pos(decl: ast.StateDecl, b: prog.Behaviour) -> ast.Pos:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import fields, is_dataclass, replace
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
@@ -12,6 +12,8 @@ from lark.exceptions import VisitError
 
 from tasklang import ast
 from tasklang.errors import Diagnostic, TaskFileError, TaskSyntaxError
+
+MAX_INCLUDE_DEPTH = 8
 
 _WORDS = {
     "NAME": "a name",
@@ -88,6 +90,9 @@ class _ToAst(Transformer):
     def task_decl(self, meta, c):
         title = c[1][1:-1] if len(c) > 1 else None
         return ("task", str(c[0]), title, _pos(meta))
+
+    def include_decl(self, meta, c):
+        return ("include", str(c[0])[1:-1], _pos(c[0]))
 
     def resource_decl(self, meta, c):
         return ("resource", tuple((str(t), _pos(t)) for t in c))
@@ -247,8 +252,9 @@ def read_source(path: str | Path) -> str:
         raise TaskFileError([Diagnostic(str(path), line, 1, "the file is not UTF-8 text")]) from err
 
 
-def parse(text: str, path: str = "<task>") -> ast.TaskFile:
-    """Parse ``.task`` source; `TaskSyntaxError` with a located, worded message on failure."""
+def parse(text: str, path: str = "<task>", *, _including: tuple[str, ...] = ()) -> ast.TaskFile:
+    """Parse ``.task`` source, and the files it includes (relative to its own directory);
+    `TaskSyntaxError` or `TaskFileError` with a located, worded message on failure."""
     if "\x00" in text:
         line = text[: text.index("\x00")].count("\n") + 1
         raise TaskSyntaxError([Diagnostic(path, line, 1, "the file contains binary data (a NUL byte)")])
@@ -269,7 +275,68 @@ def parse(text: str, path: str = "<task>") -> ast.TaskFile:
         src = lines[line - 1] if 0 < line <= len(lines) else ""
         msg = f"cannot read this value: {err.orig_exc}"
         raise TaskSyntaxError([Diagnostic(path, line, col, msg, src)]) from None
-    return _assemble(items, text, path)
+    tree = _assemble(items, text, path)
+    for _, name, pos in (i for i in items if isinstance(i, tuple) and i[0] == "include"):
+        tree = _merge(tree, _included(name, pos, path, lines, _including))
+    return tree
+
+
+def _included(
+    name: str, pos: ast.Pos, path: str, lines: list[str], including: tuple[str, ...]
+) -> ast.TaskFile:
+    """The file ``name`` that ``path`` includes at ``pos``, parsed, its positions naming it."""
+
+    def fail(message: str) -> TaskFileError:
+        return TaskFileError([Diagnostic(path, pos.line, pos.column, message, lines[pos.line - 1])])
+
+    base = Path(path).parent if path != "<task>" else Path.cwd()
+    target = base / name
+    chain = (*including, str(Path(path).resolve()))
+    if str(target.resolve()) in chain:
+        raise fail(f"'{name}' includes itself (through {' -> '.join(Path(c).name for c in chain)})")
+    if len(chain) > MAX_INCLUDE_DEPTH:
+        raise fail(f"includes nest deeper than {MAX_INCLUDE_DEPTH} files")
+    if not target.is_file():
+        raise fail(f"cannot include '{name}': no such file in {base}")
+    sub = parse(read_source(target), str(target), _including=chain)
+    if sub.name is not None:
+        raise fail(
+            f"'{name}' has its own 'task' line: an included file only declares objects, poses and states"
+        )
+    return _relocate(sub, str(target))
+
+
+def _relocate(node, file: str):
+    """A copy of ``node`` whose positions without a file are in ``file``."""
+    if isinstance(node, ast.Pos):
+        return node if node.file else replace(node, file=file)
+    if isinstance(node, tuple):
+        return tuple(_relocate(n, file) for n in node)
+    if isinstance(node, ast.TaskFile):
+        parts = ("cell_pos", "resources", "objects", "poses", "states")
+        return replace(node, **{k: _relocate(getattr(node, k), file) for k in parts})
+    if is_dataclass(node):
+        return replace(node, **{f.name: _relocate(getattr(node, f.name), file) for f in fields(node)})
+    return node
+
+
+def _merge(tree: ast.TaskFile, sub: ast.TaskFile) -> ast.TaskFile:
+    """What ``sub`` declares, added to ``tree`` (which keeps its own cell if it names one)."""
+    if tree.cell is not None and sub.cell is not None and sub.cell != tree.cell:
+        p = sub.cell_pos
+        message = f"uses cell '{sub.cell}', but the including file uses '{tree.cell}'"
+        src = sub.line(p.line, "" if p.file == sub.path else p.file)
+        raise TaskFileError([Diagnostic(p.file, p.line, p.column, message, src)])
+    return replace(
+        tree,
+        cell=tree.cell or sub.cell,
+        cell_pos=tree.cell_pos or sub.cell_pos,
+        resources=tree.resources + sub.resources,
+        objects=tree.objects + sub.objects,
+        poses=tree.poses + sub.poses,
+        states=tree.states + sub.states,
+        included={**tree.included, sub.path: sub.lines, **sub.included},
+    )
 
 
 def _assemble(items: list, text: str, path: str) -> ast.TaskFile:

@@ -116,7 +116,7 @@ def _transition(
 ) -> prog.Transition:
     if t.target not in ctx.states:
         c.error(t.target_pos, f"unknown state '{t.target}'" + did_you_mean(t.target, ctx.states))
-    text = _span(c.tree.line(t.pos.line), t) if t.pos.line == t.target_pos.line else t.target
+    text = _span(c.tree.line(t.pos.line, t.pos.file), t) if t.pos.line == t.target_pos.line else t.target
     if isinstance(t, ast.After):
         return prog.Transition(t.target, text, after_s=c.positive(t.delay, Kind.DURATION), line=t.pos.line)
     return prog.Transition(

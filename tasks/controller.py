@@ -19,7 +19,7 @@ from smart.sim.world import World
 from tasklang import program as prog
 from tasks.behaviours import Heads, Tails, heads_for
 from tasks.scope import SAFE_HOLD, Scope
-from tasks.situation import holds
+from tasks.situation import evidence, holds
 
 __all__ = ["SAFE_HOLD", "TaskController", "Visit"]
 
@@ -222,7 +222,7 @@ class TaskController:
             if region.handles_faults.get(region.state) and region.situation.faults:
                 self.top.situation.faults.clear()  # the region dealt with it
             self._release_all(region)
-            self.log.append(f"[{self.world.t_s:8.3f} s] {region.state}: {t.text}")
+            self.log.append(self._fired(region, t))
             getattr(region, trigger)()
             self._enter_region(region)
 
@@ -244,7 +244,7 @@ class TaskController:
         if target is not None and not self._can_take(top, target):
             return None
         top.reason = t.text
-        self.log.append(f"[{self.world.t_s:8.3f} s] {top.state}: {t.text}")
+        self.log.append(self._fired(top, t))
         getattr(top, trigger)()
         self._enter_top()
         return t.text
@@ -253,6 +253,17 @@ class TaskController:
         if self.top.handles_faults.get(self.top.state, False):
             return True
         return any(r.handles_faults.get(r.state, False) and r.situation.faults for r in self.regions)
+
+    def _fired(self, scope: Scope, t: prog.Transition) -> str:
+        """The log line of a transition: which one, and the values that made it fire."""
+        s = scope.situation
+        elapsed = self.world.t_s - s.entered_s
+        if t.after_s is not None and elapsed >= t.after_s:
+            why = [f"{elapsed:.3f} s in {scope.state}"]
+        else:
+            why = evidence(t.condition, s, self._sensor) if t.condition is not None else []
+        because = f" ({'; '.join(why)})" if why else ""
+        return f"[{self.world.t_s:8.3f} s] {scope.state}: {t.text}{because}"
 
     def _first(self, scope: Scope) -> tuple[str, prog.Transition] | None:
         s = scope.situation

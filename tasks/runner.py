@@ -12,6 +12,7 @@ from smart.sim.objects import BoxSpec
 from smart.sim.world import Mode, World
 from tasklang import program as prog
 from tasks.controller import TaskController, Visit
+from tasks.run_recording import RunRecording
 
 SETTLE_S = 0.5  # after a final state is entered, keep running this long, then stop
 
@@ -23,6 +24,7 @@ class RunOptions:
     max_seconds: float = 600.0
     events: tuple[tuple[str, float], ...] = ()  # operator events (name, simulated time)
     rerun: str | None = None  # write a Rerun recording here
+    spawn: bool = False  # stream the recording to a Rerun viewer started for it
     record_every: int = 1  # keep one tick in this many for the per-tick signals
 
 
@@ -78,10 +80,17 @@ def run(
     """Run until a final state has held for `SETTLE_S`, or ``max_seconds`` of simulated time."""
     world = build_world(program, options.gui)
     recorder = (
-        Recorder(options.rerun, recording_id=program.name, every=options.record_every)
-        if options.rerun
+        Recorder(
+            options.rerun,
+            recording_id=program.name,
+            every=options.record_every,
+            spawn=options.spawn,
+            look_at_W=_centre_of_work(program),
+        )
+        if options.rerun or options.spawn
         else None
     )
+    recording: RunRecording | None = None
     try:
         net = Network(dt_s=world.dt_s)
         ctl = TaskController(program, world, net)
@@ -91,24 +100,21 @@ def run(
         start = time.perf_counter()
         end_at: float | None = None
         max_ticks = round(options.max_seconds / world.dt_s)
-        seen = [0, 0]  # visits and log lines already recorded
         if recorder is not None:
-            for name, r in world.robots.items():
-                recorder.robot(name, r.model.urdf, r.X_W_B, r.model.joint_names)
-            _record(recorder, ctl, world, net, seen)
+            recording = RunRecording(recorder, ctl, world, net)
         for tick in range(max_ticks):
             while pending and pending[0][1] <= world.t_s:
                 ctl.inject(pending.pop(0)[0])
             try:
                 events = net.step()
             except Exception as err:  # a module failed: nothing it computed reaches a robot
-                _hold_everything(world, ctl, f"{type(err).__name__}: {err}")
+                _hold_everything(world, ctl, f"{type(err).__name__}: {err}", recording)
                 break
             world.step()
             ctl.observe(events + world.drain_events())
             ctl.step()
-            if recorder is not None:
-                _record(recorder, ctl, world, net, seen)
+            if recording is not None:
+                recording.tick()
             while len(per_visit) < len(ctl.visits):
                 per_visit.append({o: [0.0, 0.0, 0] for o in peaks})
             for obj, acc in per_visit[-1].items():
@@ -138,36 +144,17 @@ def run(
         world.close()
 
 
-def _record(rec: Recorder, ctl: TaskController, world: World, net: Network, seen: list[int]) -> None:
-    """This tick into the recording: joints, internal forces; new states, events, the network."""
-    t, tick = world.t_s, world.tick
-    for name, r in world.robots.items():
-        rec.joints(name, r.measure().q)
-    for obj in world.objects:
-        if world.objects[obj].spec.mass_kg > 0:
-            rec.signal(f"forces/{obj}/internal_N", world.internal_force_N(obj))
-    rec.end_tick(t, tick)
-    if len(ctl.visits) > seen[0]:
-        for v in ctl.visits[seen[0] :]:
-            rec.state(v.entered_s, round(v.entered_s / world.dt_s), _lane(ctl.program, v.state), v.state)
-        nodes = [(m.name, f"{m.KIND} {m.name}") for m in net.modules.values()]
-        edges = [(link.down.split(".")[0], link.up.split(".")[0]) for link in net.links]
-        rec.graph(t, tick, nodes, edges)
-        seen[0] = len(ctl.visits)
-    for line in ctl.log[seen[1] :]:
-        rec.event(t, tick, line, warning="fault" in line or "slip" in line)
-    seen[1] = len(ctl.log)
+def _centre_of_work(program: prog.Program):
+    """Where the 3D view looks: the objects of the task, or the cell's obstacles."""
+    import numpy as np
+
+    places = [o.X_W.translation for o in program.objects.values()] or [
+        o.X_W.translation for o in program.cell.obstacles
+    ]
+    return np.mean(places, axis=0) if places else None
 
 
-def _lane(program: prog.Program, state: str) -> str:
-    for s in program.states.values():
-        for region in s.regions:
-            if state in region.states:
-                return region.name
-    return "state"
-
-
-def _hold_everything(world: World, ctl: TaskController, why: str) -> None:
+def _hold_everything(world: World, ctl: TaskController, why: str, recording: RunRecording | None) -> None:
     """A network fault: every robot holds where it is, for SETTLE_S, and the run ends."""
     ctl.log.append(f"[{world.t_s:8.3f} s] network fault: {why}; every robot holds")
     ctl.halted = True
@@ -175,6 +162,8 @@ def _hold_everything(world: World, ctl: TaskController, why: str) -> None:
         r.hold_here()
     for _ in range(round(SETTLE_S / world.dt_s)):
         world.step()
+        if recording is not None:
+            recording.tick()
 
 
 def format_summary(s: RunSummary) -> str:

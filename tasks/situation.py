@@ -86,6 +86,20 @@ def holds(c: prog.Condition, s: Situation, sensors: Sensors) -> bool:
     return _COMPARE[c.compare](float(sensors(c.sensor, c.subject)), c.threshold)
 
 
+def evidence(c: prog.Condition, s: Situation, sensors: Sensors) -> list[str]:
+    """The parts of a condition that hold now, with their values: what made it fire."""
+    if isinstance(c, prog.Either | prog.Both):
+        return evidence(c.left, s, sensors) + evidence(c.right, s, sensors)
+    if not holds(c, s, sensors):
+        return []
+    if isinstance(c, prog.Happened):
+        who = sorted(s.happened[c.event])
+        return [f"{c.event}: {', '.join(who)}" if who else c.event]
+    if isinstance(c, prog.OperatorEvent):
+        return [f"operator event {c.name}"]
+    return [f"{c.sensor}({c.subject}) = {float(sensors(c.sensor, c.subject)):.1f} N"]
+
+
 def mentions(c: prog.Condition | None, words: set[str]) -> bool:
     """Whether a condition reacts to any of the event ``words`` (e.g. a fault handler)."""
     if c is None:

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from numpy.linalg import _umath_linalg as _ul  # the solver without per-call checks
 
 from smart.errors import ConstantsError
@@ -73,6 +74,7 @@ class RobotKin(Module):
         self._n = n
         self._rhs = np.zeros((6, 2))
         self.J = np.zeros((6, n))
+        self.X: pin.SE3 | None = None  # the tool pose (base frame) at the last update
         self._handover = Handover()
         self._a1_prev: np.ndarray | None = None
         self.set_constants(constants)
@@ -99,7 +101,7 @@ class RobotKin(Module):
     def update(self, t_s: float, dt_s: float) -> None:
         q = self.robot.measure().q
         X, J = self.model.fk_jacobian(q)
-        self.J = J
+        self.X, self.J = X, J
         Jn = self._Wt * J * self._Wj_inv
         JnT = Jn.T
         M = JnT @ Jn

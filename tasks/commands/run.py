@@ -9,6 +9,7 @@ from pathlib import Path
 
 import tasklang
 from smart.errors import SmartError
+from smart.recording import viewer_unavailable
 from tasks.runner import RunOptions, format_summary, run
 
 EXIT_HELP = """exit status:
@@ -41,12 +42,18 @@ def cmd(args: argparse.Namespace) -> int:
         print(err, file=sys.stderr)
         return 1
     print(f"smart run: {program.name}" + (f" ({program.title})" if program.title else ""))
+    spawn = args.spawn
+    if spawn and (why := viewer_unavailable()) is not None:
+        kept = f"recording to {args.rerun} only" if args.rerun else "running without a viewer"
+        print(f"smart run: --spawn: cannot open a Rerun viewer: {why}; {kept}", file=sys.stderr)
+        spawn = False
     options = RunOptions(
         gui=args.gui,
         realtime=args.realtime,
         max_seconds=args.max_seconds,
         events=tuple(args.event),
         rerun=args.rerun,
+        spawn=spawn,
         record_every=args.record_every,
     )
     tty = sys.stderr.isatty()
@@ -94,10 +101,16 @@ def add_parser(sub) -> None:
         "--rerun", metavar="RUN.rrd", help="record the run for Rerun (open it with: rerun RUN.rrd)"
     )
     p.add_argument(
+        "--spawn",
+        action="store_true",
+        help="stream the recording live to a Rerun viewer opened for it (needs a display)",
+    )
+    p.add_argument(
         "--record-every",
         type=int,
         default=1,
         metavar="N",
-        help="record joints and forces every N ticks (default 1)",
+        help="record the per-tick signals (joints, forces, errors, energies) every N ticks "
+        "(default 1; the 3D cell moves every 10 recorded ticks)",
     )
     p.set_defaults(func=cmd)

@@ -122,6 +122,40 @@ def test_link_energy_is_the_energy_in_flight():
     assert max(net.link_energy().values()) > 0  # the delayed link holds waves in flight
 
 
+def test_a_link_made_at_a_switch_counts_its_energy_from_the_switch():
+    scene = beam_scene(1)
+    arm = scene.arms[0]
+    tail = arm_tail(arm)
+
+    def head(k: int, dy_m: float):
+        X = scene.tool_world(0)
+        target = pin.SE3(X.rotation, X.translation + [0, dy_m, 0])
+        return autonomous(arm, target_W=target, duration_s=0.3, tail=tail, name=f"h{k}")
+
+    net = Network()
+    with net.edit() as e:
+        head(1, 0.1).add_to(e)
+    for _ in range(300):  # the tail's task port takes in energy from the first head
+        net.step()
+        arm.robot.step(net.dt_s)
+    assert abs(net.port_energy()[tail[0].name + ".task"]) > 1e-3
+    with net.edit() as e:
+        e.remove("h1_path", "h1_kbi", "h1_frame")
+        second = head(2, -0.1)
+        e.add(*second.modules[:3])
+        e.links.extend(second.links[:3])
+    new_link = f"h2_frame.base->{tail[0].name}.task"
+    assert abs(net.link_energy()[new_link]) < 1e-12, "a new link holds nothing"
+    primed = 0.5 * net.dt_s * float(tail[0].task.b @ tail[0].task.b)  # the wave in flight at the switch
+    worst = 0.0
+    for _ in range(300):
+        net.step()
+        arm.robot.step(net.dt_s)
+        worst = min(worst, net.link_energy()[new_link])
+    assert worst >= -primed - 1e-12  # it gives back at most what it was primed with
+    assert worst < -0.1 * primed  # (and that store is really spent: the bound is tight)
+
+
 def test_rate_divisor_updates_every_kth_tick():
     calls = []
 

@@ -82,3 +82,63 @@ def test_comments_and_operator_events_and_a_generated_1000_state_file():
     states.append("final state s999 { all hold }")
     p = _load("use cell sandia\n" + "\n".join(states))
     assert len(p.states) == 1000 and p.states["s999"].final == "success"
+
+
+REGIONS_GRIP = """\
+use cell sandia
+object beam {
+    box 1.2 x 0.1 x 0.1 m  mass 20 kg  at (1.3, 0.19, 0.85)
+    grip left at (-0.45, 0, 0.05) facing down
+    grip right at (0.45, 0, 0.05) facing down
+}
+pose raised = (1.3, 0.19, 1.0)
+initial parallel state grab {
+    region a {
+        initial state a_reach { puma_a move to beam.left in 2 s  when done -> a_grip }
+        state a_grip { puma_a grip beam.left  when grasped -> a_done }
+        final state a_done { puma_a hold }
+    }
+    region b {
+        initial state b_reach { puma_b move to beam.right in 2 s  when done -> b_grip }
+        state b_grip { puma_b grip beam.right  when grasped -> b_done }
+        final state b_done { puma_b hold }
+    }
+    when all finished -> lift
+    after 20 s -> failed
+}
+state lift {
+    coordinate puma_a, puma_b holding beam
+    carry beam to raised in 2 s
+    when done -> finished
+}
+final success state finished { all hold }
+final failure state failed { all hold }
+"""
+
+
+def test_what_regions_grip_is_held_after_they_join():
+    program = tasklang.check(tasklang.parse(REGIONS_GRIP, "join.task"))
+    (group,) = program.states["lift"].behaviours
+    assert group.robots == ("puma_a", "puma_b") and group.grips == ("left", "right")
+
+
+def test_a_region_that_may_finish_without_gripping_is_caught_at_the_group():
+    # Region a may time out of its reach straight to its final state, never gripping.
+    text = mutate("when done -> a_grip }", "when done -> a_grip  after 5 s -> a_done }", REGIONS_GRIP)
+    with pytest.raises(tasklang.TaskError) as err:
+        tasklang.check(tasklang.parse(text, "join.task"))
+    assert "puma_a does not hold 'beam' on entering state 'lift'" in str(err.value)
+
+
+def test_a_region_checks_releases_against_what_its_robot_held_on_entry():
+    released = REGIONS_GRIP.replace(
+        "final state a_done { puma_a hold }", "final state a_done { puma_a release }"
+    )
+    text = released.replace(
+        "state a_grip { puma_a grip beam.left  when grasped -> a_done }",
+        "state a_grip { puma_a release  when released -> a_done }",
+    )
+    with pytest.raises(tasklang.TaskError) as err:
+        tasklang.check(tasklang.parse(text, "join.task"))
+    message = str(err.value)
+    assert "join.task:11:" in message and "puma_a holds nothing to release in state 'a_grip'" in message

@@ -112,6 +112,17 @@ def test_run_exits_three_on_a_failure_state_and_one_on_a_bad_file(tmp_path, caps
     assert r.returncode == 2 and "expected NAME@SECONDS, e.g. go@2.5, got 'go@soon'" in r.stderr
 
 
+def test_spawn_without_a_display_says_why_and_still_records_to_the_file(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    path, rrd = tmp_path / "job.task", tmp_path / "job.rrd"
+    path.write_text(TASK)
+    assert main(["run", str(path), "--event", "go@0.2", "--spawn", "--rerun", str(rrd)]) == 0
+    err = capsys.readouterr().err
+    assert "--spawn: cannot open a Rerun viewer: no display" in err and f"recording to {rrd} only" in err
+    assert rrd.stat().st_size > 10_000
+
+
 def test_graph_prints_the_state_diagram_as_mermaid_or_dot(tmp_path, capsys):
     path = tmp_path / "job.task"
     path.write_text(TASK)

@@ -62,6 +62,25 @@ def test_an_unhandled_fault_goes_to_the_failure_state_or_to_a_safe_hold():
     assert unhandled.sim_s < 1.0, "it stops at once, holding"
 
 
+def test_a_sensor_transition_logs_the_value_that_fired_it():
+    s = _run("""
+        initial state reach { puma_a move to box.top in 1.5 s  when done -> grab }
+        state grab { puma_a grip box.top  when grasped -> lift  when fault -> failed }
+        state lift {
+            puma_a move to box.top above 0.1 m in 1 s
+            when wrench(puma_a) > 15 N -> finished
+            after 3 s -> failed
+        }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """)
+    assert s.outcome == "success", s.log
+    (line,) = [x for x in s.log if "lift: when wrench(puma_a) > 15 N -> finished" in x]
+    value = float(line.split("(wrench(puma_a) = ")[1].split(" N")[0])
+    assert 15.0 < value < 2 * 9.81 * 2  # just past the threshold, well short of twice the weight
+    assert any("grab: when grasped -> lift (grasped: puma_a)" in x for x in s.log)
+
+
 def test_operator_events_and_the_time_limit():
     waiting = """
         initial state wait { puma_a hold  when event go -> finished  after 5 s -> failed }

@@ -1,0 +1,172 @@
+"""What a run puts in its Rerun recording: the cell, the task's states and events, the network,
+and the signals a user needs to see why the run went as it did."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from smart.modules import Path as PathModule
+from smart.network import Network
+from smart.recording import Recorder
+from smart.sim.world import World
+from tasklang import program as prog
+from tasks.controller import TaskController
+from tasks.scope import SAFE_HOLD
+
+PLAN_POINTS = 40  # samples of each planned path
+WRENCH_NAMES = ("fx (N)", "fy (N)", "fz (N)", "mx (N·m)", "my (N·m)", "mz (N·m)")
+FINAL_RGBA = {"success": 0x4CAF50FF, "failure": 0xE53935FF}
+STATE_RGBA = (0x5C8FD6FF, 0x8E7CC3FF, 0x4DB6ACFF, 0xF0A35EFF, 0x90A4AEFF, 0xD4A017FF)
+
+
+class RunRecording:
+    """Feeds a `Recorder` from the controller, the world and the network, once a tick."""
+
+    def __init__(self, rec: Recorder, ctl: TaskController, world: World, net: Network) -> None:
+        self.rec, self.ctl, self.world, self.net = rec, ctl, world, net
+        self._visits = 0
+        self._log = 0
+        self._held: dict[str, tuple[str, str]] = {}  # robot → (object, grasp point)
+        self._plans: set[str] = set()
+        self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries
+        for name, r in world.robots.items():
+            rec.robot(name, r.model.urdf, r.X_W_B, r.model.joint_names)
+        for name, o in world.objects.items():
+            rec.box(name, o.spec.size_m, o.spec.rgba, o.pose_W(), o.spec.grasps, fixed=o.spec.mass_kg == 0)
+        self._moving = [n for n, o in world.objects.items() if o.spec.mass_kg > 0]
+        self._named: set[str] = set()
+        for robot in ctl.tails.pairs:
+            rec.names(f"errors/{robot}", [f"{robot} position (mm)", f"{robot} rotation (deg)"])
+        for lane, states in _lanes(ctl.program).items():
+            rec.lane(lane, list(states), state_colors(states))
+        self.tick()
+
+    def tick(self) -> None:
+        t, tick = self.world.t_s, self.world.tick
+        if len(self.ctl.visits) > self._visits:
+            self._changed(t, tick)
+        if self.rec.keeps(tick):
+            self._signals()
+        if self.rec.keeps(tick, slow=True):
+            self._diagnostics()
+        self.rec.end_tick(t, tick)
+        held = {r: (g.obj.name, g.grasp) for r, g in self.world.grasps.items()}
+        if held != self._held:
+            for obj in {o for o, _ in (*held.values(), *self._held.values())}:
+                self.rec.holders(t, tick, obj, {g: r for r, (o, g) in held.items() if o == obj})
+            self._held = held
+        for line in self.ctl.log[self._log :]:
+            self.rec.event(t, tick, line, warning="fault" in line or "slip" in line)
+        self._log = len(self.ctl.log)
+
+    def _signals(self) -> None:
+        """Joints, object poses, internal forces and grasp wrenches."""
+        rec, world = self.rec, self.world
+        for name, r in world.robots.items():
+            rec.joints(name, r.measure().q)
+        for obj in self._moving:
+            rec.pose(obj, world.objects[obj].pose_W())
+            rec.signal(f"forces/internal/{obj}", world.internal_force_N(obj))
+        for robot, g in world.grasps.items():
+            entity = f"forces/grasps/{g.obj.name}/{robot}"
+            if entity not in self._named:
+                rec.names(entity, [f"{robot} {n}" for n in WRENCH_NAMES])
+                self._named.add(entity)
+            rec.signal(entity, g.wrench_on_object_W())
+
+    def _diagnostics(self) -> None:
+        """Tool errors, reflected waves and link energies (at a slower rate: they are bulky)."""
+        rec = self.rec
+        for robot, (kin, _joints) in self.ctl.tails.pairs.items():
+            ref = kin.task.fwd.value
+            if ref is not None and kin.X is not None:
+                err = kin.X.actInv(ref.x)
+                mm = 1e3 * float(np.linalg.norm(err.translation))
+                rec.signal(
+                    f"errors/{robot}", np.array([mm, np.degrees(np.linalg.norm(pin.log3(err.rotation)))])
+                )
+            rec.signal(f"waves/{robot}", float(np.linalg.norm(kin.task.b)))
+        for link, e in self.net.link_energy().items():
+            rec.signal(self._energy_entity[link], e)
+
+    def _changed(self, t: float, tick: int) -> None:
+        """New states were entered: their lanes, the network as it is now, the planned paths."""
+        dt = self.world.dt_s
+        for v in self.ctl.visits[self._visits :]:
+            self.rec.state(v.entered_s, round(v.entered_s / dt), _lane(self.ctl.program, v.state), v.state)
+        self._visits = len(self.ctl.visits)
+        nodes = [(m.name, f"{m.KIND} {m.name}") for m in self.net.modules.values()]
+        edges = [(link.down.split(".")[0], link.up.split(".")[0]) for link in self.net.links]
+        self.rec.graph(t, tick, nodes, edges)
+        self._energy_entity = self._link_entities()
+        plans = self._plan_points()
+        for key in self._plans - plans.keys():
+            self.rec.plan(t, tick, key, None)
+        for key, points in plans.items():
+            self.rec.plan(t, tick, key, points)
+        self._plans = set(plans)
+
+    def _link_entities(self) -> dict[str, str]:
+        """Each link's energy plot, named by the robots of its chain and the roles of its ends
+        (``energy/puma_a/path.out-kbi.up``), so one plot follows a chain through every entry."""
+        owner: dict[str, tuple[str, str]] = {}  # module → (robots, role)
+        for r, (kin, joints) in self.ctl.tails.pairs.items():
+            owner[kin.name], owner[joints.name] = (r, kin.name), (r, joints.name)
+        for scope in (self.ctl.top, *self.ctl.regions):
+            for name, robots in scope.heads.robots_of.items():
+                owner[name] = ("+".join(robots), name.rsplit("_", 1)[1])
+        out = {}
+        for link in self.net.links:
+            (dm, dp), (um, up) = link.down.split("."), link.up.split(".")
+            key, down_role = owner.get(dm, (dm, dm))
+            up_role = owner.get(um, (um, um))[1]
+            if um in self.ctl.tails.names and dm in self.ctl.tails.names:
+                down_role, up_role = "kin", "joints"
+            out[f"{link.down}->{link.up}"] = f"energy/{key}/{down_role}.{dp}-{up_role}.{up}"
+        return out
+
+    def _plan_points(self) -> dict[str, np.ndarray]:
+        """Each moving head's path in the world: the tool of one robot, or a held object's centre."""
+        out = {}
+        for scope in (self.ctl.top, *self.ctl.regions):
+            for m in scope.heads.modules:
+                if not isinstance(m, PathModule) or m.trajectory is None:
+                    continue
+                traj = m.trajectory
+                taus = np.linspace(0.0, traj.duration_s, PLAN_POINTS)
+                points = np.array([traj.sample(tau)[0].translation for tau in taus])
+                if np.linalg.norm(points[-1] - points[0]) > 1e-3:
+                    out["+".join(scope.heads.robots_of[m.name])] = points
+        return out
+
+
+def _lanes(program: prog.Program) -> dict[str, dict[str, str]]:
+    """Each lane's states and their kind (``success``, ``failure`` or ``""``)."""
+    top = {n: s.final or "" for n, s in program.states.items()}
+    top[SAFE_HOLD] = "failure"
+    lanes = {"state": top}
+    for s in program.states.values():
+        for region in s.regions:
+            lanes[region.name] = {n: rs.final or "" for n, rs in region.states.items()}
+    return lanes
+
+
+def state_colors(states: dict[str, str]) -> list[int]:
+    """Final states in green (success) or red (failure); the others from a muted palette."""
+    colors, k = [], 0
+    for kind in states.values():
+        if kind in FINAL_RGBA:
+            colors.append(FINAL_RGBA[kind])
+        else:
+            colors.append(STATE_RGBA[k % len(STATE_RGBA)])
+            k += 1
+    return colors
+
+
+def _lane(program: prog.Program, state: str) -> str:
+    for s in program.states.values():
+        for region in s.regions:
+            if state in region.states:
+                return region.name
+    return "state"
