@@ -27,6 +27,8 @@ from smart.modules import (
     RobotKinConstants,
     Runway,
     RunwayConstants,
+    Teleop,
+    TeleopConstants,
     Wall,
     WallConstants,
     joint_impedance,
@@ -57,6 +59,7 @@ def _examples() -> list[Module]:
         lambda: Runway("runway", joints, gantry, pin.SE3.Identity(), pin.SE3.Identity(), RunwayConstants()),
         lambda: Wall("wall", WallConstants(point_m=(0, 0, 0), normal=(0, 0, 1))),
         lambda: RawDelay("raw_delay", RawDelayConstants(100)),
+        lambda: Teleop("teleop", TeleopConstants()),
     ]
     return [make() for make in makers]
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +23,8 @@ from smart.modules import (
     RobotJointsConstants,
     RobotKin,
     RobotKinConstants,
+    Teleop,
+    TeleopConstants,
     joint_impedance,
 )
 from smart.robot import Robot
@@ -88,11 +91,16 @@ def arm_tail(
     return kin, joints
 
 
-def _head(name: str, Z: Impedances, kbi: KbiConstants | None, **path_args) -> tuple[Path, Kbi]:
-    """The head of a chain: PATH then a KBI whose damper matches the port impedance."""
-    path = Path(f"{name}_path", PathConstants(tuple(task_impedance(Z.B_t, Z.B_r))), **path_args)
+def _head(
+    name: str, Z: Impedances, kbi: KbiConstants | None, teleop: TeleopConstants | None, **path_args
+) -> tuple[Path | Teleop, Kbi]:
+    """The head of a chain: PATH (or TELEOP) then a KBI whose damper matches the port impedance."""
+    if teleop is not None:
+        head: Path | Teleop = Teleop(f"{name}_teleop", dataclasses.replace(teleop, B_t=Z.B_t, B_r=Z.B_r))
+    else:
+        head = Path(f"{name}_path", PathConstants(tuple(task_impedance(Z.B_t, Z.B_r))), **path_args)
     k = Kbi(f"{name}_kbi", kbi or KbiConstants(B_t=Z.B_t, B_r=Z.B_r, damping_t=Z.B_t, damping_r=Z.B_r))
-    return path, k
+    return head, k
 
 
 def autonomous(
@@ -107,8 +115,10 @@ def autonomous(
     kbi: KbiConstants | None = None,
     tail: tuple[RobotKin, RobotJoints] | None = None,
     name: str | None = None,
+    teleop: TeleopConstants | None = None,
 ) -> Chain:
-    """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates.
+    """PATH → KBI → FRAME → ROBOT-KIN → ROBOT-JOINTS: one tool moved in world coordinates
+    (with ``teleop``, a TELEOP head instead of the PATH: the operator moves it).
 
     The head's modules are named after ``name`` (default: the robot's name).
     """
@@ -117,6 +127,7 @@ def autonomous(
         n,
         Z,
         kbi,
+        teleop,
         target=target_W,
         duration_s=duration_s,
         trajectory=trajectory,
@@ -127,7 +138,7 @@ def autonomous(
     kin, joints = tail or arm_tail(arm, Z)
     modules: list[Module] = [path, k, frame, kin, joints]
     links = [
-        LinkSpec(f"{n}_path.out", f"{n}_kbi.up"),
+        LinkSpec(f"{path.name}.out", f"{n}_kbi.up"),
         LinkSpec(f"{n}_kbi.down", f"{n}_frame.world"),
         LinkSpec(f"{n}_frame.base", kin.name + ".task"),
         LinkSpec(kin.name + ".joint", joints.name + ".joint"),
@@ -163,6 +174,7 @@ def coordinated(
     kbi: KbiConstants | None = None,
     tails: list[tuple[RobotKin, RobotJoints]] | None = None,
     command_delay_ticks: int = 0,
+    teleop: TeleopConstants | None = None,
 ) -> Chain:
     """PATH → KBI → N−1 DUAL-KINs in series → each robot's KIN → JOINTS.
 
@@ -177,6 +189,7 @@ def coordinated(
         name,
         Z,
         kbi,
+        teleop,
         target=target_W,
         duration_s=duration_s,
         trajectory=trajectory,
@@ -185,7 +198,7 @@ def coordinated(
     )
     modules: list[Module] = [path, k]
     d = command_delay_ticks
-    links = [LinkSpec(f"{name}_path.out", f"{name}_kbi.up")]
+    links = [LinkSpec(f"{path.name}.out", f"{name}_kbi.up")]
     tails = tails or [arm_tail(a, Z) for a in arms]
     upstream, g_up = f"{name}_kbi.down", g_p
     n_junctions = len(arms) - 1

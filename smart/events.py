@@ -19,6 +19,7 @@ class EventKind(Enum):
     RELEASED = "released"  # a gripper let go
     SLIP = "slip"  # a grasp was overstressed and let go
     CLEARANCE = "clearance"  # two robots were held apart at their clearance
+    DEADMAN = "deadman"  # a TELEOP had no operator input for its dead-man time and holds
 
 
 @dataclass(frozen=True)

@@ -64,6 +64,7 @@ def _blueprint(look_at_W: np.ndarray | None):
                     plot(origin="/joints", name="joints (rad, m)"),
                 ),
                 rrb.Tabs(
+                    plot(origin="/operator", name="operator (N, N·m; m/s, rad/s)"),
                     plot(origin="/waves", name="reflected wave (√W)"),
                     plot(origin="/energy", name="link energy (J)"),
                 ),

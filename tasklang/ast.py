@@ -121,7 +121,13 @@ class Carry:
     pos: Pos
 
 
-Behaviour = Hold | Move | Grip | Release | Coordinate | Carry
+@dataclass(frozen=True)
+class Teleop:
+    subject: str  # a robot (its tool) or an object a group coordinates
+    pos: Pos
+
+
+Behaviour = Hold | Move | Grip | Release | Coordinate | Carry | Teleop
 
 
 # -- conditions -----------------------------------------------------------------
@@ -175,6 +181,16 @@ class When:
 
 
 @dataclass(frozen=True)
+class Confirm:
+    """A transition that waits for the operator's confirmation (the event ``confirm``)."""
+
+    prompt: str
+    target: str
+    pos: Pos
+    target_pos: Pos
+
+
+@dataclass(frozen=True)
 class After:
     delay: Quantity
     target: str
@@ -182,7 +198,7 @@ class After:
     target_pos: Pos
 
 
-Transition = When | After
+Transition = When | After | Confirm
 
 
 @dataclass(frozen=True)
@@ -217,6 +233,7 @@ class TaskFile:
     poses: tuple[PoseDecl, ...]
     states: tuple[StateDecl, ...]
     lines: tuple[str, ...] = ()
+    input: tuple[str, Pos] | None = None  # use input "file"
     included: dict[str, tuple[str, ...]] = field(default_factory=dict)  # path → its lines
 
     def line(self, n: int, file: str = "") -> str:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -241,7 +242,30 @@ def check(tree: ast.TaskFile) -> prog.Program:
         states,
         initial,
         tuple(resources),
+        _input_path(tree),
     )
+
+
+def _input_path(tree: ast.TaskFile) -> str | None:
+    """The recorded operator input the file names, found and readable (else a located error)."""
+    from smart.operator import OperatorInputError, RecordedInput
+
+    if tree.input is None:
+        return None
+    name, pos = tree.input
+    base = Path(tree.path).parent if tree.path != "<task>" else Path.cwd()
+    path = base / name
+    c = Checker(tree)
+    if not path.is_file():
+        c.error(pos, f"no operator input file '{name}' in {base}")
+    else:
+        try:
+            RecordedInput.load(path)
+        except OperatorInputError as err:
+            c.error(pos, f"the operator input '{name}' has an error: {str(err).splitlines()[0]}")
+    if c.errors:
+        raise TaskCheckError(c.errors)
+    return str(path)
 
 
 def _all_states(states: dict[str, prog.State]):

@@ -108,6 +108,12 @@ class _ToAst(Transformer):
         regions = tuple(p[1] for p in c if isinstance(p, tuple) and p[0] == "region")
         return replace(state, regions=regions)
 
+    def input_decl(self, meta, c):
+        return ("input", str(c[0])[1:-1], _pos(c[0]))
+
+    def teleop(self, meta, c):
+        return ast.Teleop(str(c[0]), _pos(meta))
+
     def cell_decl(self, meta, c):
         return ("cell", str(c[0]), _pos(c[0]))
 
@@ -211,6 +217,10 @@ class _ToAst(Transformer):
     def when(self, meta, c):
         return ast.When(c[0], str(c[2]), _pos(meta), _pos(c[2]))
 
+    def confirm(self, meta, c):
+        prompt = str(c[0])[1:-1] if len(c) > 2 else ""
+        return ast.Confirm(prompt, str(c[-1]), _pos(meta), _pos(c[-1]))
+
     def after(self, meta, c):
         return ast.After(c[0], str(c[2]), _pos(meta), _pos(c[2]))
 
@@ -226,8 +236,8 @@ class _ToAst(Transformer):
         parts = c[name_i + 1 :]
         uses = tuple(r for p in parts if isinstance(p, tuple) and p[0] == "uses" for r in p[1])
         parts = [p for p in parts if not isinstance(p, tuple)]
-        behaviours = tuple(p for p in parts if not isinstance(p, ast.When | ast.After))
-        transitions = tuple(p for p in parts if isinstance(p, ast.When | ast.After))
+        behaviours = tuple(p for p in parts if not isinstance(p, ast.When | ast.After | ast.Confirm))
+        transitions = tuple(p for p in parts if isinstance(p, ast.When | ast.After | ast.Confirm))
         return ast.StateDecl(
             str(c[name_i]),
             opts.get("initial", False),
@@ -342,6 +352,7 @@ def _merge(tree: ast.TaskFile, sub: ast.TaskFile) -> ast.TaskFile:
 def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
     task = next((i for i in items if isinstance(i, tuple) and i[0] == "task"), None)
     cells = [i for i in items if isinstance(i, tuple) and i[0] == "cell"]
+    given = next((i for i in items if isinstance(i, tuple) and i[0] == "input"), None)
     cell = cells[0] if cells else None
     return ast.TaskFile(
         path=path,
@@ -355,4 +366,5 @@ def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
         poses=tuple(i for i in items if isinstance(i, ast.PoseDecl)),
         states=tuple(i for i in items if isinstance(i, ast.StateDecl)),
         lines=tuple(text.splitlines()),
+        input=(given[1], given[2]) if given else None,
     )

@@ -69,9 +69,17 @@ class Coordinated:
     X_W: pin.SE3 | None
     duration_s: float
     label: str
+    teleop: bool = False  # the operator moves the object instead of a path
 
 
-Behaviour = Hold | Move | Grip | Release | Coordinated
+@dataclass(frozen=True)
+class Teleop:
+    """The operator moves a robot's tool."""
+
+    robot: str
+
+
+Behaviour = Hold | Move | Grip | Release | Coordinated | Teleop
 
 
 class Who(Enum):
@@ -124,6 +132,7 @@ class Transition:
     condition: Condition | None = None
     after_s: float | None = None
     line: int = 0
+    prompt: str | None = None  # a confirmation asked of the operator (fires on the event 'confirm')
 
 
 @dataclass(frozen=True)
@@ -168,6 +177,7 @@ class Program:
     states: dict[str, State]
     initial: str
     resources: tuple[str, ...] = ()
+    input_path: str | None = None  # the recorded operator input the file names (use input)
 
     def state(self, name: str) -> State:
         return self.states[name]

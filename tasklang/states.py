@@ -38,6 +38,7 @@ def _behaviours(c: Checker, ctx: Context, decl: ast.StateDecl) -> tuple[prog.Beh
     used: dict[str, ast.Pos] = {}
     groups: dict[str, ast.Coordinate] = {}
     carries: list[ast.Carry] = []
+    operated: dict[str, ast.Teleop] = {}
 
     def claim(robot: str, pos: ast.Pos) -> None:
         if robot in used:
@@ -88,6 +89,19 @@ def _behaviours(c: Checker, ctx: Context, decl: ast.StateDecl) -> tuple[prog.Beh
                     claim(r, b.pos)
         elif isinstance(b, ast.Carry):
             carries.append(b)
+        elif isinstance(b, ast.Teleop):
+            if b.subject in ctx.robots:
+                claim(b.subject, b.pos)
+                out.append(prog.Teleop(b.subject))
+            elif b.subject in ctx.objects:
+                operated[b.subject] = b
+            else:
+                choices = [*ctx.robots, *ctx.objects]
+                c.error(
+                    b.pos,
+                    f"teleop needs a robot or an object, not '{b.subject}'"
+                    + did_you_mean(b.subject, choices),
+                )
     carried: dict[str, ast.Carry] = {}
     for b in carries:
         if b.obj not in groups:
@@ -96,7 +110,15 @@ def _behaviours(c: Checker, ctx: Context, decl: ast.StateDecl) -> tuple[prog.Beh
             c.error(b.pos, f"'{b.obj}' is carried twice in this state")
         else:
             carried[b.obj] = b
+    for obj, b in operated.items():
+        if obj not in groups:
+            c.error(b.pos, f"teleop {obj} needs 'coordinate ROBOT, ROBOT holding {obj}' in the same state")
+        elif obj in carried:
+            c.error(b.pos, f"'{obj}' is both carried and teleoperated in this state: choose one")
     for obj, g in groups.items():
+        if obj in operated:
+            out.append(prog.Coordinated(g.robots, obj, (), None, 0.0, "the operator", teleop=True))
+            continue
         carry = carried.get(obj)
         X = c.object_pose(carry.target, ctx) if carry else None
         duration = c.positive(carry.duration, Kind.DURATION) if carry else 0.0
@@ -117,6 +139,9 @@ def _transition(
     if t.target not in ctx.states:
         c.error(t.target_pos, f"unknown state '{t.target}'" + did_you_mean(t.target, ctx.states))
     text = _span(c.tree.line(t.pos.line, t.pos.file), t) if t.pos.line == t.target_pos.line else t.target
+    if isinstance(t, ast.Confirm):
+        prompt = t.prompt or f"go on to {t.target}?"
+        return prog.Transition(t.target, text, prog.OperatorEvent("confirm"), line=t.pos.line, prompt=prompt)
     if isinstance(t, ast.After):
         return prog.Transition(t.target, text, after_s=c.positive(t.delay, Kind.DURATION), line=t.pos.line)
     return prog.Transition(

@@ -15,11 +15,12 @@ import pinocchio as pin
 
 from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.module import Module
-from smart.modules import RobotJoints, RobotKin
+from smart.modules import RobotJoints, RobotKin, Teleop, TeleopConstants
 from smart.sim.world import World
 from tasklang import program as prog
 
 HOLD_S = 0.5  # a hold eases to a stop over this long
+TELEOP = TeleopConstants()  # how operator input moves a tool or a held object
 ALONE_YIELD_PER_S = group_yield_rate_per_s(2)  # a robot not in a group yields as in a pair
 
 
@@ -31,6 +32,7 @@ class Heads:
     links: list = field(default_factory=list)
     robots_of: dict[str, tuple[str, ...]] = field(default_factory=dict)  # module name → robots
     targets: dict[str, pin.SE3] = field(default_factory=dict)  # where each moving robot's tool goes
+    teleops: dict[str, Teleop] = field(default_factory=dict)  # robot or object → its TELEOP head
 
     def add(self, chain: Chain, tails: set[str], robots: tuple[str, ...]) -> None:
         for m in chain.modules:
@@ -94,10 +96,10 @@ def heads_for(
             arms = [tails.arms[r] for r in b.robots]
             declared = [program.objects[b.obj].grips[g] for g in b.grips]
             grasps = measured_grasps(arms, declared)
-            if b.X_W is not None:
-                target, duration = b.X_W, b.duration_s
-            else:  # hold the object where it is
+            if b.teleop or b.X_W is None:  # hold the object where it is (or let the operator move it)
                 target, duration = tails.tool_W(b.robots[0]) * declared[0].inverse(), HOLD_S
+            else:
+                target, duration = b.X_W, b.duration_s
             rate = group_yield_rate_per_s(len(b.robots))
             for r in b.robots:
                 tails.yield_rate(r, rate)
@@ -108,23 +110,63 @@ def heads_for(
                 target_W=target,
                 duration_s=duration,
                 tails=[tails.pairs[r] for r in b.robots],
+                teleop=TELEOP if b.teleop else None,
             )
             heads.add(chain, tails.names, b.robots)
             busy.update(b.robots)
+            if b.teleop:
+                heads.teleops[b.obj] = chain.modules[0]
         elif isinstance(b, prog.Move):
             target = tool_target(b.target, world)
             heads.add(_own(tails, b.robot, target, b.duration_s, k), tails.names, (b.robot,))
             heads.targets[b.robot] = target
             busy.add(b.robot)
-    for r in program.robots if robots is None else robots:
+        elif isinstance(b, prog.Teleop):
+            chain = _own(tails, b.robot, tails.tool_W(b.robot), HOLD_S, k, teleop=TELEOP)
+            heads.add(chain, tails.names, (b.robot,))
+            heads.teleops[b.robot] = chain.modules[0]
+            busy.add(b.robot)
+    idle = [r for r in (program.robots if robots is None else robots) if r not in busy]
+    letting_go = {b.robot for b in state.behaviours if isinstance(b, prog.Release)}
+    for obj, group in _sharing(world, [r for r in idle if r not in letting_go]).items():
+        # robots that hold one object and are told to hold hold it together, not each on its own
+        grips = tuple(world.grasps[r].grasp for r in group)
+        hold = prog.State("hold", (prog.Coordinated(group, obj, grips, None, 0.0, "where it is"),), (), None)
+        heads = _merge(heads, heads_for(hold, program, world, tails, k, group))
+        busy.update(group)
+    for r in idle:
         if r not in busy:  # hold, grip, release, or not mentioned: stay put
             tails.yield_rate(r, ALONE_YIELD_PER_S)
             heads.add(_own(tails, r, tails.tool_W(r), HOLD_S, k), tails.names, (r,))
     return heads
 
 
-def _own(tails: Tails, robot: str, target: pin.SE3, duration_s: float, k: int) -> Chain:
+def _sharing(world: World, robots: list[str]) -> dict[str, tuple[str, ...]]:
+    """Objects that two or more of ``robots`` hold now, with their holders."""
+    by_object: dict[str, list[str]] = {}
+    for r in robots:
+        if r in world.grasps:
+            by_object.setdefault(world.grasps[r].obj.name, []).append(r)
+    return {o: tuple(rs) for o, rs in by_object.items() if len(rs) > 1}
+
+
+def _merge(a: Heads, b: Heads) -> Heads:
+    return Heads(
+        a.modules + b.modules,
+        a.links + b.links,
+        {**a.robots_of, **b.robots_of},
+        {**a.targets, **b.targets},
+        {**a.teleops, **b.teleops},
+    )
+
+
+def _own(tails: Tails, robot: str, target: pin.SE3, duration_s: float, k: int, teleop=None) -> Chain:
     arm = tails.arms[robot]
     return autonomous(
-        arm, target_W=target, duration_s=duration_s, tail=tails.pairs[robot], name=f"{robot}{k}"
+        arm,
+        target_W=target,
+        duration_s=duration_s,
+        tail=tails.pairs[robot],
+        name=f"{robot}{k}",
+        teleop=teleop,
     )

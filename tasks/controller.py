@@ -14,7 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from smart.events import Event, EventKind
+from smart.modules import Path, Teleop
+from smart.modules.path import PAUSE_RAMP_S
 from smart.network import Network
+from smart.operator import OperatorSample
 from smart.sim.world import World
 from tasklang import program as prog
 from tasks.behaviours import Heads, Tails, heads_for
@@ -24,6 +27,7 @@ from tasks.situation import evidence, holds
 __all__ = ["SAFE_HOLD", "TaskController", "Visit"]
 
 _WAIT = prog.State("waiting", (), (), None)  # a region waiting for a resource: its robots hold
+ZERO_AXES = np.zeros(6)
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,8 @@ class TaskController:
         self.regions: list[Scope] = []
         self._open: dict[str, int] = {}  # scope key → index of its open visit
         self.halted = False  # the network failed and every robot was stopped
+        self.paused = False  # the operator paused: motions stopped, clocks frozen
+        self._abort_at: float | None = None  # when an abort's easing to a stop is over
         self._enter_top(first=True)
 
     # -- state names ----------------------------------------------------------------
@@ -83,6 +89,13 @@ class TaskController:
         self._open[scope.key] = len(self.visits)
         self.visits.append(Visit(name, t))
         self.log.append(f"[{t:8.3f} s] enter {name}")
+        state = scope.states.get(name)
+        for tr in state.transitions if state is not None else ():
+            if tr.prompt is not None:
+                self.log.append(
+                    f"[{t:8.3f} s] {name}: waiting for the operator to confirm: {tr.prompt} "
+                    "(event 'confirm': key c in the GUI, --event confirm@T, or the input file)"
+                )
 
     def _heads(self, scope: Scope, state: prog.State) -> Heads:
         self._entries += 1
@@ -169,8 +182,48 @@ class TaskController:
 
     # -- every tick -------------------------------------------------------------------------
     def inject(self, name: str) -> None:
-        """An operator event, seen by the current states' conditions from the next tick on."""
-        self._operator.append(name)
+        """An operator event, seen by the current states' conditions from the next tick on.
+
+        Three are commands: ``pause`` eases every motion to a stop and freezes the
+        states' clocks, ``resume`` goes on, ``abort`` ends the task in its failure
+        state (or a safe hold)."""
+        t = self.world.t_s
+        if name == "pause" and not self.paused:
+            self.paused = True
+            self.log.append(
+                f"[{t:8.3f} s] paused by the operator: every motion eases to a stop (send 'resume')"
+            )
+            self._pause_paths(True)
+        elif name == "resume" and self.paused:
+            self.paused = False
+            self.log.append(f"[{t:8.3f} s] resumed by the operator")
+            self._pause_paths(False)
+        elif name == "abort" and not self.finished and self._abort_at is None:
+            self.log.append(f"[{t:8.3f} s] abort from the operator: every motion eases to a stop")
+            self._pause_paths(True)
+            self._abort_at = t + PAUSE_RAMP_S
+        else:
+            self._operator.append(name)
+
+    def operate(self, sample: OperatorSample) -> None:
+        """This tick's operator input: its events, and its motion to every TELEOP head."""
+        for name in sample.events:
+            self.inject(name)
+        axes = ZERO_AXES if sample.axes is None or self.paused else np.asarray(sample.axes, dtype=float)
+        if sample.axes is None and not self.paused:
+            return  # no motion input: the heads' dead-man rule decides
+        for _, teleop in self.teleops():
+            teleop.set_input(axes, self.world.t_s)
+
+    def teleops(self) -> list[tuple[str, Teleop]]:
+        """The operated heads of the running states: (robot or object, TELEOP module)."""
+        return [item for s in (self.top, *self.regions) for item in s.heads.teleops.items()]
+
+    def _pause_paths(self, paused: bool) -> None:
+        for s in (self.top, *self.regions):
+            for m in s.heads.modules:
+                if isinstance(m, Path):
+                    m.pause(paused)
 
     def observe(self, events: list[Event]) -> None:
         scopes = [self.top, *self.regions]
@@ -201,10 +254,36 @@ class TaskController:
         return ()
 
     def step(self) -> str | None:
-        """Fire what holds: regions first (a region's state change), then the top level."""
+        """Fire what holds: regions first (a region's state change), then the top level.
+        Paused, only a fault or an abort moves the task on; the states' clocks stand still."""
+        if self._abort_at is not None and self.world.t_s >= self._abort_at:
+            self._abort_at = None
+            return self._to_failure("aborted by the operator")
+        if self.paused:
+            for s in (self.top, *self.regions):
+                s.situation.entered_s += self.world.dt_s
+            return self._step_top(faults_only=True)
         for region in self.regions:
             self._step_region(region)
         return self._step_top()
+
+    def _to_failure(self, why: str) -> str:
+        top = self.top
+        top.reason = why
+        self.log.append(f"[{self.world.t_s:8.3f} s] {why}; to {self.failure or 'a safe hold'}")
+        self.paused = False
+        top.fault_unhandled()
+        self._enter_top()
+        return why
+
+    @property
+    def waiting_for(self) -> str | None:
+        """The confirmation the running states wait for, if any."""
+        for s in (self.top, *self.regions):
+            for t in s.current.transitions:
+                if t.prompt is not None:
+                    return t.prompt
+        return None
 
     def _step_region(self, region: Scope) -> None:
         if region.pending is not None:  # waiting for a resource
@@ -226,16 +305,14 @@ class TaskController:
             getattr(region, trigger)()
             self._enter_region(region)
 
-    def _step_top(self) -> str | None:
+    def _step_top(self, faults_only: bool = False) -> str | None:
         top = self.top
         s = top.situation
         if s.faults and not self.finished and not self._fault_handled():
             first = s.faults[0]
-            top.reason = f"unhandled {first.kind.value}: {first.message}"
-            self.log.append(f"[{self.world.t_s:8.3f} s] {top.reason}; to {self.failure or 'a safe hold'}")
-            top.fault_unhandled()
-            self._enter_top()
-            return top.reason
+            return self._to_failure(f"unhandled {first.kind.value}: {first.message}")
+        if faults_only:
+            return None
         fired = self._first(top)
         if fired is None:
             return None
@@ -280,6 +357,10 @@ class TaskController:
             return self.world.internal_force_N(subject)
         g = self.world.grasps.get(subject)
         return float(np.linalg.norm(g.wrench_on_object_W()[:3])) if g else 0.0
+
+    def open_visits(self) -> list[int]:
+        """Indexes in `visits` of the stays under way (the top level's, and its regions')."""
+        return list(self._open.values())
 
     def close_visit(self) -> None:
         for scope in (*self.regions, self.top):

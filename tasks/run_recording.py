@@ -16,6 +16,7 @@ from tasks.scope import SAFE_HOLD
 
 PLAN_POINTS = 40  # samples of each planned path
 WRENCH_NAMES = ("fx (N)", "fy (N)", "fz (N)", "mx (N·m)", "my (N·m)", "mz (N·m)")
+TWIST_NAMES = ("vx (m/s)", "vy (m/s)", "vz (m/s)", "wx (rad/s)", "wy (rad/s)", "wz (rad/s)")
 FINAL_RGBA = {"success": 0x4CAF50FF, "failure": 0xE53935FF}
 STATE_RGBA = (0x5C8FD6FF, 0x8E7CC3FF, 0x4DB6ACFF, 0xF0A35EFF, 0x90A4AEFF, 0xD4A017FF)
 
@@ -48,6 +49,7 @@ class RunRecording:
             self._changed(t, tick)
         if self.rec.keeps(tick):
             self._signals()
+            self._operator()
         if self.rec.keeps(tick, slow=True):
             self._diagnostics()
         self.rec.end_tick(t, tick)
@@ -74,6 +76,17 @@ class RunRecording:
                 rec.names(entity, [f"{robot} {n}" for n in WRENCH_NAMES])
                 self._named.add(entity)
             rec.signal(entity, g.wrench_on_object_W())
+
+    def _operator(self) -> None:
+        """Each operated head's command and the wrench fed back to the operator."""
+        for subject, teleop in self.ctl.teleops():
+            entity = f"operator/{subject}"
+            if entity not in self._named:
+                self.rec.names(f"{entity}/feedback", [f"{subject} {n}" for n in WRENCH_NAMES])
+                self.rec.names(f"{entity}/command", [f"{subject} {n}" for n in TWIST_NAMES])
+                self._named.add(entity)
+            self.rec.signal(f"{entity}/feedback", teleop.feedback_W)
+            self.rec.signal(f"{entity}/command", teleop.v_cmd)
 
     def _diagnostics(self) -> None:
         """Tool errors, reflected waves and link energies (at a slower rate: they are bulky)."""

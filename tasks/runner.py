@@ -6,7 +6,10 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from smart.network import Network
+from smart.operator import InputSource, KeyboardInput, OperatorInputError, RecordedInput, SpaceMouseInput
 from smart.recording import Recorder
 from smart.sim.objects import BoxSpec
 from smart.sim.world import Mode, World
@@ -26,6 +29,9 @@ class RunOptions:
     rerun: str | None = None  # write a Rerun recording here
     spawn: bool = False  # stream the recording to a Rerun viewer started for it
     record_every: int = 1  # keep one tick in this many for the per-tick signals
+    input: str | None = None  # a recorded operator input (default: the task's 'use input')
+    keyboard: bool = False  # the pybullet window's keyboard drives TELEOP heads (needs gui)
+    spacemouse: bool = False  # a 3D mouse drives them
 
 
 @dataclass
@@ -39,6 +45,7 @@ class RunSummary:
     peak_internal_N: dict[str, float]
     log: list[str] = field(default_factory=list)
     internal_by_visit: list[dict[str, tuple[float, float]]] = field(default_factory=list)  # (peak, RMS) N
+    peak_feedback_N: dict[str, float] = field(default_factory=dict)  # operated robot or object → N
 
     @property
     def real_time_factor(self) -> float:
@@ -61,6 +68,7 @@ class RunSummary:
                 for v, f in zip(self.visits, self.internal_by_visit, strict=False)
             ],
             "peak_internal_N": {k: round(v, 3) for k, v in self.peak_internal_N.items()},
+            "peak_operator_feedback_N": {k: round(v, 3) for k, v in self.peak_feedback_N.items()},
             "log": self.log,
         }
 
@@ -72,12 +80,27 @@ def build_world(program: prog.Program, gui: bool = False) -> World:
     return world
 
 
+def operator_input(program: prog.Program, options: RunOptions, world: World) -> InputSource | None:
+    """The operator input of a run: a 3D mouse, the keyboard, or a recorded file (else none)."""
+    if options.spacemouse:
+        return SpaceMouseInput.open()
+    if options.keyboard:
+        if not options.gui:
+            raise OperatorInputError("--keyboard reads the keys of the pybullet window: add --gui")
+        return KeyboardInput(world.client)
+    path = options.input or program.input_path
+    return RecordedInput.load(path) if path else None
+
+
 def run(
     program: prog.Program,
     options: RunOptions = RunOptions(),
-    progress: Callable[[str, float, float], None] | None = None,
+    progress: Callable[[str, float, float, str], None] | None = None,
 ) -> RunSummary:
-    """Run until a final state has held for `SETTLE_S`, or ``max_seconds`` of simulated time."""
+    """Run until a final state has held for `SETTLE_S`, or ``max_seconds`` of simulated time.
+
+    ``progress(state, t_s, wall_s, note)`` is called every 100 ticks; the note says what the
+    run waits for, or what the operator feels."""
     world = build_world(program, options.gui)
     recorder = (
         Recorder(
@@ -91,9 +114,12 @@ def run(
         else None
     )
     recording: RunRecording | None = None
+    source: InputSource | None = None
     try:
+        source = operator_input(program, options, world)
         net = Network(dt_s=world.dt_s)
         ctl = TaskController(program, world, net)
+        feedback: dict[str, float] = {}
         pending = sorted(options.events, key=lambda e: e[1])
         peaks = dict.fromkeys(program.objects, 0.0)
         per_visit: list[dict[str, list[float]]] = []  # obj → [peak, sum of squares, ticks]
@@ -105,6 +131,11 @@ def run(
         for tick in range(max_ticks):
             while pending and pending[0][1] <= world.t_s:
                 ctl.inject(pending.pop(0)[0])
+            if source is not None:
+                ctl.operate(source.poll(world.t_s))
+            for subject, teleop in ctl.teleops():
+                f = float(np.linalg.norm(teleop.feedback_W[:3]))
+                feedback[subject] = max(feedback.get(subject, 0.0), f)
             try:
                 events = net.step()
             except Exception as err:  # a module failed: nothing it computed reaches a robot
@@ -117,10 +148,12 @@ def run(
                 recording.tick()
             while len(per_visit) < len(ctl.visits):
                 per_visit.append({o: [0.0, 0.0, 0] for o in peaks})
-            for obj, acc in per_visit[-1].items():
+            for obj in peaks:  # counted in every visit under way (the top level's and its regions')
                 f = world.internal_force_N(obj)
                 peaks[obj] = max(peaks[obj], f)
-                acc[0], acc[1], acc[2] = max(acc[0], f), acc[1] + f * f, acc[2] + 1
+                for i in ctl.open_visits():
+                    acc = per_visit[i][obj]
+                    acc[0], acc[1], acc[2] = max(acc[0], f), acc[1] + f * f, acc[2] + 1
             if ctl.finished and end_at is None:
                 end_at = world.t_s + SETTLE_S
             if end_at is not None and world.t_s >= end_at:
@@ -128,7 +161,7 @@ def run(
             if options.realtime and (ahead := world.t_s - (time.perf_counter() - start)) > 0:
                 time.sleep(ahead)
             if progress is not None and tick % 100 == 0:
-                progress(ctl.state, world.t_s, time.perf_counter() - start)
+                progress(ctl.state, world.t_s, time.perf_counter() - start, _note(ctl))
         wall = time.perf_counter() - start
         ctl.close_visit()
         outcome = "failure" if ctl.halted else (ctl.outcome if ctl.finished else "timeout")
@@ -136,18 +169,28 @@ def run(
             {o: (a[0], (a[1] / a[2]) ** 0.5 if a[2] else 0.0) for o, a in d.items()} for d in per_visit
         ]
         return RunSummary(
-            program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log, by_visit
+            program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log, by_visit, feedback
         )
     finally:
+        if source is not None:
+            source.close()
         if recorder is not None:
             recorder.close()
         world.close()
 
 
+def _note(ctl: TaskController) -> str:
+    """What the progress line adds: a pause, a confirmation waited for, the operator's feel."""
+    if ctl.paused:
+        return "paused (send 'resume')"
+    if (prompt := ctl.waiting_for) is not None:
+        return f"waiting to confirm: {prompt}"
+    felt = [f"{s} {np.linalg.norm(t.feedback_W[:3]):5.1f} N" for s, t in ctl.teleops()]
+    return ("operator feels " + ", ".join(felt)) if felt else ""
+
+
 def _centre_of_work(program: prog.Program):
     """Where the 3D view looks: the objects of the task, or the cell's obstacles."""
-    import numpy as np
-
     places = [o.X_W.translation for o in program.objects.values()] or [
         o.X_W.translation for o in program.cell.obstacles
     ]
@@ -179,6 +222,8 @@ def format_summary(s: RunSummary) -> str:
         lines.append(f"{v.state:14s} {v.entered_s:8.3f} {left}{cells}  {v.reason}")
     for obj, peak in s.peak_internal_N.items():
         lines.append(f"peak internal force on {obj}: {peak:.1f} N")
+    for subject, peak in s.peak_feedback_N.items():
+        lines.append(f"peak force fed back to the operator from {subject}: {peak:.1f} N")
     lines.append(
         f"simulated {s.sim_s:.2f} s in {s.wall_s:.1f} s (real-time factor {s.real_time_factor:.2f}); "
         f"result: {s.outcome} (final state {s.final_state})"

@@ -9,6 +9,7 @@ from smart.modules.raw_delay import RawDelay, RawDelayConstants
 from smart.modules.robot_joints import RobotJoints, RobotJointsConstants
 from smart.modules.robot_kin import RobotKin, RobotKinConstants, joint_impedance
 from smart.modules.runway import Runway, RunwayConstants
+from smart.modules.teleop import Teleop, TeleopConstants
 from smart.modules.wall import Wall, WallConstants
 
 __all__ = [
@@ -30,6 +31,8 @@ __all__ = [
     "RobotKinConstants",
     "Runway",
     "RunwayConstants",
+    "Teleop",
+    "TeleopConstants",
     "Wall",
     "WallConstants",
     "joint_impedance",

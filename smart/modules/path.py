@@ -14,6 +14,8 @@ from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.trajectory import JointTrajectory, OffsetTrajectory, PoseTrajectory, Timing
 from smart.waves import SQRT2
 
+PAUSE_RAMP_S = 0.3  # a pause (or resume) eases the path's speed over this long
+
 
 @dataclass(frozen=True)
 class PathConstants:
@@ -55,6 +57,9 @@ class Path(Module):
         self.target = target
         self.duration_s = duration_s
         self.timing = timing
+        self.rate = 1.0  # how fast the trajectory's time runs (eases to 0 on a pause)
+        self.rate_target = 1.0
+        self._lost_s = 0.0  # trajectory time not run because of pauses
         joint = isinstance(trajectory, JointTrajectory) or isinstance(target, np.ndarray)
         space = Space.JOINT if joint else Space.TASK
         self.out = self._declare(
@@ -66,6 +71,10 @@ class Path(Module):
     def set_constants(self, constants: PathConstants) -> None:
         self.constants = constants
         self.out.set_impedance(np.array(constants.B))
+
+    def pause(self, paused: bool) -> None:
+        """Ease the motion to a stop (or back to speed) over PAUSE_RAMP_S, along the same path."""
+        self.rate_target = 0.0 if paused else 1.0
 
     @property
     def done(self) -> bool:
@@ -88,8 +97,18 @@ class Path(Module):
 
     def update(self, t_s: float, dt_s: float) -> None:
         self.now_s = t_s
-        tau = t_s - self.start_s
+        if self.rate != self.rate_target or self.rate < 1.0:
+            step = dt_s / PAUSE_RAMP_S
+            self.rate = (
+                min(self.rate + step, self.rate_target)
+                if self.rate < self.rate_target
+                else max(self.rate - step, self.rate_target)
+            )
+            self._lost_s += (1.0 - self.rate) * dt_s
+        tau = t_s - self.start_s - self._lost_s
         x, v = self.trajectory.sample(tau)
+        if self.rate < 1.0:
+            v = self.rate * v
         p = self.out
         p.b[:] = SQRT2 * p.W * v - p.a
         p.fwd.value = Reference(x, v)

@@ -30,9 +30,10 @@ def _event(text: str) -> tuple[str, float]:
     return name, when
 
 
-def _progress(state: str, t_s: float, wall_s: float) -> None:
+def _progress(state: str, t_s: float, wall_s: float, note: str = "") -> None:
     rtf = t_s / wall_s if wall_s > 0 else 0.0
-    print(f"\r  {state:18s} t = {t_s:7.2f} s  ({rtf:.2f}× real time)   ", end="", file=sys.stderr, flush=True)
+    line = f"  {state:18s} t = {t_s:7.2f} s  ({rtf:.2f}× real time)  {note}"
+    print(f"\r{line:<100.100s}", end="", file=sys.stderr, flush=True)
 
 
 def cmd(args: argparse.Namespace) -> int:
@@ -55,6 +56,9 @@ def cmd(args: argparse.Namespace) -> int:
         rerun=args.rerun,
         spawn=spawn,
         record_every=args.record_every,
+        input=args.input,
+        keyboard=args.keyboard,
+        spacemouse=args.spacemouse,
     )
     tty = sys.stderr.isatty()
     try:
@@ -95,6 +99,18 @@ def add_parser(sub) -> None:
         metavar="NAME@T",
         help="inject operator event NAME at simulated time T s (repeatable)",
     )
+    p.add_argument(
+        "--input",
+        metavar="OPERATOR.input",
+        help="play back a recorded operator input (twists and events; overrides the task's 'use input')",
+    )
+    p.add_argument(
+        "--keyboard",
+        action="store_true",
+        help="drive teleoperated states from the pybullet window's keys (with --gui): arrows and "
+        "PgUp/PgDn move, u/o i/k j/l turn, p pause, r resume, c confirm, x abort",
+    )
+    p.add_argument("--spacemouse", action="store_true", help="drive teleoperated states from a 3D mouse")
     p.add_argument("--max-seconds", type=float, default=600.0, help="stop after this much simulated time")
     p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
     p.add_argument(

@@ -267,6 +267,36 @@ CASES = {  # name: (source, line, column, message)
         85,
         "unknown state 'finished'; valid choices: a_done, a_pick",
     ),
+    "teleop of an unknown name": (
+        mutate("carry beam to raised in 3 s", "teleop bean"),
+        25,
+        5,
+        "teleop needs a robot or an object, not 'bean'; did you mean 'beam'?",
+    ),
+    "teleop and carry of one object": (
+        mutate("carry beam to raised in 3 s", "carry beam to raised in 3 s  teleop beam"),
+        25,
+        34,
+        "'beam' is both carried and teleoperated in this state: choose one",
+    ),
+    "teleop of an object no group holds": (
+        mutate("puma_a grip beam.left", "teleop beam"),
+        18,
+        5,
+        "teleop beam needs 'coordinate ROBOT, ROBOT holding beam' in the same state",
+    ),
+    "a missing operator input file": (
+        mutate("use cell sandia", 'use cell sandia\nuse input "nope.input"'),
+        3,
+        11,
+        "no operator input file 'nope.input'",
+    ),
+    "a confirmation without an arrow": (
+        mutate("after 10 s -> failed", 'confirm "go on?" failed'),
+        15,
+        22,
+        "a transition needs '->' before its target state, found 'failed'",
+    ),
 }
 
 

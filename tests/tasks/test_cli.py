@@ -14,7 +14,18 @@ from tasks.cli import main
 def test_modules_lists_every_module_with_ports_and_constants(capsys):
     assert main(["modules"]) == 0
     out = capsys.readouterr().out
-    for kind in ("PATH", "HOLD", "KBI", "FRAME", "DUAL-KIN", "ROBOT-KIN", "ROBOT-JOINTS", "WALL", "RUNWAY"):
+    for kind in (
+        "PATH",
+        "HOLD",
+        "KBI",
+        "FRAME",
+        "DUAL-KIN",
+        "ROBOT-KIN",
+        "ROBOT-JOINTS",
+        "WALL",
+        "RUNWAY",
+        "TELEOP",
+    ):
         assert f"\n{kind}  [" in "\n" + out
     assert "port p      up   task  dim 6  B = [200, 200, 200, 10, 10, 10]" in out
     assert "force_max_N=300" in out
@@ -66,8 +77,9 @@ def test_cell_export_writes_urdfs_that_check_urdf_accepts(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_bench_prints_the_network_and_the_lift_tables(capsys):
-    assert main(["bench", "--ticks", "200", "--lift-seconds", "0.5"]) == 0
+    assert main(["bench", "--ticks", "200", "--lift-seconds", "0.5", "--states", "50"]) == 0
     out = capsys.readouterr().out
+    assert "parse + check of a generated task" in out and "move, 3 transitions" in out
     assert "3 robots, 2 DUAL-KIN" in out and "median µs" in out
     assert "lift in the pybullet cell (puma_a + puma_b + par_a)" in out and "real-time factor" in out
 
@@ -121,6 +133,16 @@ def test_spawn_without_a_display_says_why_and_still_records_to_the_file(tmp_path
     err = capsys.readouterr().err
     assert "--spawn: cannot open a Rerun viewer: no display" in err and f"recording to {rrd} only" in err
     assert rrd.stat().st_size > 10_000
+
+
+def test_operator_input_problems_exit_two_with_the_reason(tmp_path, capsys):
+    path, bad = tmp_path / "job.task", tmp_path / "bad.input"
+    path.write_text(TASK)
+    assert main(["run", str(path), "--keyboard"]) == 2
+    assert "--keyboard reads the keys of the pybullet window: add --gui" in capsys.readouterr().err
+    bad.write_text("0.0 0 0 0\n")
+    assert main(["run", str(path), "--input", str(bad)]) == 2
+    assert f"{bad}:1:1: error: expected six numbers" in capsys.readouterr().err
 
 
 def test_graph_prints_the_state_diagram_as_mermaid_or_dot(tmp_path, capsys):

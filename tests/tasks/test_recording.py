@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from rerun.chunk import RrdReader
+from rrd import column, read_rrd
 from task_sources import BASE, PARALLEL
 
 import tasklang
@@ -16,21 +16,6 @@ from smart.robots import CATALOG
 from tasks.runner import RunOptions, run
 
 RERUN = str(Path(sys.executable).parent / "rerun")
-
-
-def _read(path: Path) -> dict[str, list[dict]]:
-    """Entity path → its chunks, each as columns (name → values)."""
-    out: dict[str, list[dict]] = {}
-    for chunk in RrdReader(str(path)).store().stream().to_chunks():
-        batch = chunk.to_record_batch()
-        out.setdefault(chunk.entity_path, []).append(
-            {
-                name: col.to_pylist()
-                for name, col in zip(batch.schema.names, batch.columns, strict=True)
-                if name != "sim_time"
-            }
-        )
-    return out
 
 
 def _rows(chunks: list[dict]) -> int:
@@ -52,7 +37,7 @@ def test_the_recording_holds_states_events_network_and_signals(tmp_path):
     program = tasklang.check(tasklang.parse(PARALLEL, "bin.task"))
     s = run(program, RunOptions(rerun=str(path)))
     assert s.outcome == "success"
-    entities = _read(path)
+    entities = read_rrd(path)
     for entity in ("/task/state", "/task/a", "/task/b", "/events", "/network", "/joints/puma_a/q"):
         assert entity in entities, sorted(entities)
     # The state timelines hold exactly the transitions the run made, at their ticks.
@@ -75,16 +60,6 @@ def test_the_recording_holds_states_events_network_and_signals(tmp_path):
     assert subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True).returncode == 0
 
 
-def _column(chunks: list[dict], name: str, static: bool = False) -> list:
-    """One column over the timed chunks, in tick order (or over the static chunks)."""
-    if static:
-        return [v for c in chunks if name in c and "tick" not in c for v in c[name]]
-    rows = [
-        (t, v) for c in chunks if name in c and "tick" in c for t, v in zip(c["tick"], c[name], strict=True)
-    ]
-    return [v for _, v in sorted(rows, key=lambda r: r[0])]
-
-
 def _X(translation, quaternion_xyzw) -> pin.SE3:
     return pin.XYZQUATToSE3(np.array([*translation, *quaternion_xyzw]))
 
@@ -96,25 +71,25 @@ def carry(tmp_path_factory):
     program = tasklang.check(tasklang.parse(BASE, "carry.task"))
     summary = run(program, RunOptions(rerun=str(path)))
     assert summary.outcome == "success"
-    return program, _read(path)
+    return program, read_rrd(path)
 
 
 def test_robots_stand_on_their_bases_and_the_beam_starts_where_the_task_puts_it(carry):
     program, entities = carry
     for placement in program.cell.robots:
-        (t,) = _column(entities[f"/tf_static/{placement.name}_base"], "Transform3D:translation", True)
+        (t,) = column(entities[f"/tf_static/{placement.name}_base"], "Transform3D:translation", True)
         assert np.allclose(t[0], placement.X_W_B.translation, atol=1e-6), placement.name
-    (half,) = _column(entities["/objects/beam"], "Boxes3D:half_sizes", True)
+    (half,) = column(entities["/objects/beam"], "Boxes3D:half_sizes", True)
     assert np.allclose(half[0], np.array(program.objects["beam"].size_m) / 2, atol=1e-6)
-    first = _column(entities["/tf/objects/beam"], "Transform3D:translation")[0][0]
+    first = column(entities["/tf/objects/beam"], "Transform3D:translation")[0][0]
     assert np.allclose(first, program.objects["beam"].X_W.translation, atol=1e-6)
 
 
 def test_the_beam_ends_where_the_task_carried_it_held_at_its_grasp_points(carry):
     program, entities = carry
     poses = entities["/tf/objects/beam"]
-    translations = _column(poses, "Transform3D:translation")
-    quats = _column(poses, "Transform3D:quaternion")
+    translations = column(poses, "Transform3D:translation")
+    quats = column(poses, "Transform3D:quaternion")
     X_W_beam = _X(translations[-1][0], quats[-1][0])
     (carry,) = program.states["lift"].behaviours
     raised = carry.X_W
@@ -130,9 +105,9 @@ def test_the_beam_ends_where_the_task_carried_it_held_at_its_grasp_points(carry)
         X_W_tool = placement.X_W_B * model.fk(np.array(q))
         X_W_grip = X_W_beam * program.objects["beam"].grips[grip]
         assert np.linalg.norm(X_W_tool.translation - X_W_grip.translation) < 5e-3, robot
-    labels = _column(entities["/objects/beam/grips"], "Points3D:labels")
+    labels = column(entities["/objects/beam/grips"], "Points3D:labels")
     assert labels[-1] == ["left: puma_a", "right: puma_b"]
-    plans = _column(entities["/plans/puma_a\\+puma_b"], "LineStrips3D:strips")
+    plans = column(entities["/plans/puma_a\\+puma_b"], "LineStrips3D:strips")
     carried, after = plans[-2], plans[-1]
     assert np.linalg.norm(np.array(carried[0][-1]) - raised.translation) < 1e-3, "the carry's planned path"
     assert after == [], "no path once the carry is over"
@@ -151,20 +126,20 @@ def test_the_signals_a_user_needs_are_recorded_and_the_links_stay_passive(carry)
         assert entity in entities, entity
     links = [e for e in entities if e.startswith("/energy/")]
     assert "/energy/puma_a/kin.joint-joints.joint" in links and any("dual1.p" in e for e in links)
-    lowest = {e: min(v[0] for v in _column(entities[e], "Scalars:scalars")) for e in links}
+    lowest = {e: min(v[0] for v in column(entities[e], "Scalars:scalars")) for e in links}
     # A link gives back no more than it took in plus the waves it was primed with, ½·dt·|b|²,
     # and no wave in this run is larger than the largest one a robot returns.
     b_max = max(
-        v[0] for r in ("puma_a", "puma_b") for v in _column(entities[f"/waves/{r}"], "Scalars:scalars")
+        v[0] for r in ("puma_a", "puma_b") for v in column(entities[f"/waves/{r}"], "Scalars:scalars")
     )
     assert min(lowest.values()) >= -0.5 * 1e-3 * b_max**2, lowest
     # Grasp wrenches only while held: the beam's weight shared by the two grippers.
-    fz = [v[2] for v in _column(entities["/forces/grasps/beam/puma_a"], "Scalars:scalars")]
+    fz = [v[2] for v in column(entities["/forces/grasps/beam/puma_a"], "Scalars:scalars")]
     assert 0.3 * 9.81 * 20 < np.median(fz) < 0.7 * 9.81 * 20
     colors = dict(
         zip(
-            _column(entities["/task/state"], "StateConfiguration:values", True)[0],
-            _column(entities["/task/state"], "StateConfiguration:colors", True)[0],
+            column(entities["/task/state"], "StateConfiguration:values", True)[0],
+            column(entities["/task/state"], "StateConfiguration:colors", True)[0],
             strict=True,
         )
     )
@@ -178,7 +153,7 @@ def test_an_interrupted_run_leaves_a_valid_recording(tmp_path):
     path = tmp_path / "stopped.rrd"
     program = tasklang.check(tasklang.parse(PARALLEL, "bin.task"))
 
-    def interrupt(state, t_s, wall_s):
+    def interrupt(state, t_s, wall_s, note):
         if t_s >= 0.5:
             raise KeyboardInterrupt
 
@@ -186,4 +161,4 @@ def test_an_interrupted_run_leaves_a_valid_recording(tmp_path):
         run(program, RunOptions(rerun=str(path)), progress=interrupt)
     r = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert _rows(_read(path)["/joints/puma_a/q"]) >= 500
+    assert _rows(read_rrd(path)["/joints/puma_a/q"]) >= 500

@@ -1,0 +1,66 @@
+"""How long `smart check` takes on a large file: generated tasks of many states."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+
+from tasklang.checker import check
+from tasklang.parser import parse
+
+_HEAD = """use cell sandia
+object box { box 0.12 x 0.12 x 0.1 m  mass 2 kg  at (1.15, 0.19, 0.85)
+    grip top at (0, 0, 0.05) facing down }
+pose p0 = (1.0, 0.19, 1.1)
+pose p1 = (1.1, 0.3, 1.0)
+"""
+
+
+def generated_task(n_states: int, busy: bool = False) -> str:
+    """A chain of ``n_states`` states: each holds and times out, or (``busy``) moves one robot to
+    one of two poses with three transitions (done, a timeout, a fault)."""
+    states = ["initial state s0 { puma_a hold  after 1 s -> s1 }"]
+    for i in range(1, n_states - 1):
+        if busy:
+            states.append(
+                f"state s{i} {{ puma_a move to p{i % 2} in 1 s  puma_b hold  when all done -> s{i + 1}"
+                "  after 5 s -> failed  when fault or slip -> failed }"
+            )
+        else:
+            states.append(f"state s{i} {{ puma_a hold  after 1 s -> s{i + 1} }}")
+    states.append(f"final state s{n_states - 1} {{ all hold }}")
+    if busy:
+        states.append("final failure state failed { all hold }")
+    return _HEAD + "\n".join(states) + "\n"
+
+
+@dataclass(frozen=True)
+class ParseTiming:
+    kind: str
+    states: int
+    lines: int
+    median_ms: float
+    spread_ms: float  # max − min over the repeats
+
+
+def time_parse(n_states: int = 1000, busy: bool = False, repeats: int = 5) -> ParseTiming:
+    """Median parse+check time of a generated task (ms), the first run included."""
+    src = generated_task(n_states, busy)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        check(parse(src, "generated.task"))
+        times.append((time.perf_counter() - t0) * 1e3)
+    kind = "move, 3 transitions" if busy else "hold, 1 timeout"
+    return ParseTiming(kind, n_states, src.count("\n"), statistics.median(times), max(times) - min(times))
+
+
+def format_parse(results: list[ParseTiming]) -> str:
+    rows = [
+        f"{'parse + check of a generated task':36s} {'states':>7s} {'lines':>6s} "
+        f"{'median ms':>10s} {'spread':>8s}"
+    ]
+    for r in results:
+        rows.append(f"  {r.kind:34s} {r.states:7d} {r.lines:6d} {r.median_ms:10.1f} {r.spread_ms:8.1f}")
+    return "\n".join(rows)
