@@ -10,6 +10,8 @@ import pinocchio as pin
 from smart.kinematics import DOWN
 from smart.module import Module
 from smart.modules import (
+    Clearance,
+    ClearanceConstants,
     DualKin,
     DualKinConstants,
     FrameChange,
@@ -60,6 +62,7 @@ def _examples() -> list[Module]:
         lambda: Wall("wall", WallConstants(point_m=(0, 0, 0), normal=(0, 0, 1))),
         lambda: RawDelay("raw_delay", RawDelayConstants(100)),
         lambda: Teleop("teleop", TeleopConstants()),
+        lambda: Clearance("clearance", [(joints, pin.SE3.Identity())], [], ClearanceConstants()),
     ]
     return [make() for make in makers]
 

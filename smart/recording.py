@@ -65,6 +65,7 @@ def _blueprint(look_at_W: np.ndarray | None):
                 ),
                 rrb.Tabs(
                     plot(origin="/operator", name="operator (N, N·m; m/s, rad/s)"),
+                    plot(origin="/clearance", name="clearance gaps (m)"),
                     plot(origin="/waves", name="reflected wave (√W)"),
                     plot(origin="/energy", name="link energy (J)"),
                 ),

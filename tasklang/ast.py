@@ -234,6 +234,7 @@ class TaskFile:
     states: tuple[StateDecl, ...]
     lines: tuple[str, ...] = ()
     input: tuple[str, Pos] | None = None  # use input "file"
+    clearance: Quantity | None = None  # clearance D: keep robots and obstacles apart
     included: dict[str, tuple[str, ...]] = field(default_factory=dict)  # path → its lines
 
     def line(self, n: int, file: str = "") -> str:

@@ -206,6 +206,7 @@ def check(tree: ast.TaskFile) -> prog.Program:
             c.error(pos, f"resource '{name}' is declared twice")
         resources.append(name)
     ctx = Context(cell, [r.name for r in cell.robots], objects, poses, names, resources)
+    clearance = c.positive(tree.clearance, Kind.LENGTH) if tree.clearance is not None else None
     states: dict[str, prog.State] = {}
     for decl in tree.states:
         if decl.name in states:
@@ -243,6 +244,7 @@ def check(tree: ast.TaskFile) -> prog.Program:
         initial,
         tuple(resources),
         _input_path(tree),
+        clearance,
     )
 
 

@@ -94,6 +94,9 @@ class _ToAst(Transformer):
     def include_decl(self, meta, c):
         return ("include", str(c[0])[1:-1], _pos(c[0]))
 
+    def clearance_decl(self, meta, c):
+        return ("clearance", c[0])
+
     def resource_decl(self, meta, c):
         return ("resource", tuple((str(t), _pos(t)) for t in c))
 
@@ -367,4 +370,5 @@ def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
         states=tuple(i for i in items if isinstance(i, ast.StateDecl)),
         lines=tuple(text.splitlines()),
         input=(given[1], given[2]) if given else None,
+        clearance=next((i[1] for i in items if isinstance(i, tuple) and i[0] == "clearance"), None),
     )

@@ -178,6 +178,7 @@ class Program:
     initial: str
     resources: tuple[str, ...] = ()
     input_path: str | None = None  # the recorded operator input the file names (use input)
+    clearance_m: float | None = None  # robots kept this far apart, and off the cell's obstacles
 
     def state(self, name: str) -> State:
         return self.states[name]

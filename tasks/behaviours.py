@@ -15,7 +15,17 @@ import pinocchio as pin
 
 from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.module import Module
-from smart.modules import RobotJoints, RobotKin, Teleop, TeleopConstants
+from smart.modules import (
+    Clearance,
+    ClearanceConstants,
+    Obstacle,
+    RobotJoints,
+    RobotKin,
+    Runway,
+    RunwayConstants,
+    Teleop,
+    TeleopConstants,
+)
 from smart.sim.world import World
 from tasklang import program as prog
 
@@ -45,17 +55,22 @@ class Heads:
 class Tails:
     """Every robot's ROBOT-KIN and ROBOT-JOINTS, built once from the start pose."""
 
-    def __init__(self, world: World, robots: tuple[str, ...]) -> None:
+    def __init__(self, world: World, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
         from smart.chains import arm_tail
 
         self.arms = {r: Arm(world.robot(r), world.robot(r).X_W_B) for r in robots}
         self.pairs: dict[str, tuple[RobotKin, RobotJoints]] = {
             r: arm_tail(a, admittance_rate_per_s=ALONE_YIELD_PER_S) for r, a in self.arms.items()
         }
-        self.names = {m.name for pair in self.pairs.values() for m in pair}
+        self.keepers: list[Module] = [*_runways(world, self), *_clearance(world, self, clearance_m)]
+        self.names = {m.name for pair in self.pairs.values() for m in pair} | {m.name for m in self.keepers}
+
+    @property
+    def clearance(self) -> Clearance | None:
+        return next((m for m in self.keepers if isinstance(m, Clearance)), None)
 
     def modules(self) -> list[Module]:
-        return [m for pair in self.pairs.values() for m in pair]
+        return [m for pair in self.pairs.values() for m in pair] + self.keepers
 
     def links(self) -> list:
         from smart.link import LinkSpec
@@ -70,6 +85,45 @@ class Tails:
         joints = self.pairs[robot][1]
         if joints.constants.admittance_rate_per_s != rate:
             joints.set_constants(dataclasses.replace(joints.constants, admittance_rate_per_s=rate))
+
+
+def _runways(world: World, tails: Tails) -> list[Module]:
+    """The cell's runways whose two gantries the task uses."""
+    out = []
+    for rw in world.cell.runways:
+        if rw.a in tails.pairs and rw.b in tails.pairs:
+            a, b = tails.arms[rw.a], tails.arms[rw.b]
+            c = RunwayConstants(clearance_m=rw.clearance_m, axis=rw.axis)
+            out.append(
+                Runway(
+                    f"runway_{rw.a}_{rw.b}", tails.pairs[rw.a][1], tails.pairs[rw.b][1], a.X_W_B, b.X_W_B, c
+                )
+            )
+    return out
+
+
+def _clearance(world: World, tails: Tails, clearance_m: float | None) -> list[Module]:
+    """With a ``clearance``: one CLEARANCE over every robot of the task and the cell's obstacles."""
+    if clearance_m is None:
+        return []
+    obstacles = [Obstacle(o.name, o.X_W, tuple(s / 2 for s in o.size_m)) for o in world.cell.obstacles]
+    robots = [(tails.pairs[r][1], a.X_W_B) for r, a in tails.arms.items()]
+    return [Clearance("clearance", robots, obstacles, ClearanceConstants(clearance_m=clearance_m))]
+
+
+def working_together(state: prog.State, world: World) -> set[frozenset[str]]:
+    """Pairs of robots a clearance must not keep apart in ``state``: one group, one object."""
+    near: dict[str, set[str]] = {}  # object → robots holding it, gripping it or going to it
+    for r, g in world.grasps.items():
+        near.setdefault(g.obj.name, set()).add(r)
+    for b in state.behaviours:
+        if isinstance(b, prog.Coordinated):
+            near.setdefault(b.obj, set()).update(b.robots)
+        elif isinstance(b, prog.Grip):
+            near.setdefault(b.obj, set()).add(b.robot)
+        elif isinstance(b, prog.Move) and b.target.obj is not None:
+            near.setdefault(b.target.obj, set()).add(b.robot)
+    return {frozenset((a, b)) for rs in near.values() for a in rs for b in rs if a < b}
 
 
 def tool_target(target: prog.ToolTarget, world: World) -> pin.SE3:

@@ -20,7 +20,7 @@ from smart.network import Network
 from smart.operator import OperatorSample
 from smart.sim.world import World
 from tasklang import program as prog
-from tasks.behaviours import Heads, Tails, heads_for
+from tasks.behaviours import Heads, Tails, heads_for, working_together
 from tasks.scope import SAFE_HOLD, Scope
 from tasks.situation import evidence, holds
 
@@ -48,7 +48,7 @@ class TaskController:
         self.program = program
         self.world = world
         self.network = network
-        self.tails = Tails(world, program.robots)
+        self.tails = Tails(world, program.robots, program.clearance_m)
         self.visits: list[Visit] = []
         self.log: list[str] = []
         self._entries = 0
@@ -136,6 +136,7 @@ class TaskController:
                 e.add(*h.modules)
                 e.links.extend(h.links)
                 scope.heads = h
+        self._work_together()
         self._open_grippers(self.top)
         for region in self.regions:
             if region.pending is None:
@@ -153,9 +154,17 @@ class TaskController:
             e.add(*heads.modules)
             e.links.extend(heads.links)
         region.heads = heads
+        self._work_together()
         self._open_grippers(region)
         if state.final is not None:
             self.top.situation.happened["finished"].add(region.key)
+
+    def _work_together(self) -> None:
+        """Robots that share an object in the running states are not kept apart."""
+        clearance = self.tails.clearance
+        if clearance is not None:
+            scopes = (self.top, *self.regions)
+            clearance.exempt = set().union(*(working_together(s.current, self.world) for s in scopes))
 
     def _open_grippers(self, scope: Scope) -> None:
         """The state's releases happen on entry; its grips close later, once still (`Scope`)."""
@@ -236,7 +245,13 @@ class TaskController:
                 mine = tuple(r for r in robots if r in s.robots)
                 if mine or (s is self.top and ev.kind in (EventKind.FAULT, EventKind.SLIP)):
                     s.record(ev, mine or robots)
-            if ev.kind in (EventKind.FAULT, EventKind.SLIP, EventKind.GRASPED, EventKind.RELEASED):
+            if ev.kind in (
+                EventKind.FAULT,
+                EventKind.SLIP,
+                EventKind.GRASPED,
+                EventKind.RELEASED,
+                EventKind.CLEARANCE,
+            ):
                 self.log.append(str(ev))
         for s in scopes:
             if self._operator:

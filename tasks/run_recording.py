@@ -102,6 +102,10 @@ class RunRecording:
             rec.signal(f"waves/{robot}", float(np.linalg.norm(kin.task.b)))
         for link, e in self.net.link_energy().items():
             rec.signal(self._energy_entity[link], e)
+        clearance = self.ctl.tails.clearance
+        if clearance is not None:
+            for pair, gap in clearance.gaps_m.items():
+                rec.signal(f"clearance/{pair}", gap)
 
     def _changed(self, t: float, tick: int) -> None:
         """New states were entered: their lanes, the network as it is now, the planned paths."""

@@ -1,5 +1,6 @@
 """The SMART modules, one per file."""
 
+from smart.modules.clearance import Clearance, ClearanceConstants, Obstacle
 from smart.modules.dual_kin import DualKin, DualKinConstants
 from smart.modules.frame_change import FrameChange, FrameChangeConstants
 from smart.modules.hold import Hold, HoldConstants
@@ -13,6 +14,8 @@ from smart.modules.teleop import Teleop, TeleopConstants
 from smart.modules.wall import Wall, WallConstants
 
 __all__ = [
+    "Clearance",
+    "ClearanceConstants",
     "DualKin",
     "DualKinConstants",
     "FrameChange",
@@ -21,6 +24,7 @@ __all__ = [
     "HoldConstants",
     "Kbi",
     "KbiConstants",
+    "Obstacle",
     "Path",
     "PathConstants",
     "RawDelay",

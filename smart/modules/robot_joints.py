@@ -86,6 +86,8 @@ class RobotJoints(Module):
         self._last: tuple[np.ndarray, np.ndarray] | None = None
         self.q_off = np.zeros(n)
         self.qd_off = np.zeros(n)
+        self._keep: list[tuple[np.ndarray, float]] = []  # the keep_off constraints in force
+        self._q_ref_sent: np.ndarray | None = None
         K_d = getattr(robot, "servo_damping", None)
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
         self._sense = getattr(robot, "load_excess_B", None) if K_d is not None else None
@@ -157,8 +159,15 @@ class RobotJoints(Module):
         self._qd_w_prev = qd_w
         self.qd_cmd = qd
         self.drift = drift
+        if self._keep:
+            qd = clip(self._kept_off(qd), -self._qd_max, self._qd_max)
+            # The servo's position goal obeys too: it advances no faster than allowed (held, it
+            # stays where it was; following the measured joints would let the servo creep on).
+            before = self._q_ref_sent if self._q_ref_sent is not None else q
+            q_ref = before + self._kept_off(q_ref - before, dt_s)
         if (qd != raw).any() or "limit" in self._active_flags:
             self._check_limits(t_s, q, qd_w)
+        self._q_ref_sent = q_ref
         self.robot.command(JointCommand(qd, q_ref, self.tau_ff))
 
     def _check_limits(self, t_s: float, q: np.ndarray, qd_w: np.ndarray) -> None:
@@ -175,6 +184,22 @@ class RobotJoints(Module):
             f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
             float(q[j]),
         )
+
+    def keep_off(self, constraints: list[tuple[np.ndarray, float]]) -> None:
+        """Until the next call: the joint velocity must keep ``g·q̇ ≥ min_rate`` for each
+        ``(g, min_rate)`` (a gap to another robot or an obstacle may close no faster than
+        that); what asks for more is reflected, as at a joint limit."""
+        self._keep = [(np.asarray(g, dtype=float), float(r)) for g, r in constraints]
+
+    def _kept_off(self, qd: np.ndarray, dt_s: float = 1.0) -> np.ndarray:
+        """``qd`` (or a step over ``dt_s``) slowed along its own direction until no keep_off
+        constraint is broken: the robot slows and stops on its path, it does not swerve."""
+        scale = 1.0
+        for g, r in self._keep:
+            closing = float(g @ qd)
+            if closing < min(r * dt_s, 0.0):
+                scale = min(scale, max(r * dt_s, 0.0 if r >= 0 else r * dt_s) / closing)
+        return qd * scale
 
     def restrict(self, joint: int, lower: float, upper: float) -> None:
         """Limits for this tick inside the robot's own (e.g. where another robot is): the soft

@@ -291,6 +291,12 @@ CASES = {  # name: (source, line, column, message)
         11,
         "no operator input file 'nope.input'",
     ),
+    "a clearance of nothing": (
+        mutate("use cell sandia", "use cell sandia\nclearance 0 mm"),
+        3,
+        11,
+        "a length must be greater than zero",
+    ),
     "a confirmation without an arrow": (
         mutate("after 10 s -> failed", 'confirm "go on?" failed'),
         15,

@@ -81,6 +81,28 @@ def test_a_sensor_transition_logs_the_value_that_fired_it():
     assert any("grab: when grasped -> lift (grasped: puma_a)" in x for x in s.log)
 
 
+def test_with_a_clearance_a_gantry_sent_at_an_arm_is_held_off_and_the_fallback_runs():
+    task = """
+        use cell sandia
+        clearance 0.1 m
+        pose by_puma = (0.9, 0.19, 1.25)
+        initial state go {
+            puma_a hold
+            par_a move to by_puma in 3 s
+            when par_a done -> finished
+            after 6 s -> gave_way
+        }
+        final state finished { all hold }
+        final state gave_way { all hold }
+    """
+    s = run(tasklang.check(tasklang.parse(task, "keep.task")))
+    held = [x for x in s.log if "clearance: puma_a and par_a held" in x]
+    assert held, s.log
+    gap = float(held[0].split("held ")[1].split(" m")[0])
+    assert gap > 0.09
+    assert s.outcome == "success"
+
+
 def test_operator_events_and_the_time_limit():
     waiting = """
         initial state wait { puma_a hold  when event go -> finished  after 5 s -> failed }
