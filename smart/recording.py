@@ -213,7 +213,7 @@ class Recorder:
                 continue
             index = [rr.TimeColumn("sim_time", duration=times[at]), rr.TimeColumn("tick", sequence=ticks[at])]
             self.rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=values))
-            robot = entity.split("/")[1] if entity.startswith("joints/") else None
+            robot = entity.split("/")[1] if entity.startswith("joints/") and entity.endswith("/q") else None
             if robot in self._robots:
                 self._send_joints(robot, times[at], ticks[at], values)
         for s in self._series.values():

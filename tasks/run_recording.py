@@ -91,7 +91,7 @@ class RunRecording:
     def _diagnostics(self) -> None:
         """Tool errors, reflected waves and link energies (at a slower rate: they are bulky)."""
         rec = self.rec
-        for robot, (kin, _joints) in self.ctl.tails.pairs.items():
+        for robot, (kin, joints) in self.ctl.tails.pairs.items():
             ref = kin.task.fwd.value
             if ref is not None and kin.X is not None:
                 err = kin.X.actInv(ref.x)
@@ -100,6 +100,7 @@ class RunRecording:
                     f"errors/{robot}", np.array([mm, np.degrees(np.linalg.norm(pin.log3(err.rotation)))])
                 )
             rec.signal(f"waves/{robot}", float(np.linalg.norm(kin.task.b)))
+            rec.signal(f"joints/{robot}/qd_cmd", joints.qd_cmd)
         for link, e in self.net.link_energy().items():
             rec.signal(self._energy_entity[link], e)
         clearance = self.ctl.tails.clearance

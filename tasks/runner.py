@@ -5,11 +5,20 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TextIO
 
 import numpy as np
 
 from smart.network import Network
-from smart.operator import InputSource, KeyboardInput, OperatorInputError, RecordedInput, SpaceMouseInput
+from smart.operator import (
+    InputSource,
+    KeyboardInput,
+    OperatorInputError,
+    OperatorSample,
+    RecordedInput,
+    SpaceMouseInput,
+    StdinCommands,
+)
 from smart.recording import Recorder
 from smart.sim.objects import BoxSpec
 from smart.sim.world import Mode, World
@@ -32,6 +41,7 @@ class RunOptions:
     input: str | None = None  # a recorded operator input (default: the task's 'use input')
     keyboard: bool = False  # the pybullet window's keyboard drives TELEOP heads (needs gui)
     spacemouse: bool = False  # a 3D mouse drives them
+    commands: TextIO | None = None  # typed commands (events), e.g. the terminal's stdin
 
 
 @dataclass
@@ -80,16 +90,28 @@ def build_world(program: prog.Program, gui: bool = False) -> World:
     return world
 
 
-def operator_input(program: prog.Program, options: RunOptions, world: World) -> InputSource | None:
-    """The operator input of a run: a 3D mouse, the keyboard, or a recorded file (else none)."""
+def operator_input(program: prog.Program, options: RunOptions, world: World) -> list[InputSource]:
+    """The operator inputs of a run: a 3D mouse, the keyboard or a recorded file (one of them),
+    and typed commands."""
+    sources: list[InputSource] = []
     if options.spacemouse:
-        return SpaceMouseInput.open()
-    if options.keyboard:
+        sources.append(SpaceMouseInput.open())
+    elif options.keyboard:
         if not options.gui:
             raise OperatorInputError("--keyboard reads the keys of the pybullet window: add --gui")
-        return KeyboardInput(world.client)
-    path = options.input or program.input_path
-    return RecordedInput.load(path) if path else None
+        sources.append(KeyboardInput(world.client))
+    elif path := options.input or program.input_path:
+        sources.append(RecordedInput.load(path))
+    if options.commands is not None:
+        sources.append(StdinCommands(options.commands))
+    return sources
+
+
+def _poll(sources: list[InputSource], t_s: float) -> OperatorSample:
+    """One sample from every source: the first motion given, and all the events."""
+    samples = [s.poll(t_s) for s in sources]
+    axes = next((s.axes for s in samples if s.axes is not None), None)
+    return OperatorSample(axes, tuple(e for s in samples for e in s.events))
 
 
 def run(
@@ -114,9 +136,9 @@ def run(
         else None
     )
     recording: RunRecording | None = None
-    source: InputSource | None = None
+    sources: list[InputSource] = []
     try:
-        source = operator_input(program, options, world)
+        sources = operator_input(program, options, world)
         net = Network(dt_s=world.dt_s)
         ctl = TaskController(program, world, net)
         feedback: dict[str, float] = {}
@@ -131,8 +153,8 @@ def run(
         for tick in range(max_ticks):
             while pending and pending[0][1] <= world.t_s:
                 ctl.inject(pending.pop(0)[0])
-            if source is not None:
-                ctl.operate(source.poll(world.t_s))
+            if sources:
+                ctl.operate(_poll(sources, world.t_s))
             for subject, teleop in ctl.teleops():
                 f = float(np.linalg.norm(teleop.feedback_W[:3]))
                 feedback[subject] = max(feedback.get(subject, 0.0), f)
@@ -172,7 +194,7 @@ def run(
             program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log, by_visit, feedback
         )
     finally:
-        if source is not None:
+        for source in sources:
             source.close()
         if recorder is not None:
             recorder.close()

@@ -6,6 +6,7 @@ from smart.operator.keyboard import KeyboardInput, axes_from_keys
 from smart.operator.recorded import RecordedInput
 from smart.operator.sample import NO_INPUT, InputSource, OperatorSample
 from smart.operator.spacemouse import SpaceMouseInput
+from smart.operator.stdin import StdinCommands
 
 __all__ = [
     "NO_INPUT",
@@ -15,5 +16,6 @@ __all__ = [
     "OperatorSample",
     "RecordedInput",
     "SpaceMouseInput",
+    "StdinCommands",
     "axes_from_keys",
 ]

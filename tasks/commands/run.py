@@ -59,8 +59,11 @@ def cmd(args: argparse.Namespace) -> int:
         input=args.input,
         keyboard=args.keyboard,
         spacemouse=args.spacemouse,
+        commands=sys.stdin if sys.stdin.isatty() else None,
     )
     tty = sys.stderr.isatty()
+    if options.commands is not None:
+        print("type pause, resume, abort or confirm (or an event name) and Enter, any time", file=sys.stderr)
     try:
         summary = run(program, options, progress=_progress if tty else None)
     except SmartError as err:

@@ -117,6 +117,7 @@ def test_the_signals_a_user_needs_are_recorded_and_the_links_stay_passive(carry)
     _, entities = carry
     for entity in (
         "/errors/puma_a",
+        "/joints/puma_a/qd_cmd",
         "/errors/puma_b",
         "/waves/puma_a",
         "/forces/internal/beam",
