@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+import numpy as np
 import pinocchio as pin
 
 from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
@@ -80,6 +81,17 @@ class Tails:
     def tool_W(self, robot: str) -> pin.SE3:
         arm = self.arms[robot]
         return arm.X_W_B * arm.robot.model.fk(arm.robot.measure().q)
+
+    def tracking(self, robot: str) -> tuple[float, float] | None:
+        """How far the robot's tool is from where its chain commands it (mm, degrees)."""
+        kin = self.pairs[robot][0]
+        ref = kin.task.fwd.value
+        if ref is None or kin.X is None:
+            return None
+        err = kin.X.actInv(ref.x)
+        return 1e3 * float(np.linalg.norm(err.translation)), float(
+            np.degrees(np.linalg.norm(pin.log3(err.rotation)))
+        )
 
     def yield_rate(self, robot: str, rate: float) -> None:
         joints = self.pairs[robot][1]

@@ -377,6 +377,10 @@ class TaskController:
         """Indexes in `visits` of the stays under way (the top level's, and its regions')."""
         return list(self._open.values())
 
+    def open_visit_keys(self) -> dict[str, int]:
+        """Scope key ("" for the top level, else the region) → index of its stay under way."""
+        return dict(self._open)
+
     def close_visit(self) -> None:
         for scope in (*self.regions, self.top):
             if scope.key in self._open:

@@ -4,7 +4,6 @@ and the signals a user needs to see why the run went as it did."""
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from smart.modules import Path as PathModule
 from smart.network import Network
@@ -92,13 +91,9 @@ class RunRecording:
         """Tool errors, reflected waves and link energies (at a slower rate: they are bulky)."""
         rec = self.rec
         for robot, (kin, joints) in self.ctl.tails.pairs.items():
-            ref = kin.task.fwd.value
-            if ref is not None and kin.X is not None:
-                err = kin.X.actInv(ref.x)
-                mm = 1e3 * float(np.linalg.norm(err.translation))
-                rec.signal(
-                    f"errors/{robot}", np.array([mm, np.degrees(np.linalg.norm(pin.log3(err.rotation)))])
-                )
+            tracking = self.ctl.tails.tracking(robot)
+            if tracking is not None:
+                rec.signal(f"errors/{robot}", np.array(tracking))
             rec.signal(f"waves/{robot}", float(np.linalg.norm(kin.task.b)))
             rec.signal(f"joints/{robot}/qd_cmd", joints.qd_cmd)
         for link, e in self.net.link_energy().items():

@@ -27,6 +27,7 @@ from tasks.controller import TaskController, Visit
 from tasks.run_recording import RunRecording
 
 SETTLE_S = 0.5  # after a final state is entered, keep running this long, then stop
+TRACKING_EVERY = 5  # ticks between samples of the tool errors for the summary
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,7 @@ class RunSummary:
     log: list[str] = field(default_factory=list)
     internal_by_visit: list[dict[str, tuple[float, float]]] = field(default_factory=list)  # (peak, RMS) N
     peak_feedback_N: dict[str, float] = field(default_factory=dict)  # operated robot or object → N
+    tracking_mm_by_visit: list[float] = field(default_factory=list)  # worst tool error of any robot
 
     @property
     def real_time_factor(self) -> float:
@@ -74,8 +76,11 @@ class RunSummary:
                     "left_s": v.left_s,
                     "reason": v.reason,
                     "internal_N": {o: {"peak": round(p, 3), "rms": round(r, 3)} for o, (p, r) in f.items()},
+                    "worst_tracking_mm": round(e, 3),
                 }
-                for v, f in zip(self.visits, self.internal_by_visit, strict=False)
+                for v, f, e in zip(
+                    self.visits, self.internal_by_visit, self.tracking_mm_by_visit, strict=False
+                )
             ],
             "peak_internal_N": {k: round(v, 3) for k, v in self.peak_internal_N.items()},
             "peak_operator_feedback_N": {k: round(v, 3) for k, v in self.peak_feedback_N.items()},
@@ -145,6 +150,7 @@ def run(
         pending = sorted(options.events, key=lambda e: e[1])
         peaks = dict.fromkeys(program.objects, 0.0)
         per_visit: list[dict[str, list[float]]] = []  # obj → [peak, sum of squares, ticks]
+        tracking: list[float] = []  # per visit, the worst tool error (mm) of any of its robots
         start = time.perf_counter()
         end_at: float | None = None
         max_ticks = round(options.max_seconds / world.dt_s)
@@ -170,6 +176,9 @@ def run(
                 recording.tick()
             while len(per_visit) < len(ctl.visits):
                 per_visit.append({o: [0.0, 0.0, 0] for o in peaks})
+                tracking.append(0.0)
+            if tick % TRACKING_EVERY == 0:
+                _track(ctl, tracking)
             for obj in peaks:  # counted in every visit under way (the top level's and its regions')
                 f = world.internal_force_N(obj)
                 peaks[obj] = max(peaks[obj], f)
@@ -191,7 +200,17 @@ def run(
             {o: (a[0], (a[1] / a[2]) ** 0.5 if a[2] else 0.0) for o, a in d.items()} for d in per_visit
         ]
         return RunSummary(
-            program.name, outcome, ctl.state, world.t_s, wall, ctl.visits, peaks, ctl.log, by_visit, feedback
+            program.name,
+            outcome,
+            ctl.state,
+            world.t_s,
+            wall,
+            ctl.visits,
+            peaks,
+            ctl.log,
+            by_visit,
+            feedback,
+            tracking,
         )
     finally:
         for source in sources:
@@ -199,6 +218,16 @@ def run(
         if recorder is not None:
             recorder.close()
         world.close()
+
+
+def _track(ctl: TaskController, tracking: list[float]) -> None:
+    """Each open visit's worst tool error so far, over the robots it drives."""
+    scopes = {s.key: s for s in (ctl.top, *ctl.regions)}
+    for key, i in ctl.open_visit_keys().items():
+        for r in scopes[key].robots if key in scopes else ():
+            err = ctl.tails.tracking(r)
+            if err is not None:
+                tracking[i] = max(tracking[i], err[0])
 
 
 def _note(ctl: TaskController) -> str:
@@ -234,14 +263,15 @@ def _hold_everything(world: World, ctl: TaskController, why: str, recording: Run
 def format_summary(s: RunSummary) -> str:
     objs = list(s.peak_internal_N)
     head = "".join(f" {o[:14] + ' peak/RMS N':>22s}" for o in objs)
-    lines = [f"{'state':14s} {'entered':>8s} {'left':>8s}{head}  left because"]
+    lines = [f"{'state':14s} {'entered':>8s} {'left':>8s}{head} {'track mm':>8s}  left because"]
     for i, v in enumerate(s.visits):
         left = f"{v.left_s:8.3f}" if v.left_s is not None else " " * 8
         forces = s.internal_by_visit[i] if i < len(s.internal_by_visit) else {}
         cells = "".join(
             f" {forces[o][0]:11.1f} /{forces[o][1]:8.1f}" if o in forces else " " * 22 for o in objs
         )
-        lines.append(f"{v.state:14s} {v.entered_s:8.3f} {left}{cells}  {v.reason}")
+        track = f"{s.tracking_mm_by_visit[i]:8.1f}" if i < len(s.tracking_mm_by_visit) else " " * 8
+        lines.append(f"{v.state:14s} {v.entered_s:8.3f} {left}{cells} {track}  {v.reason}")
     for obj, peak in s.peak_internal_N.items():
         lines.append(f"peak internal force on {obj}: {peak:.1f} N")
     for subject, peak in s.peak_feedback_N.items():

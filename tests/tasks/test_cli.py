@@ -103,6 +103,8 @@ def test_run_exits_zero_on_success_and_writes_the_json_summary(tmp_path, capsys)
     summary = json.loads(out.read_text())
     assert summary["outcome"] == "success"
     assert [s["state"] for s in summary["states"]] == ["wait", "done"]
+    assert all(0.0 <= s["worst_tracking_mm"] < 2.0 for s in summary["states"]), "holding still"
+    assert "track mm" in text
 
 
 def test_run_exits_three_on_a_failure_state_and_one_on_a_bad_file(tmp_path, capsys):
