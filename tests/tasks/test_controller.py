@@ -103,6 +103,19 @@ def test_with_a_clearance_a_gantry_sent_at_an_arm_is_held_off_and_the_fallback_r
     assert s.outcome == "success"
 
 
+def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway():
+    from smart.modules import Runway
+    from smart.sim import World, sandia
+    from tasks.behaviours import Tails
+
+    with World(sandia()) as world:
+        both = Tails(world, ("par_a", "par_b", "puma_a"))
+        (runway,) = [m for m in both.keepers if isinstance(m, Runway)]
+        assert (runway.lower.robot.name, runway.upper.robot.name) == ("par_a", "par_b")
+        assert both.clearance is None, "no clearance unless the task asks for one"
+        assert not Tails(world, ("par_a", "puma_a"), clearance_m=0.1).keepers[0].exempt
+
+
 def test_operator_events_and_the_time_limit():
     waiting = """
         initial state wait { puma_a hold  when event go -> finished  after 5 s -> failed }
