@@ -87,7 +87,8 @@ def add_parser(sub) -> None:
         help="run a .task file on the simulated cell (headless unless --gui)",
         description="Check, then run a .task file on its cell in pybullet, rebuilding the SMART network "
         "on every state entry. Prints the states visited, the events and the peak internal force "
-        "per object.",
+        "per object. While it runs in a terminal, type pause, resume, abort or confirm (or any "
+        "event name) and Enter.",
         epilog=EXIT_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
