@@ -19,6 +19,9 @@ from smart.modules import (
     Hold,
     HoldConstants,
     Kbi,
+    KeepOut,
+    KeepOutConstants,
+    Obstacle,
     Path,
     PathConstants,
     RawDelay,
@@ -50,6 +53,7 @@ def _examples() -> list[Module]:
     grasp = pin.SE3(DOWN, np.array([0.45, 0.0, 0.0]))
     joints = RobotJoints("robot_joints", robot, RobotJointsConstants(Bj))
     gantry = RobotJoints("gantry_joints", robot, RobotJointsConstants(Bj))
+    table = Obstacle("table", pin.SE3(np.eye(3), np.array([1.3, 0.19, 0.4])), (0.3, 0.3, 0.4))
     makers: list[Callable[[], Module]] = [
         lambda: Path("path", PathConstants(B6), target=pin.SE3.Identity(), duration_s=1.0),
         lambda: Hold("hold", HoldConstants(B6)),
@@ -63,6 +67,7 @@ def _examples() -> list[Module]:
         lambda: RawDelay("raw_delay", RawDelayConstants(100)),
         lambda: Teleop("teleop", TeleopConstants()),
         lambda: Clearance("clearance", [(joints, pin.SE3.Identity())], [], ClearanceConstants()),
+        lambda: KeepOut("keep_out", KeepOutConstants(table, (0.6, 0.05, 0.05))),
     ]
     return [make() for make in makers]
 

@@ -15,10 +15,13 @@ import numpy as np
 import pinocchio as pin
 
 from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
+from smart.link import LinkSpec
 from smart.module import Module
 from smart.modules import (
     Clearance,
     ClearanceConstants,
+    KeepOut,
+    KeepOutConstants,
     Obstacle,
     RobotJoints,
     RobotKin,
@@ -74,7 +77,6 @@ class Tails:
         return [m for pair in self.pairs.values() for m in pair] + self.keepers
 
     def links(self) -> list:
-        from smart.link import LinkSpec
 
         return [LinkSpec(k.name + ".joint", j.name + ".joint") for k, j in self.pairs.values()]
 
@@ -121,6 +123,23 @@ def _clearance(world: World, tails: Tails, clearance_m: float | None) -> list[Mo
     obstacles = [Obstacle(o.name, o.X_W, tuple(s / 2 for s in o.size_m)) for o in world.cell.obstacles]
     robots = [(tails.pairs[r][1], a.X_W_B) for r, a in tails.arms.items()]
     return [Clearance("clearance", robots, obstacles, ClearanceConstants(clearance_m=clearance_m))]
+
+
+def _kept_off_obstacles(chain: Chain, name: str, world: World, size_m) -> Chain:
+    """The group's chain with a KEEP-OUT per fixed obstacle between its KBI and its DUAL-KINs:
+    the held part is stopped short of the table like a robot's links are."""
+    upstream = f"{name}_kbi.down"
+    (first,) = [link for link in chain.links if link.down == upstream]
+    links = [link for link in chain.links if link is not first]
+    modules = list(chain.modules)
+    for o in world.cell.obstacles:
+        obstacle = Obstacle(o.name, o.X_W, tuple(s / 2 for s in o.size_m))
+        keep = KeepOut(f"{name}_keep_{o.name}", KeepOutConstants(obstacle, tuple(s / 2 for s in size_m)))
+        modules.append(keep)
+        links.append(LinkSpec(upstream, f"{keep.name}.up", first.delay_fwd, first.delay_back))
+        upstream = f"{keep.name}.down"
+    links.append(LinkSpec(upstream, first.up))
+    return Chain(modules, links)
 
 
 def working_together(state: prog.State, world: World) -> set[frozenset[str]]:
@@ -178,6 +197,8 @@ def heads_for(
                 tails=[tails.pairs[r] for r in b.robots],
                 teleop=TELEOP if b.teleop else None,
             )
+            if program.clearance_m is not None:
+                chain = _kept_off_obstacles(chain, f"{b.obj}{k}", world, program.objects[b.obj].size_m)
             heads.add(chain, tails.names, b.robots)
             busy.update(b.robots)
             if b.teleop:

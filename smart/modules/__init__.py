@@ -5,6 +5,7 @@ from smart.modules.dual_kin import DualKin, DualKinConstants
 from smart.modules.frame_change import FrameChange, FrameChangeConstants
 from smart.modules.hold import Hold, HoldConstants
 from smart.modules.kbi import Kbi, KbiConstants
+from smart.modules.keep_out import KeepOut, KeepOutConstants
 from smart.modules.path import Path, PathConstants
 from smart.modules.raw_delay import RawDelay, RawDelayConstants
 from smart.modules.robot_joints import RobotJoints, RobotJointsConstants
@@ -24,6 +25,8 @@ __all__ = [
     "HoldConstants",
     "Kbi",
     "KbiConstants",
+    "KeepOut",
+    "KeepOutConstants",
     "Obstacle",
     "Path",
     "PathConstants",

@@ -26,6 +26,7 @@ def test_modules_lists_every_module_with_ports_and_constants(capsys):
         "RUNWAY",
         "TELEOP",
         "CLEARANCE",
+        "KEEP-OUT",
     ):
         assert f"\n{kind}  [" in "\n" + out
     assert "port p      up   task  dim 6  B = [200, 200, 200, 10, 10, 10]" in out

@@ -40,10 +40,11 @@ final failure state failed { all hold }
 """
 
 
-def _teleop_run(tmp_path: Path, recorded: str):
+def _teleop_run(tmp_path: Path, recorded: str, clearance: bool = False):
     (tmp_path / "op.input").write_text(recorded)
     task = tmp_path / "op.task"
-    task.write_text(GRIPPED.replace("use cell sandia", 'use cell sandia\nuse input "op.input"'))
+    header = 'use cell sandia\nuse input "op.input"' + ("\nclearance 0.1 m" if clearance else "")
+    task.write_text(GRIPPED.replace("use cell sandia", header))
     rrd = tmp_path / "op.rrd"
     summary = run(tasklang.load(task), RunOptions(rerun=str(rrd)))
     entities = read_rrd(rrd)
@@ -91,6 +92,26 @@ def test_driving_the_beam_past_the_robots_reach_stops_it_short_and_the_push_back
     pushed = max(np.linalg.norm(f[:3]) for f in feedback)
     assert pushed > 150.0, "the operator feels the robots push back"
     assert summary.peak_internal_N["beam"] < 0.25 * 9.81 * 20
+
+
+def test_driving_the_held_beam_into_the_table_eases_it_to_a_stop_just_above(tmp_path):
+    summary, beam, feedback = _teleop_run(
+        tmp_path,
+        """0.0  0 0 0 0 0 0
+        3.0  0 0 1 0 0 0
+        4.0  0 0 -1 0 0 0
+        7.0  0 0 0 0 0 0
+        7.5  event placed
+        """,
+        clearance=True,
+    )
+    assert summary.outcome == "success", summary.log
+    resting = 0.8 + 0.05  # the beam's centre when it lies on the table
+    lowest = min(b[2] for b in beam[len(beam) // 2 :])  # after the lift
+    assert resting + 0.002 < lowest < resting + 0.01, "stopped within the 5 mm clearance, not on it"
+    assert max(np.linalg.norm(f[:3]) for f in feedback) > 150.0, "the operator feels the table"
+    assert not any("slip" in line for line in summary.log)
+    assert summary.peak_internal_N["beam"] < 0.15 * 9.81 * 20, "eased, not jolted"
 
 
 WAIT = """\
