@@ -257,10 +257,14 @@ class TaskController:
             if self._operator:
                 s.situation.operator.update(self._operator)
             if s.arriving:
-                s.arrivals(self.world.t_s, self.tails.tool_W)
+                s.arrivals(self.world.t_s, self.tails.tool_W, self._held_off)
             if s.grips and s.pending is None:
                 s.close_grippers(self.world)
         self._operator.clear()
+
+    def _held_off(self, robot: str) -> bool:
+        clearance = self.tails.clearance
+        return clearance is not None and clearance.held_off(robot)
 
     def _robot_of(self, source: str) -> tuple[str, ...]:
         for r in self.program.robots:

@@ -76,10 +76,14 @@ class Scope:
             robots = tuple(r for r in robots if r not in self.heads.targets)
         self.situation.record(ev, robots)
 
-    def arrivals(self, t_s: float, tool_W) -> None:
+    def arrivals(self, t_s: float, tool_W, held_off=lambda robot: False) -> None:
         """A moving robot is done when its path has ended and its tool has arrived (within
-        ARRIVED_M and ARRIVED_DEG of the target), or ARRIVAL_WAIT_S after its path ended."""
+        ARRIVED_M and ARRIVED_DEG of the target), or ARRIVAL_WAIT_S after its path ended —
+        unless it is being held off another robot or an obstacle: then only on arriving."""
         for r, t_end in list(self.arriving.items()):
+            if held_off(r):
+                self.arriving[r] = t_s  # the wait starts again once it is let go on
+                continue
             X = tool_W(r).actInv(self.heads.targets[r])
             arrived = (
                 np.linalg.norm(X.translation) < ARRIVED_M

@@ -33,6 +33,7 @@ class ClearanceConstants:
     samples_per_link: int = 4
     gain_per_s: float = 5.0  # a gap may close at most this fast, relative to its margin
     watch_m: float = 0.15  # constraints start this far outside the clearance
+    margin_m: float = 0.01  # robots are stopped this far outside it (what the servos overshoot)
     every_ticks: int = 5  # how often the gaps are measured (constraints hold in between)
     enforce: bool = True  # False: only measure the gaps and report them (a monitor)
     pairs_constrained: int = 6  # the closest point pairs of two robots that are constrained
@@ -172,12 +173,12 @@ class Clearance(Module):
                 for flat in closest:
                     ia, ib = np.unravel_index(int(flat), d.shape)
                     gap = float(surface[ia, ib])
-                    if gap >= c.clearance_m + c.watch_m:
+                    if gap >= c.clearance_m + c.margin_m + c.watch_m:
                         break
                     n = (pa[ia] - pb[ib]) / max(float(d[ia, ib]), 1e-9)  # from b towards a
                     # each may close half of what is left; inside the clearance, nothing (and
                     # nobody is made to back away: a robot holding still is not pushed)
-                    rate = -0.5 * c.gain_per_s * max(gap - c.clearance_m, 0.0)
+                    rate = -0.5 * c.gain_per_s * max(gap - c.clearance_m - c.margin_m, 0.0)
                     a.keep_off(pa[ia], oa[ia], n, rate)
                     b.keep_off(pb[ib], ob[ib], -n, rate)
             radius = radii[i]
@@ -188,10 +189,14 @@ class Clearance(Module):
                 k = int(np.argmin(d - radius))
                 gap = float(d[k] - radius[k])
                 self._gap(f"{a.name}/{o.name}", gap, t_s, c.obstacle_clearance_m)
-                if gap < c.obstacle_clearance_m + c.watch_m and d[k] > 1e-9:
+                if gap < c.obstacle_clearance_m + c.margin_m + c.watch_m and d[k] > 1e-9:
                     n = o.X_W.rotation @ ((local[k] - nearest[k]) / d[k])
-                    rate = -c.gain_per_s * max(gap - c.obstacle_clearance_m, 0.0)
+                    rate = -c.gain_per_s * max(gap - c.obstacle_clearance_m - c.margin_m, 0.0)
                     a.keep_off(pa[k], oa[k], n, rate)
+
+    def held_off(self, robot: str) -> bool:
+        """Whether the robot is being held at its clearance from another robot or an obstacle."""
+        return any(robot in pair.split("/") for pair in self._active_flags)
 
     def _gap(self, pair: str, gap: float, t_s: float, clearance_m: float) -> None:
         self.gaps_m[pair] = gap

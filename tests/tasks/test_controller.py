@@ -99,8 +99,11 @@ def test_with_a_clearance_a_gantry_sent_at_an_arm_is_held_off_and_the_fallback_r
     held = [x for x in s.log if "clearance: puma_a and par_a held" in x]
     assert held, s.log
     gap = float(held[0].split("held ")[1].split(" m")[0])
-    assert gap > 0.09
-    assert s.outcome == "success"
+    assert gap > 0.1
+    # Held off, par_a never arrives, so it is not 'done': the task's fallback runs.
+    assert [v.state for v in s.visits] == ["go", "gave_way"] and s.visits[0].left_s == pytest.approx(
+        6.0, abs=2e-3
+    )
 
 
 def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway():

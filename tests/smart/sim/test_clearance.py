@@ -52,7 +52,7 @@ AT_THE_PUMA = {"puma_a": np.array([0.85, 0.19, 1.25]), "par_a": np.array([0.9, 0
 
 def test_a_gantry_driven_at_an_arm_stops_short_of_the_clearance_and_never_touches():
     gaps, touching, events, tools = _drive(AT_THE_PUMA, clearance=True)
-    assert gaps["puma_a/par_a"] > 0.10 - 0.01, "within 10 mm of the 0.10 m clearance"
+    assert gaps["puma_a/par_a"] > 0.10, "never inside the 0.10 m clearance"
     assert touching == 0
     assert np.linalg.norm(tools["puma_a"] - AT_THE_PUMA["puma_a"]) < 5e-3, "the arm was not pushed"
     held = [e for e in events if e.kind is EventKind.CLEARANCE]
@@ -67,7 +67,7 @@ def test_without_it_the_same_motion_collides():
 def test_an_arm_driven_into_the_table_stops_above_it():
     down = {"puma_a": np.array([1.1, 0.19, 0.6])}  # 20 cm into the table top (z = 0.8)
     gaps, touching, _, tools = _drive(down, clearance=True)
-    assert gaps["puma_a/table"] > 0.03 - 0.01 and touching == 0
+    assert gaps["puma_a/table"] > 0.03 and touching == 0
     assert tools["puma_a"][2] > 0.8, "the tool stays above the table top"
 
 
