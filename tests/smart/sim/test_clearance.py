@@ -64,6 +64,17 @@ def test_without_it_the_same_motion_collides():
     assert gaps["puma_a/par_a"] < 0.0 and touching > 0
 
 
+# Both move: the arm's tool and the gantry's swap sides, on paths 25 cm apart in y.
+CROSSING = {"puma_a": np.array([1.15, 0.30, 1.25]), "par_a": np.array([0.85, 0.05, 1.25])}
+
+
+def test_two_robots_on_crossing_paths_stop_short_of_each_other_and_never_touch():
+    gaps, touching, _, _ = _drive(CROSSING, clearance=True, seconds=5.0)
+    assert gaps["puma_a/par_a"] > 0.10 and touching == 0
+    gaps, touching, _, _ = _drive(CROSSING, clearance=False, seconds=5.0)
+    assert gaps["puma_a/par_a"] < 0.0 and touching > 0, "without it they collide"
+
+
 def test_an_arm_driven_into_the_table_stops_above_it():
     down = {"puma_a": np.array([1.1, 0.19, 0.6])}  # 20 cm into the table top (z = 0.8)
     gaps, touching, _, tools = _drive(down, clearance=True)
