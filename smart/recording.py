@@ -113,9 +113,11 @@ class Recorder:
         look_at_W: np.ndarray | None = None,
     ):
         self.path = Path(path) if path is not None else None
-        self.rec = rr.RecordingStream("smart-tasks", recording_id=recording_id)
+        # No start-time property (wall clock): the same run gives the same file contents.
+        self.rec = rr.RecordingStream("smart-tasks", recording_id=recording_id, send_properties=False)
         self.rec.set_log_time_enabled(False)
         self._open_sinks(spawn, _blueprint(look_at_W))
+        self.rec.send_recording_name(recording_id)
         self.flush_ticks, self.every = flush_ticks, max(1, every)
         self._series: dict[str, _Series] = {}
         self._times: list[float] = []
