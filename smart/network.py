@@ -93,7 +93,6 @@ class Network:
         self._offsets = np.zeros(0, dtype=np.intp)
         self._E = np.zeros(0)
         self._link_base: dict[tuple[str, str], float] = {}  # ports' energies when each link was made
-        self._partner_before: dict[Port, Port] = {}
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -147,13 +146,12 @@ class Network:
         )
         # Everything checked: apply.
         old_values = {p: (p.a.copy(), p.b.copy()) for p in self._partner}
-        self._partner_before = self._partner
+        old_partner = self._partner
         self._energy = dict(zip(self._ports, self._E.tolist(), strict=True))
         self._modules, self._links, self._partner, self._order = modules, links, partner, order
         self._plan = [(m, m.rate_divisor) for m in order]
         for m in modules.values():
             m._events = self._sink
-        old_partner = self._partner_before
         self._rebind(old_values)
         self._rebase_links(old_partner)
         self._init_new(new, old_values)

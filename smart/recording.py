@@ -222,7 +222,7 @@ class Recorder:
             s.rows, s.at = [], []
         self._times, self._ticks = [], []
 
-    def _frames(self, times: np.ndarray, ticks: np.ndarray) -> tuple[slice, list]:
+    def _frames(self, times: np.ndarray, ticks: np.ndarray) -> tuple[np.ndarray, list]:
         """The 3D cell moves at 1/ANIMATE_EVERY of the plots' rate, on ticks that are multiples."""
         keep = np.flatnonzero(ticks % (ANIMATE_EVERY * self.every) == 0)
         return keep, [

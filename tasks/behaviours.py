@@ -77,7 +77,6 @@ class Tails:
         return [m for pair in self.pairs.values() for m in pair] + self.keepers
 
     def links(self) -> list:
-
         return [LinkSpec(k.name + ".joint", j.name + ".joint") for k, j in self.pairs.values()]
 
     def tool_W(self, robot: str) -> pin.SE3:
@@ -120,7 +119,7 @@ def _clearance(world: World, tails: Tails, clearance_m: float | None) -> list[Mo
     """With a ``clearance``: one CLEARANCE over every robot of the task and the cell's obstacles."""
     if clearance_m is None:
         return []
-    obstacles = [Obstacle(o.name, o.X_W, tuple(s / 2 for s in o.size_m)) for o in world.cell.obstacles]
+    obstacles = [Obstacle.of_box(o) for o in world.cell.obstacles]
     robots = [(tails.pairs[r][1], a.X_W_B) for r, a in tails.arms.items()]
     return [Clearance("clearance", robots, obstacles, ClearanceConstants(clearance_m=clearance_m))]
 
@@ -133,8 +132,9 @@ def _kept_off_obstacles(chain: Chain, name: str, world: World, size_m) -> Chain:
     links = [link for link in chain.links if link is not first]
     modules = list(chain.modules)
     for o in world.cell.obstacles:
-        obstacle = Obstacle(o.name, o.X_W, tuple(s / 2 for s in o.size_m))
-        keep = KeepOut(f"{name}_keep_{o.name}", KeepOutConstants(obstacle, tuple(s / 2 for s in size_m)))
+        keep = KeepOut(
+            f"{name}_keep_{o.name}", KeepOutConstants(Obstacle.of_box(o), tuple(s / 2 for s in size_m))
+        )
         modules.append(keep)
         links.append(LinkSpec(upstream, f"{keep.name}.up", first.delay_fwd, first.delay_back))
         upstream = f"{keep.name}.down"

@@ -66,6 +66,11 @@ class TaskController:
 
     # -- state names ----------------------------------------------------------------
     @property
+    def scopes(self) -> tuple[Scope, ...]:
+        """The sequences running now: the top level, then the regions of its state."""
+        return (self.top, *self.regions)
+
+    @property
     def state(self) -> str:
         return self.top.state
 
@@ -103,7 +108,7 @@ class TaskController:
 
     def _enter_top(self, first: bool = False) -> None:
         """The top level entered a state: new heads everywhere, regions started afresh."""
-        old = [m.name for s in (self.top, *self.regions) for m in s.heads.modules]
+        old = [m.name for s in self.scopes for m in s.heads.modules]
         for region in self.regions:
             self._release_all(region)
             if region.key in self._open:
@@ -163,8 +168,7 @@ class TaskController:
         """Robots that share an object in the running states are not kept apart."""
         clearance = self.tails.clearance
         if clearance is not None:
-            scopes = (self.top, *self.regions)
-            clearance.exempt = set().union(*(working_together(s.current, self.world) for s in scopes))
+            clearance.exempt = set().union(*(working_together(s.current, self.world) for s in self.scopes))
 
     def _open_grippers(self, scope: Scope) -> None:
         """The state's releases happen on entry; its grips close later, once still (`Scope`)."""
@@ -218,24 +222,27 @@ class TaskController:
         """This tick's operator input: its events, and its motion to every TELEOP head."""
         for name in sample.events:
             self.inject(name)
-        axes = ZERO_AXES if sample.axes is None or self.paused else np.asarray(sample.axes, dtype=float)
-        if sample.axes is None and not self.paused:
+        if self.paused:
+            axes = ZERO_AXES
+        elif sample.axes is None:
             return  # no motion input: the heads' dead-man rule decides
+        else:
+            axes = np.asarray(sample.axes, dtype=float)
         for _, teleop in self.teleops():
             teleop.set_input(axes, self.world.t_s)
 
     def teleops(self) -> list[tuple[str, Teleop]]:
         """The operated heads of the running states: (robot or object, TELEOP module)."""
-        return [item for s in (self.top, *self.regions) for item in s.heads.teleops.items()]
+        return [item for s in self.scopes for item in s.heads.teleops.items()]
 
     def _pause_paths(self, paused: bool) -> None:
-        for s in (self.top, *self.regions):
+        for s in self.scopes:
             for m in s.heads.modules:
                 if isinstance(m, Path):
                     m.pause(paused)
 
     def observe(self, events: list[Event]) -> None:
-        scopes = [self.top, *self.regions]
+        scopes = self.scopes
         robots_of: dict[str, tuple[str, ...]] = {}
         for s in scopes:
             robots_of.update(s.heads.robots_of)
@@ -279,7 +286,7 @@ class TaskController:
             self._abort_at = None
             return self._to_failure("aborted by the operator")
         if self.paused:
-            for s in (self.top, *self.regions):
+            for s in self.scopes:
                 s.situation.entered_s += self.world.dt_s
             return self._step_top(faults_only=True)
         for region in self.regions:
@@ -298,7 +305,7 @@ class TaskController:
     @property
     def waiting_for(self) -> str | None:
         """The confirmation the running states wait for, if any."""
-        for s in (self.top, *self.regions):
+        for s in self.scopes:
             for t in s.current.transitions:
                 if t.prompt is not None:
                     return t.prompt
@@ -376,10 +383,6 @@ class TaskController:
             return self.world.internal_force_N(subject)
         g = self.world.grasps.get(subject)
         return float(np.linalg.norm(g.wrench_on_object_W()[:3])) if g else 0.0
-
-    def open_visits(self) -> list[int]:
-        """Indexes in `visits` of the stays under way (the top level's, and its regions')."""
-        return list(self._open.values())
 
     def open_visit_keys(self) -> dict[str, int]:
         """Scope key ("" for the top level, else the region) → index of its stay under way."""

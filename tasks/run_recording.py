@@ -38,8 +38,14 @@ class RunRecording:
         self._named: set[str] = set()
         for robot in ctl.tails.pairs:
             rec.names(f"errors/{robot}", [f"{robot} position (mm)", f"{robot} rotation (deg)"])
-        for lane, states in _lanes(ctl.program).items():
+        lanes = _lanes(ctl.program)
+        for lane, states in lanes.items():
             rec.lane(lane, list(states), state_colors(states))
+        self._lane_of: dict[str, str] = {}  # a region's state → its region (else the top lane)
+        for lane, states in lanes.items():
+            if lane != "state":
+                for state in states:
+                    self._lane_of.setdefault(state, lane)
         self.tick()
 
     def tick(self) -> None:
@@ -107,7 +113,7 @@ class RunRecording:
         """New states were entered: their lanes, the network as it is now, the planned paths."""
         dt = self.world.dt_s
         for v in self.ctl.visits[self._visits :]:
-            self.rec.state(v.entered_s, round(v.entered_s / dt), _lane(self.ctl.program, v.state), v.state)
+            self.rec.state(v.entered_s, round(v.entered_s / dt), self._lane_of.get(v.state, "state"), v.state)
         self._visits = len(self.ctl.visits)
         nodes = [(m.name, f"{m.KIND} {m.name}") for m in self.net.modules.values()]
         edges = [(link.down.split(".")[0], link.up.split(".")[0]) for link in self.net.links]
@@ -126,7 +132,7 @@ class RunRecording:
         owner: dict[str, tuple[str, str]] = {}  # module → (robots, role)
         for r, (kin, joints) in self.ctl.tails.pairs.items():
             owner[kin.name], owner[joints.name] = (r, kin.name), (r, joints.name)
-        for scope in (self.ctl.top, *self.ctl.regions):
+        for scope in self.ctl.scopes:
             for name, robots in scope.heads.robots_of.items():
                 owner[name] = ("+".join(robots), name.rsplit("_", 1)[1])
         out = {}
@@ -142,7 +148,7 @@ class RunRecording:
     def _plan_points(self) -> dict[str, np.ndarray]:
         """Each moving head's path in the world: the tool of one robot, or a held object's centre."""
         out = {}
-        for scope in (self.ctl.top, *self.ctl.regions):
+        for scope in self.ctl.scopes:
             for m in scope.heads.modules:
                 if not isinstance(m, PathModule) or m.trajectory is None:
                     continue
@@ -175,11 +181,3 @@ def state_colors(states: dict[str, str]) -> list[int]:
             colors.append(STATE_RGBA[k % len(STATE_RGBA)])
             k += 1
     return colors
-
-
-def _lane(program: prog.Program, state: str) -> str:
-    for s in program.states.values():
-        for region in s.regions:
-            if state in region.states:
-                return region.name
-    return "state"

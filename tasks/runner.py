@@ -182,7 +182,7 @@ def run(
             for obj in peaks:  # counted in every visit under way (the top level's and its regions')
                 f = world.internal_force_N(obj)
                 peaks[obj] = max(peaks[obj], f)
-                for i in ctl.open_visits():
+                for i in ctl.open_visit_keys().values():
                     acc = per_visit[i][obj]
                     acc[0], acc[1], acc[2] = max(acc[0], f), acc[1] + f * f, acc[2] + 1
             if ctl.finished and end_at is None:
@@ -222,7 +222,7 @@ def run(
 
 def _track(ctl: TaskController, tracking: list[float]) -> None:
     """Each open visit's worst tool error so far, over the robots it drives."""
-    scopes = {s.key: s for s in (ctl.top, *ctl.regions)}
+    scopes = {s.key: s for s in ctl.scopes}
     for key, i in ctl.open_visit_keys().items():
         for r in scopes[key].robots if key in scopes else ():
             err = ctl.tails.tracking(r)

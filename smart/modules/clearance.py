@@ -19,6 +19,7 @@ import pinocchio as pin
 from smart.errors import ConstantsError
 from smart.events import EventKind
 from smart.module import Module
+from smart.modules.obstacle import Obstacle
 from smart.modules.robot_joints import RobotJoints
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -45,15 +46,6 @@ class ClearanceConstants:
             raise ConstantsError("CLEARANCE: every_ticks must be ≥ 1")
         if self.samples_per_link < 2:
             raise ConstantsError("CLEARANCE: at least 2 samples per link")
-
-
-@dataclass(frozen=True)
-class Obstacle:
-    """A fixed box of the cell: centre pose in the world and half sizes (m)."""
-
-    name: str
-    X_W: pin.SE3
-    half_m: tuple[float, float, float]
 
 
 class _Body:
@@ -183,14 +175,13 @@ class Clearance(Module):
                     b.keep_off(pb[ib], ob[ib], -n, rate)
             radius = radii[i]
             for o in self.obstacles:
-                local = (pa - o.X_W.translation) @ o.X_W.rotation
-                nearest = np.clip(local, -np.array(o.half_m), np.array(o.half_m))
-                d = np.linalg.norm(local - nearest, axis=1)
+                _, off = o.offsets(pa)
+                d = np.linalg.norm(off, axis=1)
                 k = int(np.argmin(d - radius))
                 gap = float(d[k] - radius[k])
                 self._gap(f"{a.name}/{o.name}", gap, t_s, c.obstacle_clearance_m)
                 if gap < c.obstacle_clearance_m + c.margin_m + c.watch_m and d[k] > 1e-9:
-                    n = o.X_W.rotation @ ((local[k] - nearest[k]) / d[k])
+                    n = o.X_W.rotation @ (off[k] / d[k])
                     rate = -c.gain_per_s * max(gap - c.obstacle_clearance_m - c.margin_m, 0.0)
                     a.keep_off(pa[k], oa[k], n, rate)
 

@@ -21,7 +21,7 @@ import pinocchio as pin
 from smart.errors import ConstantsError
 from smart.events import EventKind
 from smart.module import Module
-from smart.modules.clearance import Obstacle
+from smart.modules.obstacle import Obstacle
 from smart.port import PortSpec, PortState, Role, Space
 from smart.waves import SQRT2, task_impedance
 
@@ -79,9 +79,8 @@ class KeepOut(Module):
         X = X_W_cmd * c.X_cmd_part
         points = X.translation + (_SURFACE * np.array(c.part_half_m)) @ X.rotation.T
         o = c.obstacle
-        local = (points - o.X_W.translation) @ o.X_W.rotation
-        nearest = np.clip(local, -np.array(o.half_m), np.array(o.half_m))
-        d = np.linalg.norm(local - nearest, axis=1)
+        local, off = o.offsets(points)
+        d = np.linalg.norm(off, axis=1)
         k = int(np.argmin(d))
         if d[k] < 1e-9:  # touching or inside: push out along the axis of least penetration
             depth = np.array(o.half_m) - np.abs(local[k])
@@ -89,7 +88,7 @@ class KeepOut(Module):
             n_local = np.zeros(3)
             n_local[axis] = 1.0 if local[k][axis] >= 0 else -1.0
             return 0.0, o.X_W.rotation @ n_local
-        return float(d[k]), o.X_W.rotation @ ((local[k] - nearest[k]) / d[k])
+        return float(d[k]), o.X_W.rotation @ (off[k] / d[k])
 
     def update(self, t_s: float, dt_s: float) -> None:
         up, down = self.up, self.down

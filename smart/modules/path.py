@@ -99,11 +99,7 @@ class Path(Module):
         self.now_s = t_s
         if self.rate != self.rate_target or self.rate < 1.0:
             step = dt_s / PAUSE_RAMP_S
-            self.rate = (
-                min(self.rate + step, self.rate_target)
-                if self.rate < self.rate_target
-                else max(self.rate - step, self.rate_target)
-            )
+            self.rate += min(step, max(-step, self.rate_target - self.rate))
             self._lost_s += (1.0 - self.rate) * dt_s
         tau = t_s - self.start_s - self._lost_s
         x, v = self.trajectory.sample(tau)

@@ -187,8 +187,9 @@ class RobotJoints(Module):
 
     def keep_off(self, constraints: list[tuple[np.ndarray, float]]) -> None:
         """Until the next call: the joint velocity must keep ``g·q̇ ≥ min_rate`` for each
-        ``(g, min_rate)`` (a gap to another robot or an obstacle may close no faster than
-        that); what asks for more is reflected, as at a joint limit."""
+        ``(g, min_rate ≤ 0)`` (a gap to another robot or an obstacle may close no faster than
+        that; a positive rate stops the closing); what asks for more is reflected, as at a
+        joint limit."""
         self._keep = [(np.asarray(g, dtype=float), float(r)) for g, r in constraints]
 
     def _kept_off(self, qd: np.ndarray, dt_s: float = 1.0) -> np.ndarray:
@@ -196,9 +197,9 @@ class RobotJoints(Module):
         constraint is broken: the robot slows and stops on its path, it does not swerve."""
         scale = 1.0
         for g, r in self._keep:
-            closing = float(g @ qd)
-            if closing < min(r * dt_s, 0.0):
-                scale = min(scale, max(r * dt_s, 0.0 if r >= 0 else r * dt_s) / closing)
+            allowed, closing = min(r * dt_s, 0.0), float(g @ qd)
+            if closing < allowed:
+                scale = min(scale, allowed / closing)
         return qd * scale
 
     def restrict(self, joint: int, lower: float, upper: float) -> None:

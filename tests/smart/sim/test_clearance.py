@@ -23,8 +23,7 @@ def _drive(targets: dict[str, np.ndarray], clearance: bool, seconds: float = 4.0
             for r in robots:
                 goal = pin.SE3(r.tool_pose_W().rotation, targets[r.name])
                 autonomous(Arm(r, r.X_W_B), target_W=goal, duration_s=3.0, tail=tails[r.name]).add_to(e)
-            table = w.objects["table"].spec
-            obstacles = [Obstacle("table", table.X_W, tuple(s / 2 for s in table.size_m))]
+            obstacles = [Obstacle.of_box(w.objects["table"].spec)]
             constants = ClearanceConstants(enforce=clearance)  # off: it only measures the gaps
             keeper = Clearance(
                 "clearance", [(tails[r.name][1], r.X_W_B) for r in robots], obstacles, constants
