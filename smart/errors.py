@@ -42,3 +42,7 @@ class SimError(SmartError):
 
 class GraspError(SimError):
     """A grasp cannot be made: the tool is too far from the grasp point, or it is taken."""
+
+
+class FaultSpecError(SmartError, ValueError):
+    """A fault to inject is malformed or names something the cell does not have."""

@@ -45,6 +45,9 @@ class DelayLine:
         self._head = 0
         self.fresh = True  # primed when the network starts it
 
+    def serves(self, writer: Port, reader: Port, delay: object) -> bool:
+        return self.writer is writer and self.reader is reader and self.delay == delay
+
     def prime(self) -> None:
         """Fill the line with the writer's present output: a steady state in flight."""
         self._ring[:] = self.writer.b

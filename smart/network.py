@@ -13,8 +13,9 @@ from types import TracebackType
 import numpy as np
 
 from smart.errors import PortConnectionError, TopologyError, UnknownNameError
-from smart.events import Event
+from smart.events import Event, EventKind
 from smart.link import DelayLine, LinkSpec
+from smart.link_fault import FaultyLine, LinkImpairment
 from smart.module import Module
 from smart.port import Port, PortState, Role
 
@@ -93,6 +94,9 @@ class Network:
         self._offsets = np.zeros(0, dtype=np.intp)
         self._E = np.zeros(0)
         self._link_base: dict[tuple[str, str], float] = {}  # ports' energies when each link was made
+        self._impaired: dict[tuple[str, str], LinkImpairment] = {}
+        self._failed: dict[str, str] = {}  # module name → why it no longer runs
+        self._fades: dict[str, _Fade] = {}  # what runs in a failed module's place
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -119,6 +123,48 @@ class Network:
 
     def port(self, path: str) -> Port:
         return _resolve(path, self._modules)
+
+    @property
+    def failed(self) -> dict[str, str]:
+        """Modules that raised or wrote a non-finite wave, and why: they no longer run."""
+        return dict(self._failed)
+
+    # -- faults ----------------------------------------------------------------
+    def impair(self, down: str, up: str) -> LinkImpairment:
+        """Route the link ``down -> up`` through a `FaultyLine` each way (one tick of delay
+        when healthy) and return what controls it: set its ``mode`` to drop or delay waves."""
+        key = (down, up)
+        if key not in self._links:
+            raise UnknownNameError(
+                "link (down -> up)", f"{down} -> {up}", [f"{d} -> {u}" for d, u in self._links]
+            )
+        if key not in self._impaired:
+            self._impaired[key] = LinkImpairment()
+            self.edit().commit()  # re-lays the buffers: the link's ends get their own waves
+        return self._impaired[key]
+
+    def _fail(self, m: Module, why: str) -> None:
+        """Stop running ``m``: its outgoing waves fade from their last values to zero (a matched
+        termination) over FADE_TICKS, so what it fed is not stopped dead in one tick."""
+        nb = self._nb
+        prev = self._buf[len(self._buf) - nb :]
+        last = []
+        for p in m.ports.values():
+            off = int(self._offsets[self._ports.index(p)])
+            last.append((p, prev[off : off + p.dim].copy()))
+        fade = _Fade(m, last)
+        fade.update(self.t_s, self.dt_s)
+        self._failed[m.name] = why
+        self._fades[m.name] = fade
+        self._plan = [(fade if x is m else x, k) for x, k in self._plan]
+        self._sink.append(
+            Event(
+                EventKind.FAULT,
+                m.name,
+                self.t_s,
+                f"{m.KIND} '{m.name}' {why}; it no longer runs, its waves fade to zero",
+            )
+        )
 
     # -- topology --------------------------------------------------------------
     def edit(self) -> NetworkEdit:
@@ -149,12 +195,17 @@ class Network:
         old_partner = self._partner
         self._energy = dict(zip(self._ports, self._E.tolist(), strict=True))
         self._modules, self._links, self._partner, self._order = modules, links, partner, order
-        self._plan = [(m, m.rate_divisor) for m in order]
+        # Waves that passed a failed module say nothing of the motion: start from the measurement.
+        trust_waves = not any(n in self._failed for n in edit.removed)
+        self._failed = {n: why for n, why in self._failed.items() if n in modules}
+        self._fades = {n: f for n, f in self._fades.items() if n in modules}
+        self._impaired = {k: v for k, v in self._impaired.items() if k in links}
+        self._plan = [(self._fades.get(m.name, m), m.rate_divisor) for m in order]
         for m in modules.values():
             m._events = self._sink
         self._rebind(old_values)
         self._rebase_links(old_partner)
-        self._init_new(new, old_values)
+        self._init_new(new, old_values if trust_waves else {})
         for m in rewired:
             m.rewired()
 
@@ -218,7 +269,8 @@ class Network:
 
     def _fwd_delay(self, p: Port) -> int:
         spec = self._link_of(p)
-        return spec.delay_fwd if p.spec.role is Role.UP else spec.delay_back
+        d = spec.delay_fwd if p.spec.role is Role.UP else spec.delay_back
+        return max(d, 1) if (spec.down, spec.up) in self._impaired else d
 
     def _needs_own_a(self, p: Port) -> bool:
         return self._fwd_delay(p) > 0 or p.module.rate_divisor > 1
@@ -230,15 +282,21 @@ class Network:
 
     def _make_transfers(self, ports: list[Port]) -> list:
         transfers: list = []
-        kept: dict[tuple[str, str, str], DelayLine] = {}
+        kept: dict[tuple[str, str, str], DelayLine | FaultyLine] = {}
         for p in ports:
             d = self._fwd_delay(p)
             if d > 0:
                 q = self._partner[p]
                 key = (q.path, p.path, "")
+                spec = self._link_of(p)
+                impairment = self._impaired.get((spec.down, spec.up))
                 line = self._delay_lines.get(key)
-                if line is None or line.delay != d or line.reader is not p or line.writer is not q:
-                    line = DelayLine(q, p, d, with_reference=p.spec.role is Role.UP)
+                if line is None or not line.serves(q, p, d if impairment is None else impairment):
+                    line = (
+                        DelayLine(q, p, d, with_reference=p.spec.role is Role.UP)
+                        if impairment is None
+                        else FaultyLine(q, p, impairment, self._sink, self.dt_s)
+                    )
                 kept[key] = line
                 transfers.append(line)
         self._delay_lines = kept
@@ -289,13 +347,18 @@ class Network:
         for tr in self._transfers:
             tr.run(tick)
         for m, k in self._plan:
-            if k == 1:
-                m.update(t, dt)
-            elif tick % k == 0:
-                m.update(t, dt * k)
+            try:
+                if k == 1:
+                    m.update(t, dt)
+                elif tick % k == 0:
+                    m.update(t, dt * k)
+            except Exception as err:
+                self._fail(m, f"raised {type(err).__name__}: {err}")
         buf, nb = self._buf, self._nb
-        a = buf[self._a_idx]
         b = buf[:nb]
+        if not np.isfinite(b).all():
+            self._fail_nonfinite()
+        a = buf[self._a_idx]
         self._E += (0.5 * dt) * np.add.reduceat(a * a - b * b, self._offsets)
         buf[len(buf) - nb :] = b
         self.tick = tick + 1
@@ -304,6 +367,15 @@ class Network:
             self._sink.clear()
             return events
         return []
+
+    def _fail_nonfinite(self) -> None:
+        """The first module in the schedule to write NaN or Inf is the fault; those after it
+        only read it this tick, so their waves are zeroed and they go on running."""
+        bad = [p for p in self._ports if not np.isfinite(p.b).all()]
+        self._fail(bad[0].module, "wrote a non-finite wave")
+        for p in bad:
+            if not np.isfinite(p.b).all():
+                p.b[:] = 0.0
 
     def run(self, n_ticks: int) -> list[Event]:
         events: list[Event] = []
@@ -333,6 +405,27 @@ class Network:
         for (down, up), base in self._link_base.items():
             out[f"{down}->{up}"] = base - (e[self.port(down)] + e[self.port(up)])
         return out
+
+
+FADE_TICKS = 50  # a failed module's waves fade to zero over this many ticks
+
+
+class _Fade:
+    """Runs in a failed module's place: its last outgoing waves, scaled down linearly to zero.
+
+    What it gives out is bounded by ``½·dt·|b|²·FADE_TICKS/3`` per port: a bounded store,
+    as the priming of a new module is."""
+
+    def __init__(self, module: Module, last: list[tuple[Port, np.ndarray]]) -> None:
+        self.module = module
+        self.last = last
+        self.left = FADE_TICKS
+
+    def update(self, t_s: float, dt_s: float) -> None:
+        k = self.left / FADE_TICKS
+        for p, b in self.last:
+            p.b[:] = k * b
+        self.left = max(self.left - 1, 0)
 
 
 class _Average:

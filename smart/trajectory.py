@@ -15,6 +15,7 @@ from smart.fastmath import cross
 class Timing(Enum):
     MIN_JERK = "min_jerk"
     TRAPEZOIDAL = "trapezoidal"  # constant acceleration for the first and last quarter
+    STOP = "stop"  # from the motion under way to rest (`StopTrajectory`); the target is ignored
 
 
 def timing_profile(timing: Timing, tau: float) -> tuple[float, float]:
@@ -65,6 +66,26 @@ class PoseTrajectory:
         if s == 0.0:
             return pin.SE3(R0, p0), V
         return pin.SE3(pin.exp3(s * w) @ R0, p0 + s * dp), V
+
+
+@dataclass(frozen=True)
+class StopTrajectory:
+    """From pose ``X0`` moving at twist ``V0`` (world axes) to rest in ``duration_s``: the twist
+    keeps its direction and falls off on a minimum-jerk profile, so the stop is as smooth as
+    a move, and ends ``V0 · duration_s / 2`` ahead."""
+
+    X0: pin.SE3
+    V0: np.ndarray
+    duration_s: float
+
+    def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
+        tau = min(max(t_s / self.duration_s, 0.0), 1.0)
+        s, _ = timing_profile(Timing.MIN_JERK, tau)
+        t2 = tau * tau
+        g = self.duration_s * (tau - t2 * t2 * (2.5 - 3.0 * tau + t2))  # ∫ (1 − s) dt
+        V = np.asarray(self.V0, dtype=float)
+        X = pin.SE3(pin.exp3(g * V[3:]) @ self.X0.rotation, self.X0.translation + g * V[:3])
+        return X, (1.0 - s) * V
 
 
 @dataclass(frozen=True)

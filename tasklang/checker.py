@@ -192,6 +192,7 @@ class Context:
 def check(tree: ast.TaskFile) -> prog.Program:
     """Resolve and check a parsed file; `TaskCheckError` lists every problem found."""
     from tasklang.graph import check_graph
+    from tasklang.limits import check_limits
     from tasklang.reach import check_reach
     from tasklang.states import compile_state
 
@@ -227,6 +228,8 @@ def check(tree: ast.TaskFile) -> prog.Program:
         for s in states.values():
             for region, decl in zip(s.regions, _region_decls(tree, s.name), strict=True):
                 check_reach(c, decl, cell, objects, region.states, region.initial)
+    if not c.errors:
+        check_limits(c, tree, cell, objects, states, initial)
     if c.errors:
         raise TaskCheckError(sorted(c.errors, key=lambda d: (d.file != tree.path, d.file, d.line, d.column)))
     try:

@@ -22,15 +22,28 @@ class Reach:
         self.cell = cell
         self._models: dict[str, RobotModel] = {}
         self._cache: dict[tuple, float] = {}
+        self._joints: dict[tuple, np.ndarray | None] = {}
+
+    def model(self, robot: str) -> RobotModel:
+        if robot not in self._models:
+            self._models[robot] = RobotModel.from_spec(CATALOG[self.cell.robot(robot).model]())
+        return self._models[robot]
+
+    def joints(self, robot: str, X_W_tool: pin.SE3, seed: np.ndarray) -> np.ndarray | None:
+        """Joints that put the tool at ``X_W_tool``, found from ``seed`` (None if out of reach)."""
+        key = (robot, *np.round(X_W_tool.homogeneous[:3].ravel(), 6), *np.round(seed, 6))
+        if key not in self._joints:
+            X_B = self.cell.robot(robot).X_W_B.inverse() * X_W_tool
+            q, residual = solve_ik(self.model(robot), X_B, seed, iterations=300)
+            self._joints[key] = q if residual <= TOLERANCE_M else None
+        return self._joints[key]
 
     def miss_m(self, robot: str, X_W_tool: pin.SE3) -> float:
         """How far (m, position and rotation combined) the tool stays from ``X_W_tool``."""
         place = self.cell.robot(robot)
         key = (robot, *np.round(X_W_tool.homogeneous[:3].ravel(), 6))
         if key not in self._cache:
-            if robot not in self._models:
-                self._models[robot] = RobotModel.from_spec(CATALOG[place.model]())
-            m = self._models[robot]
+            m = self.model(robot)
             q0 = np.array(place.q0) if place.q0 is not None else CATALOG[place.model]().home_q()
             _, residual = solve_ik(m, place.X_W_B.inverse() * X_W_tool, q0, iterations=300)
             self._cache[key] = residual

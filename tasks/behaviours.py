@@ -31,6 +31,7 @@ from smart.modules import (
     TeleopConstants,
 )
 from smart.sim.world import World
+from smart.trajectory import Timing
 from tasklang import program as prog
 
 HOLD_S = 0.5  # a hold eases to a stop over this long
@@ -68,6 +69,11 @@ class Tails:
         }
         self.keepers: list[Module] = [*_runways(world, self), *_clearance(world, self, clearance_m)]
         self.names = {m.name for pair in self.pairs.values() for m in pair} | {m.name for m in self.keepers}
+        self.unable: set[str] = set()  # robots that can no longer follow a motion (a fault)
+
+    def robot_of_tail(self, module: str) -> str | None:
+        """The robot whose ROBOT-KIN or ROBOT-JOINTS is named ``module``."""
+        return next((r for r, pair in self.pairs.items() if module in (m.name for m in pair)), None)
 
     @property
     def clearance(self) -> Clearance | None:
@@ -182,7 +188,8 @@ def heads_for(
             declared = [program.objects[b.obj].grips[g] for g in b.grips]
             grasps = measured_grasps(arms, declared)
             if b.teleop or b.X_W is None:  # hold the object where it is (or let the operator move it)
-                target, duration = tails.tool_W(b.robots[0]) * declared[0].inverse(), HOLD_S
+                i = _trusted(world, b.robots)
+                target, duration = tails.tool_W(b.robots[i]) * declared[i].inverse(), HOLD_S
             else:
                 target, duration = b.X_W, b.duration_s
             rate = group_yield_rate_per_s(len(b.robots))
@@ -194,6 +201,7 @@ def heads_for(
                 grasps,
                 target_W=target,
                 duration_s=duration,
+                timing=_stop(tails, b.robots) if b.X_W is None and not b.teleop else Timing.MIN_JERK,
                 tails=[tails.pairs[r] for r in b.robots],
                 teleop=TELEOP if b.teleop else None,
             )
@@ -224,8 +232,22 @@ def heads_for(
     for r in idle:
         if r not in busy:  # hold, grip, release, or not mentioned: stay put
             tails.yield_rate(r, ALONE_YIELD_PER_S)
-            heads.add(_own(tails, r, tails.tool_W(r), HOLD_S, k), tails.names, (r,))
+            heads.add(
+                _own(tails, r, tails.tool_W(r), HOLD_S, k, timing=_stop(tails, (r,))), tails.names, (r,)
+            )
     return heads
+
+
+def _stop(tails: Tails, robots: tuple[str, ...]) -> Timing:
+    """A hold brings the motion under way to rest, unless one of its robots cannot follow:
+    then it holds at once, where it is."""
+    return Timing.MIN_JERK if tails.unable.intersection(robots) else Timing.STOP
+
+
+def _trusted(world: World, robots: tuple[str, ...]) -> int:
+    """The first of ``robots`` whose joint measurement can be trusted (no encoder fault):
+    where it holds the object is where the object is."""
+    return next((i for i, r in enumerate(robots) if world.robot(r).measuring), 0)
 
 
 def _sharing(world: World, robots: list[str]) -> dict[str, tuple[str, ...]]:
@@ -247,12 +269,21 @@ def _merge(a: Heads, b: Heads) -> Heads:
     )
 
 
-def _own(tails: Tails, robot: str, target: pin.SE3, duration_s: float, k: int, teleop=None) -> Chain:
+def _own(
+    tails: Tails,
+    robot: str,
+    target: pin.SE3,
+    duration_s: float,
+    k: int,
+    teleop=None,
+    timing: Timing = Timing.MIN_JERK,
+) -> Chain:
     arm = tails.arms[robot]
     return autonomous(
         arm,
         target_W=target,
         duration_s=duration_s,
+        timing=timing,
         tail=tails.pairs[robot],
         name=f"{robot}{k}",
         teleop=teleop,

@@ -247,6 +247,8 @@ class TaskController:
         for s in scopes:
             robots_of.update(s.heads.robots_of)
         for ev in events:
+            if ev.kind is EventKind.FAULT:
+                self._disable(ev)
             robots = robots_of.get(ev.source) or self._robot_of(ev.source)
             for s in scopes:
                 mine = tuple(r for r in robots if r in s.robots)
@@ -268,6 +270,20 @@ class TaskController:
             if s.grips and s.pending is None:
                 s.close_grippers(self.world)
         self._operator.clear()
+
+    def _disable(self, ev: Event) -> None:
+        """A robot that braked, or whose tail failed, cannot follow a motion: the heads that
+        drive it stop at once, so the robots sharing its part do not push against it."""
+        braked = ev.source in self.world.robots and self.world.robot(ev.source).braked
+        robot = ev.source if braked else self.tails.robot_of_tail(ev.source)
+        if robot is None or robot in self.tails.unable:
+            return
+        self.tails.unable.add(robot)
+        self.log.append(f"[{self.world.t_s:8.3f} s] {robot} cannot follow a motion: what drives it stops")
+        for s in self.scopes:
+            for m in s.heads.modules:
+                if isinstance(m, Path) and robot in s.heads.robots_of.get(m.name, ()):
+                    m.halt()
 
     def _held_off(self, robot: str) -> bool:
         clearance = self.tails.clearance
@@ -324,7 +340,7 @@ class TaskController:
             if not self._can_take(region, target):
                 return  # the resource is busy: stay, and try again next tick
             region.reason = t.text
-            if region.handles_faults.get(region.state) and region.situation.faults:
+            if region.handles(region.situation.faults):
                 self.top.situation.faults.clear()  # the region dealt with it
             self._release_all(region)
             self.log.append(self._fired(region, t))
@@ -353,9 +369,9 @@ class TaskController:
         return t.text
 
     def _fault_handled(self) -> bool:
-        if self.top.handles_faults.get(self.top.state, False):
+        if self.top.handles(self.top.situation.faults):
             return True
-        return any(r.handles_faults.get(r.state, False) and r.situation.faults for r in self.regions)
+        return any(r.handles(r.situation.faults) for r in self.regions)
 
     def _fired(self, scope: Scope, t: prog.Transition) -> str:
         """The log line of a transition: which one, and the values that made it fire."""

@@ -9,6 +9,7 @@ from typing import TextIO
 
 import numpy as np
 
+from smart.faults import FaultInjector, FaultReport, FaultSpec
 from smart.network import Network
 from smart.operator import (
     InputSource,
@@ -43,6 +44,7 @@ class RunOptions:
     keyboard: bool = False  # the pybullet window's keyboard drives TELEOP heads (needs gui)
     spacemouse: bool = False  # a 3D mouse drives them
     commands: TextIO | None = None  # typed commands (events), e.g. the terminal's stdin
+    faults: tuple[FaultSpec, ...] = ()  # faults to inject (testing the task's fault handling)
 
 
 @dataclass
@@ -58,6 +60,7 @@ class RunSummary:
     internal_by_visit: list[dict[str, tuple[float, float]]] = field(default_factory=list)  # (peak, RMS) N
     peak_feedback_N: dict[str, float] = field(default_factory=dict)  # operated robot or object → N
     tracking_mm_by_visit: list[float] = field(default_factory=list)  # worst tool error of any robot
+    faults: list[FaultReport] = field(default_factory=list)  # injected, and when each was detected
 
     @property
     def real_time_factor(self) -> float:
@@ -84,6 +87,7 @@ class RunSummary:
             ],
             "peak_internal_N": {k: round(v, 3) for k, v in self.peak_internal_N.items()},
             "peak_operator_feedback_N": {k: round(v, 3) for k, v in self.peak_feedback_N.items()},
+            "faults": [f.as_dict() for f in self.faults],
             "log": self.log,
         }
 
@@ -156,7 +160,10 @@ def run(
         max_ticks = round(options.max_seconds / world.dt_s)
         if recorder is not None:
             recording = RunRecording(recorder, ctl, world, net)
+        injector = _injector(options, world, net, ctl)
         for tick in range(max_ticks):
+            if injector is not None:
+                injector.step()
             while pending and pending[0][1] <= world.t_s:
                 ctl.inject(pending.pop(0)[0])
             if sources:
@@ -170,7 +177,10 @@ def run(
                 _hold_everything(world, ctl, f"{type(err).__name__}: {err}", recording)
                 break
             world.step()
-            ctl.observe(events + world.drain_events())
+            events += world.drain_events()
+            if injector is not None:
+                injector.observe(events)
+            ctl.observe(events)
             ctl.step()
             if recording is not None:
                 recording.tick()
@@ -211,6 +221,7 @@ def run(
             by_visit,
             feedback,
             tracking,
+            injector.reports if injector is not None else [],
         )
     finally:
         for source in sources:
@@ -218,6 +229,13 @@ def run(
         if recorder is not None:
             recorder.close()
         world.close()
+
+
+def _injector(options: RunOptions, world: World, net: Network, ctl: TaskController) -> FaultInjector | None:
+    if not options.faults:
+        return None
+    links = {r: (k.name + ".joint", j.name + ".joint") for r, (k, j) in ctl.tails.pairs.items()}
+    return FaultInjector(options.faults, world, net, links, ctl.log.append)
 
 
 def _track(ctl: TaskController, tracking: list[float]) -> None:
@@ -276,6 +294,13 @@ def format_summary(s: RunSummary) -> str:
         lines.append(f"peak internal force on {obj}: {peak:.1f} N")
     for subject, peak in s.peak_feedback_N.items():
         lines.append(f"peak force fed back to the operator from {subject}: {peak:.1f} N")
+    for f in s.faults:
+        seen = (
+            f"detected at {f.detected_s:.3f} s, in {f.detected_ticks} ticks: {f.event}"
+            if f.detected_s is not None
+            else "not detected"
+        )
+        lines.append(f"fault {f.fault} injected at {f.injected_s:.3f} s: {seen}")
     lines.append(
         f"simulated {s.sim_s:.2f} s in {s.wall_s:.1f} s (real-time factor {s.real_time_factor:.2f}); "
         f"result: {s.outcome} (final state {s.final_state})"

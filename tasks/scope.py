@@ -15,7 +15,7 @@ from smart.errors import GraspError
 from smart.events import Event, EventKind
 from tasklang import program as prog
 from tasks.behaviours import Heads
-from tasks.situation import Situation, mentions
+from tasks.situation import EVENT_WORD, Situation, mentions
 
 ARRIVED_M, ARRIVED_DEG, ARRIVAL_WAIT_S = 2e-3, 0.5, 1.0
 STILL, STILL_WAIT_S = 2e-3, 1.0  # rad/s or m/s
@@ -53,10 +53,15 @@ class Scope:
                 self.machine.add_transition(trigger, name, t.target)
                 self.checks[name].append((trigger, t))
         self.machine.add_transition("fault_unhandled", "*", failure or SAFE_HOLD)
-        self.handles_faults = {
-            name: any(mentions(t.condition, {"fault", "slip"}) for t in s.transitions)
+        self.handles_faults: dict[str, set[str]] = {
+            name: {w for w in ("fault", "slip") if any(mentions(t.condition, {w}) for t in s.transitions)}
             for name, s in states.items()
         }
+
+    def handles(self, faults: list[Event]) -> bool:
+        """Whether the current state has a transition for every kind of fault in ``faults``."""
+        words = self.handles_faults.get(self.state, set())
+        return bool(faults) and all(EVENT_WORD[f.kind] in words for f in faults)
 
     @property
     def current(self) -> prog.State:

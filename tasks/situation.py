@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from smart.events import Event, EventKind
 from tasklang import program as prog
 
-_EVENT_OF = {
+EVENT_WORD = {
     EventKind.MOTION_DONE: "done",
     EventKind.GRASPED: "grasped",
     EventKind.RELEASED: "released",
@@ -28,14 +28,14 @@ class Situation:
     releasers: tuple[str, ...]
     robots: tuple[str, ...]
     happened: dict[str, set[str]] = field(
-        default_factory=lambda: {w: set() for w in (*_EVENT_OF.values(), "finished")}
+        default_factory=lambda: {w: set() for w in (*EVENT_WORD.values(), "finished")}
     )
     operator: set[str] = field(default_factory=set)
     faults: list[Event] = field(default_factory=list)
     regions: tuple[str, ...] = ()  # a parallel state's regions, for ``finished``
 
     def record(self, event: Event, robots: tuple[str, ...]) -> None:
-        word = _EVENT_OF.get(event.kind)
+        word = EVENT_WORD.get(event.kind)
         if word is None:
             return
         self.happened[word].update(robots)

@@ -11,10 +11,12 @@ import pinocchio as pin
 from smart.events import EventKind
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
-from smart.trajectory import JointTrajectory, OffsetTrajectory, PoseTrajectory, Timing
+from smart.trajectory import JointTrajectory, OffsetTrajectory, PoseTrajectory, StopTrajectory, Timing
 from smart.waves import SQRT2
 
 PAUSE_RAMP_S = 0.3  # a pause (or resume) eases the path's speed over this long
+STOP_S = 0.25  # Timing.STOP brings a motion under way to rest over this long
+MOVING = (0.01, 0.02)  # m/s, rad/s: slower than this, a stop is a plain hold at the target
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,10 @@ class Path(Module):
     Give either ``trajectory`` (with ``start_s``, absolute timing) or a
     ``target`` and ``duration_s``: the path then starts where the port is
     when the module is inserted.  Space follows the target: an SE3 target is a
-    task-space path, a joint vector a joint-space path.
+    task-space path, a joint vector a joint-space path.  With ``Timing.STOP`` a
+    task-space path brings the motion under way at insertion to rest in STOP_S
+    instead (interrupted mid-motion, a hold does not stop dead); at rest, it holds
+    at the target.
     """
 
     KIND = "PATH"
@@ -41,7 +46,7 @@ class Path(Module):
         name: str,
         constants: PathConstants,
         *,
-        trajectory: PoseTrajectory | OffsetTrajectory | JointTrajectory | None = None,
+        trajectory: PoseTrajectory | OffsetTrajectory | JointTrajectory | StopTrajectory | None = None,
         start_s: float = 0.0,
         target: pin.SE3 | np.ndarray | None = None,
         duration_s: float | None = None,
@@ -76,6 +81,10 @@ class Path(Module):
         """Ease the motion to a stop (or back to speed) over PAUSE_RAMP_S, along the same path."""
         self.rate_target = 0.0 if paused else 1.0
 
+    def halt(self) -> None:
+        """Stop commanding motion at once, where the path is now (a robot it drives failed)."""
+        self.rate = self.rate_target = 0.0
+
     @property
     def done(self) -> bool:
         return "done" in self._active_flags
@@ -87,10 +96,14 @@ class Path(Module):
         st = states["out"]
         if self.target is not None:
             self.start_s = self.now_s
-            if self.out.spec.space is Space.TASK:
-                self.trajectory = PoseTrajectory(st.x, self.target, self.duration_s, self.timing)
+            if self.out.spec.space is Space.TASK and self.timing is Timing.STOP and _moving(st.v):
+                self.trajectory = StopTrajectory(st.x, np.array(st.v), STOP_S)
+            elif self.out.spec.space is Space.TASK:
+                timing = Timing.MIN_JERK if self.timing is Timing.STOP else self.timing
+                self.trajectory = PoseTrajectory(st.x, self.target, self.duration_s, timing)
             else:
-                self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s, self.timing)
+                timing = Timing.MIN_JERK if self.timing is Timing.STOP else self.timing
+                self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s, timing)
         x, v = self.trajectory.sample(self.now_s - self.start_s)
         self.out.fwd.value = Reference(x, v)
         self.out.emit_state(PortState(x, v, st.f))
@@ -116,3 +129,7 @@ class Path(Module):
             "trajectory finished",
             tau,
         )
+
+
+def _moving(v: np.ndarray) -> bool:
+    return bool(np.linalg.norm(v[:3]) > MOVING[0] or np.linalg.norm(v[3:]) > MOVING[1])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from math import degrees
 
@@ -9,6 +10,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import GraspError
+from smart.sim.ft_guard import FtGuard
 from smart.sim.objects import SimObject
 from smart.sim.quiet_pybullet import pb
 from smart.sim.sim_robot import SimRobot
@@ -30,7 +32,11 @@ class GripSpec:
 
 
 class Grasp:
-    """A robot's tool welded to an object at the tool's present pose (zero initial error)."""
+    """A robot's tool welded to an object at the tool's present pose (zero initial error).
+
+    Its wrist sensor is read once a tick (`sense`) through a plausibility guard;
+    ``sensor_fault`` is where a faulty reading is injected (true → reported).
+    """
 
     def __init__(
         self, robot: SimRobot, obj: SimObject, grasp: str, grip: GripSpec, client: int, t_s: float = 0.0
@@ -61,11 +67,31 @@ class Grasp:
             physicsClientId=client,
         )
         pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
+        self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
+        self._wrench = self._read()
+        self.guard = FtGuard(self._wrench)
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
             pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
 
     def wrench_on_object_W(self) -> np.ndarray:
-        """``[f; m]`` the gripper applies to the object at the tool point, world axes."""
+        """``[f; m]`` the gripper applies to the object at the tool point, world axes, as the
+        wrist sensor last read it (its last plausible reading)."""
+        return self._wrench
+
+    def sense(self) -> str:
+        """Read the wrist sensor after a physics step; a fault message if it is faulty."""
+        raw = self._read()
+        if self.sensor_fault is not None:
+            raw = self.sensor_fault(raw)
+        why = self.guard.check(raw)
+        self._wrench = self.guard.good
+        return why
+
+    def weaken(self, max_force_N: float) -> None:
+        """Lower the grip strength (a gripper losing pressure)."""
+        pb.changeConstraint(self.cid, maxForce=max_force_N, physicsClientId=self._client)
+
+    def _read(self) -> np.ndarray:
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
 
     def stretch(self) -> tuple[float, float]:

@@ -9,6 +9,7 @@ import pinocchio as pin
 
 from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointState
+from smart.sim.joint_watch import JointWatch
 from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 
@@ -19,9 +20,14 @@ class SimRobot:
     """Measures joints after each physics step and realises the last command with its servo.
 
     A command with a non-finite value is never applied: the robot holds where it
-    is and ``fault`` says why.  ``wrench_ff_W`` is the wrench (world axes, at
-    the tool point) the servo adds by feedforward: its share of a held
+    is and ``faults`` says why.  A frozen encoder or a stalled drive (`JointWatch`)
+    puts the brakes on: the robot stops and ignores commands from then on, since
+    its servo can no longer be trusted.  ``wrench_ff_W`` is the wrench (world
+    axes, at the tool point) the servo adds by feedforward: its share of a held
     payload's weight.
+
+    ``frozen`` and ``effort_scale`` are where faults are injected: joints whose
+    encoder keeps reporting one value, and what is left of each drive's torque.
     """
 
     def __init__(
@@ -52,7 +58,12 @@ class SimRobot:
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
         self.tau = np.zeros(n)
-        self.fault = ""
+        self.faults: list[str] = []  # since the world last collected them
+        self.braked = ""  # why the brakes are on ('' while servoing)
+        self.measuring = True  # False once an encoder is found faulty
+        self.frozen: dict[int, float] = {}
+        self.effort_scale = np.ones(n)
+        self.watch = JointWatch(name, list(model.joint_names))
         self._R_BW = X_W_B.rotation.T
         self._R6_BW = np.kron(np.eye(2), self._R_BW)
         model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
@@ -67,7 +78,7 @@ class SimRobot:
         ff = cmd.tau_ff
         finite = np.isfinite(cmd.qd).all() and np.isfinite(cmd.q_ref).all()
         if not finite or (ff is not None and not np.isfinite(ff).all()):
-            self.fault = f"{self.name}: non-finite command refused; holding"
+            self.faults.append(f"{self.name}: non-finite command refused; holding")
             self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
             return
         self._cmd = cmd
@@ -88,7 +99,12 @@ class SimRobot:
         states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
         q = np.array([s[0] for s in states])
         qd = np.array([s[1] for s in states])
+        for j, value in self.frozen.items():  # a dead encoder: no count, so no speed either
+            q[j], qd[j] = value, 0.0
         self._state = JointState(q, qd)
+        if not self.braked and (why := self.watch.encoders(q, self._cmd.qd)):
+            self.measuring = False
+            self.brake(why)
 
     def servo_torque(self, dt_s: float) -> np.ndarray:
         """The torque for this step, clipped at the joints' effort limits."""
@@ -102,7 +118,10 @@ class SimRobot:
         if self._ff_active:
             J = pin.computeFrameJacobian(m.model, m.data, q, m.tool_id, _LWA)
             tau += J.T @ (self._R6_BW @ self.wrench_ff_W)
-        self.tau = np.minimum(np.maximum(tau, -m.effort), m.effort)
+        cap = m.effort * self.effort_scale
+        self.tau = np.minimum(np.maximum(tau, -cap), cap)
+        if why := self.watch.drives(np.abs(tau) >= cap, self.tau, cmd.qd - qd):
+            self.brake(why)
         return self.tau
 
     @property
@@ -114,7 +133,22 @@ class SimRobot:
         self._wrench_ff_W = np.asarray(w, dtype=float)
         self._ff_active = bool(self._wrench_ff_W.any())
 
+    def brake(self, why: str) -> None:
+        """Engage the brakes (each holds up to the joint's rated torque) and stop servoing."""
+        self.braked = why
+        self.faults.append(f"{why}; brakes on")
+        pb.setJointMotorControlArray(
+            self.body,
+            self.joint_ids,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * len(self.joint_ids),
+            forces=self.model.effort.tolist(),
+            physicsClientId=self._client,
+        )
+
     def apply(self, dt_s: float) -> None:
+        if self.braked:
+            return
         pb.setJointMotorControlArray(
             self.body,
             self.joint_ids,

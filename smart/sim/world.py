@@ -239,9 +239,12 @@ class World:
         pb.stepSimulation(physicsClientId=self.client)
         for r in self.robots.values():
             r.read()
-            if r.fault:
-                self._event(EventKind.FAULT, r.name, r.fault)
-                r.fault = ""
+            for message in r.faults:
+                self._event(EventKind.FAULT, r.name, message)
+            r.faults.clear()
+        for name, g in self.grasps.items():
+            if why := g.sense():
+                self._event(EventKind.FAULT, name, f"{name}: {why}")
         self.tick += 1
         self.t_s = self.tick * self.dt_s
         while self._announce and self._announce[0][0] <= self.t_s + 1e-9:

@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 import tasklang
-from smart.errors import SmartError
+from smart.errors import FaultSpecError, SmartError
+from smart.faults import FaultSpec, parse_fault
 from smart.recording import viewer_unavailable
 from tasks.runner import RunOptions, format_summary, run
 
@@ -28,6 +29,13 @@ def _event(text: str) -> tuple[str, float]:
     if not name.isidentifier():
         raise argparse.ArgumentTypeError(f"'{name}' is not an event name")
     return name, when
+
+
+def _fault(text: str) -> FaultSpec:
+    try:
+        return parse_fault(text)
+    except FaultSpecError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def _progress(state: str, t_s: float, wall_s: float, note: str = "") -> None:
@@ -60,6 +68,7 @@ def cmd(args: argparse.Namespace) -> int:
         keyboard=args.keyboard,
         spacemouse=args.spacemouse,
         commands=sys.stdin if sys.stdin.isatty() else None,
+        faults=tuple(args.fault),
     )
     tty = sys.stderr.isatty()
     if options.commands is not None:
@@ -115,6 +124,18 @@ def add_parser(sub) -> None:
         "PgUp/PgDn move, u/o i/k j/l turn, p pause, r resume, c confirm, x abort",
     )
     p.add_argument("--spacemouse", action="store_true", help="drive teleoperated states from a 3D mouse")
+    p.add_argument(
+        "--fault",
+        type=_fault,
+        action="append",
+        default=[],
+        metavar="KIND:TARGET@T[+S][=V]",
+        help="inject a fault at simulated time T for S seconds (repeatable): slip:ROBOT (grip "
+        "weakens to V N), stall:ROBOT.JOINT (drive keeps V of its torque), ft-nan:ROBOT, "
+        "ft-spike:ROBOT (V N), encoder:ROBOT.JOINT (freezes), link-drop:ROBOT, "
+        "link-delay:ROBOT (V s), raise:MODULE, nan:MODULE (a robot names its ROBOT-KIN). "
+        "The summary says when each was detected",
+    )
     p.add_argument("--max-seconds", type=float, default=600.0, help="stop after this much simulated time")
     p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
     p.add_argument(

@@ -165,3 +165,22 @@ def test_check_accepts_every_example(capsys):
     for path in examples:
         assert main(["check", str(path)]) == 0, capsys.readouterr().err
         assert f"{path}: ok: task " in capsys.readouterr().out
+
+
+def test_faults_on_the_command_line_are_checked_before_anything_moves(tmp_path, capsys):
+    path = tmp_path / "job.task"
+    path.write_text(TASK)
+    r = subprocess.run(
+        [sys.executable, "-m", "tasks.cli", "run", str(path), "--fault", "wobble:puma_a@1"],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "argument --fault: fault 'wobble:puma_a@1': kind must be one of slip, stall" in r.stderr
+    assert main(["run", str(path), "--fault", "encoder:robbie.j2@0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "fault 'encoder:robbie.j2@0.1': unknown robot 'robbie'; valid choices: puma_a" in err
+    assert main(["run", str(path), "--fault", "stall:puma_a.j9@0.1"]) == 2
+    assert "unknown joint of puma_a in fault 'stall:puma_a.j9@0.1' 'j9'; valid choices: j1, j2" in (
+        capsys.readouterr().err
+    )

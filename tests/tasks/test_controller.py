@@ -165,7 +165,7 @@ def test_a_fault_a_region_handles_stays_in_that_region():
     assert [v.state for v in s.visits if v.state.startswith("a_")] == ["a_grab", "a_recover", "a_done"]
 
 
-def test_a_module_that_raises_stops_every_robot_and_fails_the_run(monkeypatch):
+def test_a_module_that_raises_is_a_fault_that_no_state_handles_and_the_robots_hold(monkeypatch):
     from smart.modules.robot_kin import RobotKin
 
     calls = {"n": 0}
@@ -182,12 +182,13 @@ def test_a_module_that_raises_stops_every_robot_and_fails_the_run(monkeypatch):
         initial state go { puma_a move to box.top above 0.2 m in 2 s  when done -> finished }
         final state finished { all hold }
     """)
-    assert s.outcome == "failure"
-    assert any(
-        "network fault: FloatingPointError: singular matrix in the test; every robot holds" in x
-        for x in s.log
+    assert s.outcome == "failure" and s.final_state == "_safe_hold"
+    line = (
+        "unhandled fault: ROBOT-KIN 'puma_a_kin' raised FloatingPointError: singular matrix in the "
+        "test; it no longer runs, its waves fade to zero; to a safe hold"
     )
-    assert s.sim_s == pytest.approx(0.3 + 0.5, abs=2e-3), "stopped at once, then held for the settle time"
+    assert any(line in x for x in s.log), s.log
+    assert s.sim_s == pytest.approx(0.301 + 0.5, abs=2e-3), "held at once, for the settle time"
 
 
 def test_the_same_file_gives_the_same_run():

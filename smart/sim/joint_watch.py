@@ -1,0 +1,65 @@
+"""A robot's joint watchdog: an encoder that stops counting, a drive that cannot keep up."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class WatchLimits:
+    """When a joint is faulty.
+
+    An encoder is frozen when its reading has not changed by a single bit for
+    ``frozen_ticks`` while the joint is asked to move faster than
+    ``moving_rad_s``; a drive stalls when its torque has been at its limit for
+    ``stall_ticks`` while its velocity error did not shrink (a drive braking a
+    heavy carriage hard is saturated too, but it gains on its command each tick).
+    """
+
+    frozen_ticks: int = 3
+    moving_rad_s: float = 1e-3
+    stall_ticks: int = 30
+
+
+class JointWatch:
+    """Counts, per joint, the ticks a fault condition has held; says when one is a fault."""
+
+    def __init__(self, robot: str, joints: list[str], limits: WatchLimits = WatchLimits()) -> None:
+        self.robot = robot
+        self.joints = joints
+        self.limits = limits
+        n = len(joints)
+        self._q_prev: np.ndarray | None = None
+        self._still = np.zeros(n, dtype=int)
+        self._saturated = np.zeros(n, dtype=int)
+        self._error = np.zeros(n)
+
+    def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
+        """A message if an encoder has frozen, else ''."""
+        if self._q_prev is not None:
+            stuck = (q == self._q_prev) & (np.abs(qd_cmd) > self.limits.moving_rad_s)
+            self._still = np.where(stuck, self._still + 1, 0)
+        self._q_prev = q.copy()
+        j = int(np.argmax(self._still))
+        if self._still[j] != self.limits.frozen_ticks:
+            return ""
+        return (
+            f"{self.robot}: encoder of joint {self.joints[j]} frozen at {q[j]:.4f} for "
+            f"{self.limits.frozen_ticks} ticks while asked to move at {qd_cmd[j]:.4f}/s"
+        )
+
+    def drives(self, saturated: np.ndarray, tau: np.ndarray, qd_error: np.ndarray) -> str:
+        """A message if a drive has been at its torque limit, losing ground, too long, else ''."""
+        error = np.abs(qd_error)
+        losing = saturated & (error >= self._error)
+        self._error = error
+        self._saturated = np.where(losing, self._saturated + 1, 0)
+        j = int(np.argmax(self._saturated))
+        if self._saturated[j] != self.limits.stall_ticks:
+            return ""
+        return (
+            f"{self.robot}: joint {self.joints[j]} stalled: its drive has been at its torque "
+            f"limit ({abs(tau[j]):.1f}) for {self.limits.stall_ticks} ticks"
+        )

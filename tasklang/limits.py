@@ -1,0 +1,245 @@
+"""Does the task ask a robot for more than it has?  Joint speeds, payloads, and the runway.
+
+Each check is a lower bound of what the run needs, so a task it rejects cannot
+run as written: a minimum-jerk move's joints peak at PEAK times their mean
+speed; a part's weight is shared as the payload feedforward shares it; gantries
+on one runway keep their clearance at every pose the task sends them to.
+Where a robot may come from several poses (several ways into a state), every
+one is tried, up to MAX_STARTS; a pose known only at run time is skipped.
+"""
+
+from __future__ import annotations
+
+from math import degrees
+
+import numpy as np
+import pinocchio as pin
+
+from smart.grasp_matrix import payload_shares
+from smart.robots import CATALOG, JointType
+from smart.sim.cell import CellSpec
+from tasklang import ast
+from tasklang import program as prog
+from tasklang.checker import Checker
+from tasklang.graph import _flow, _pos
+from tasklang.reach import Reach
+
+PEAK = 1.875  # peak / mean speed of a minimum-jerk profile
+MAX_STARTS = 6
+G = 9.81
+Poses = dict[str, tuple[pin.SE3, ...]]  # robot (or object) → where it may be on entering a state
+
+
+def check_limits(c: Checker, tree: ast.TaskFile, cell: CellSpec, objects, states, initial: str) -> None:
+    limits = _Limits(c, cell, objects, Reach(cell))
+    decls = {d.name: d for d in tree.states}
+    start = {r.name: (limits.start_tool(r.name),) for r in cell.robots}
+    start.update({name: (o.X_W,) for name, o in objects.items()})
+    where = _pose_flow(states, initial, start, objects)
+    held = _flow(states, initial, frozenset())
+    for name, state in states.items():
+        if name not in where:
+            continue
+        entry = where[name]
+        for b in state.behaviours:
+            pos = _pos(decls[name], b)
+            if isinstance(b, prog.Move):
+                limits.speed(b.robot, entry.get(b.robot, ()), _static(b.target, objects, entry), b, pos)
+            if isinstance(b, prog.Move | prog.Teleop):
+                limits.alone(b.robot, held.get(name, frozenset()), pos)
+            if isinstance(b, prog.Coordinated):
+                limits.shares(b, pos)
+                limits.carry(b, entry.get(b.obj, ()), pos)
+        limits.runways(state, entry, decls[name], objects)
+
+
+class _Limits:
+    def __init__(self, c: Checker, cell: CellSpec, objects, reach: Reach) -> None:
+        self.c, self.cell, self.objects, self.reach = c, cell, objects, reach
+
+    def spec(self, robot: str):
+        return CATALOG[self.cell.robot(robot).model]()
+
+    def start_joints(self, robot: str) -> np.ndarray:
+        place = self.cell.robot(robot)
+        return np.array(place.q0) if place.q0 is not None else self.spec(robot).home_q()
+
+    def start_tool(self, robot: str) -> pin.SE3:
+        model = self.reach.model(robot)
+        return self.cell.robot(robot).X_W_B * model.fk(self.start_joints(robot))
+
+    def joints(self, robot: str, X_W: pin.SE3, seed: np.ndarray) -> np.ndarray | None:
+        return self.reach.joints(robot, X_W, seed)
+
+    # -- speeds -------------------------------------------------------------------
+    def speed(self, robot: str, starts, X_to: pin.SE3 | None, b: prog.Move, pos: ast.Pos) -> None:
+        if X_to is not None:
+            self._joint_speeds(robot, starts, X_to, b.duration_s, f"move to '{b.target.label}'", pos)
+
+    def carry(self, b: prog.Coordinated, starts, pos: ast.Pos) -> None:
+        if b.X_W is None or b.teleop:
+            return
+        o = self.objects[b.obj]
+        for r, g in zip(b.robots, b.grips, strict=True):
+            if g:
+                tool_starts = tuple(X * o.grips[g] for X in starts)
+                what = f"carry {b.obj} to {b.label} (its grip {b.obj}.{g})"
+                self._joint_speeds(r, tool_starts, b.X_W * o.grips[g], b.duration_s, what, pos)
+
+    def _joint_speeds(self, robot: str, starts, X_to: pin.SE3, T: float, what: str, pos: ast.Pos) -> None:
+        spec = self.spec(robot)
+        worst: tuple[float, int] | None = None
+        for X_from in starts:
+            q_from = self.joints(robot, X_from, self.start_joints(robot))
+            q_to = self.joints(robot, X_to, q_from) if q_from is not None else None
+            if q_to is None:
+                continue
+            need = PEAK * np.abs(q_to - q_from) / T
+            ratio = need / np.array([j.velocity for j in spec.joints])
+            j = int(np.argmax(ratio))
+            if ratio[j] > 1.0 + 1e-9 and (worst is None or need[j] > worst[0]):
+                worst = (float(need[j]), j)
+        if worst is None:
+            return
+        need, j = worst
+        joint = spec.joints[j]
+        self.c.error(
+            pos,
+            f"{robot} cannot {what} in {T:g} s: joint {joint.name} would need {_speed(joint, need)} "
+            f"at its peak, beyond its limit of {_speed(joint, joint.velocity)}; "
+            f"give it at least {T * need / joint.velocity:.2f} s",
+        )
+
+    # -- payloads -------------------------------------------------------------------
+    def alone(self, robot: str, held, pos: ast.Pos) -> None:
+        mine = [h for h in held if h[0] == robot]
+        if not mine:
+            return
+        obj = mine[0][1]
+        if any(h[1] == obj and h[0] != robot for h in held):
+            return  # others hold it too: see the group's shares
+        mass, payload = self.objects[obj].mass_kg, self.spec(robot).payload_kg
+        if mass > payload:
+            self.c.error(
+                pos, f"{robot} cannot carry '{obj}' ({mass:g} kg) alone: its payload is {payload:g} kg"
+            )
+
+    def shares(self, b: prog.Coordinated, pos: ast.Pos) -> None:
+        o = self.objects[b.obj]
+        if not all(b.grips):
+            return
+        points = np.array([(o.X_W * o.grips[g]).translation for g in b.grips])
+        shares = payload_shares(points, o.X_W.translation, o.mass_kg)
+        for r, share in zip(b.robots, shares, strict=True):
+            kg, payload = float(share[2]) / G, self.spec(r).payload_kg
+            if kg > payload + 1e-6:
+                self.c.error(
+                    pos,
+                    f"{r}'s share of '{b.obj}' is {kg:.1f} kg of its {o.mass_kg:g} kg, "
+                    f"beyond its payload of {payload:g} kg",
+                )
+
+    # -- the runway -------------------------------------------------------------------
+    def runways(self, state: prog.State, entry: Poses, decl: ast.StateDecl, objects) -> None:
+        moves = {b.robot: b for b in state.behaviours if isinstance(b, prog.Move)}
+        for w in self.cell.runways:
+            places: dict[str, list[tuple[float, pin.SE3]]] = {}
+            for r in (w.a, w.b):
+                b = moves.get(r)
+                X_to = _static(b.target, objects, entry) if b is not None else None
+                poses = (X_to,) if X_to is not None else entry.get(r, ())
+                places[r] = [(self._rail(r, w.axis, X), X) for X in poses]
+            for x_a, _ in places[w.a]:
+                for x_b, _ in places[w.b]:
+                    if x_a is None or x_b is None or x_b - x_a >= w.clearance_m - 1e-6:
+                        continue
+                    mover = w.a if w.a in moves else w.b
+                    where = moves.get(mover)
+                    pos = _pos(decl, where) if where is not None else decl.pos
+                    self.c.error(
+                        pos,
+                        f"{w.a} at {x_a:.2f} m and {w.b} at {x_b:.2f} m along their runway are "
+                        f"{x_b - x_a:.2f} m apart: gantries on one runway stay {w.clearance_m:g} m "
+                        f"apart, {w.a} below {w.b}",
+                    )
+                    return
+
+    def _rail(self, robot: str, axis: int, X_W: pin.SE3) -> float | None:
+        q = self.joints(robot, X_W, self.start_joints(robot))
+        if q is None:
+            return None
+        X_B = self.cell.robot(robot).X_W_B
+        return float(X_B.rotation[:, axis] @ X_B.translation + q[axis])
+
+
+def _speed(joint, v: float) -> str:
+    return f"{degrees(v):.0f}°/s" if joint.type is JointType.REVOLUTE else f"{v:.2f} m/s"
+
+
+def _static(t: prog.ToolTarget, objects, entry: Poses) -> pin.SE3 | None:
+    """A move's target if it is known before the run: a pose, or a grasp point of a part
+    whose one place on entering the state is known."""
+    if t.X_W is not None:
+        return t.X_W
+    places = entry.get(t.obj, ())
+    if len(places) != 1:
+        return None
+    X = places[0] * objects[t.obj].grips[t.grip]
+    return pin.SE3(X.rotation, X.translation + [0.0, 0.0, t.above_m])
+
+
+def _pose_flow(states, initial: str, start: Poses, objects) -> dict[str, Poses]:
+    """Where each robot's tool (and each object) may be on entering each state: the union over
+    every way in, as far as it is known before the run."""
+    entry: dict[str, Poses] = {initial: start}
+    todo = [initial]
+    while todo:
+        name = todo.pop()
+        out = _exit(states[name], entry[name], objects)
+        for t in states[name].transitions:
+            if t.target not in states:
+                continue
+            new = out if t.target not in entry else _union(entry[t.target], out)
+            if entry.get(t.target) != new:
+                entry[t.target] = new
+                todo.append(t.target)
+    return entry
+
+
+def _exit(state: prog.State, entry: Poses, objects) -> Poses:
+    out = dict(entry)
+    for b in state.behaviours:
+        if isinstance(b, prog.Move):
+            X = _static(b.target, objects, entry)
+            if X is None:
+                out.pop(b.robot, None)
+            else:
+                out[b.robot] = (X,)
+        elif isinstance(b, prog.Teleop):
+            out.pop(b.robot, None)
+        elif isinstance(b, prog.Coordinated):
+            o = objects[b.obj]
+            if b.teleop:
+                out.pop(b.obj, None)
+                for r in b.robots:
+                    out.pop(r, None)
+            elif b.X_W is not None:
+                out[b.obj] = (b.X_W,)
+                for r, g in zip(b.robots, b.grips, strict=True):
+                    out[r] = (b.X_W * o.grips[g],) if g else ()
+    for region in state.regions:
+        for r in region.robots:
+            out.pop(r, None)
+    return {k: v for k, v in out.items() if v}
+
+
+def _union(a: Poses, b: Poses) -> Poses:
+    out: Poses = {}
+    for k in a.keys() & b.keys():
+        merged = list(a[k])
+        for X in b[k]:
+            if not any(X.isApprox(Y, 1e-9) for Y in merged):
+                merged.append(X)
+        if len(merged) <= MAX_STARTS:
+            out[k] = tuple(merged)
+    return out

@@ -1,0 +1,102 @@
+"""A simulated robot's own faults: a frozen encoder, a stalled drive, a faulty wrist sensor."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from smart.chains import Arm, autonomous
+from smart.events import EventKind
+from smart.network import Network
+from smart.sim import World, sandia
+from smart.sim.ft_guard import FtGuard, FtLimits
+from smart.sim.joint_watch import WatchLimits
+from smart.sim.quiet_pybullet import pb
+
+
+def _moving(w: World, robot: str = "puma_a"):
+    r = w.robot(robot)
+    X0 = r.tool_pose_W()
+    net = Network(dt_s=w.dt_s)
+    with net.edit() as e:
+        target = pin.SE3(X0.rotation, X0.translation + [0.0, 0.3, 0.0])
+        autonomous(Arm(r, r.X_W_B), target_W=target, duration_s=1.5).add_to(e)
+    return r, net
+
+
+def _tick(w, net, n=1):
+    events = []
+    for _ in range(n):
+        events += net.step()
+        w.step()
+        events += w.drain_events()
+    return [e for e in events if e.kind is EventKind.FAULT]
+
+
+def _until_fault(w, net, limit: int):
+    """Ticks until the first fault (that tick counted), and the faults raised in it."""
+    for k in range(1, limit + 1):
+        if faults := _tick(w, net):
+            return k, faults
+    return None, []
+
+
+def _true_q(w, r):
+    return np.array([s[0] for s in pb.getJointStates(r.body, r.joint_ids, physicsClientId=w.client)])
+
+
+def test_a_frozen_encoder_is_found_within_its_tick_limit_and_the_brakes_hold_the_arm():
+    with World(sandia().with_robots(["puma_a"])) as w:
+        r, net = _moving(w)
+        assert not _tick(w, net, 500)
+        r.frozen[1] = float(r.measure().q[1])
+        k, faults = _until_fault(w, net, 20)
+        assert k == WatchLimits().frozen_ticks
+        assert "puma_a: encoder of joint j2 frozen at" in faults[0].message
+        assert faults[0].message.endswith("; brakes on")
+        assert r.braked and not r.measuring
+        q_braked = _true_q(w, r)
+        _tick(w, net, 1000)  # a second more of commands: ignored, the brakes hold
+        assert np.abs(_true_q(w, r) - q_braked).max() < 2e-3
+
+
+def test_a_stalled_drive_is_found_after_its_tick_limit_and_the_brakes_stop_the_sag():
+    with World(sandia().with_robots(["puma_a"])) as w:
+        r, net = _moving(w)
+        _tick(w, net, 500)
+        r.effort_scale[1] = 0.1  # the shoulder keeps 10 % of its torque: gravity wins
+        k, faults = _until_fault(w, net, 60)
+        assert k == WatchLimits().stall_ticks
+        assert "puma_a: joint j2 stalled: its drive has been at its torque limit" in faults[0].message
+        assert np.abs(r.tau[1]) == pytest.approx(0.1 * r.model.effort[1])
+        q_braked = _true_q(w, r)
+        _tick(w, net, 500)
+        assert np.abs(_true_q(w, r) - q_braked).max() < 2e-3
+
+
+def test_no_joint_fault_in_a_normal_move():
+    with World(sandia().with_robots(["puma_a"])) as w:
+        r, net = _moving(w)
+        assert not _tick(w, net, 2500)
+        assert not r.braked
+
+
+def test_a_wrist_sensor_reading_nan_is_a_fault_at_once_and_never_used():
+    guard = FtGuard(np.array([0, 0, 50.0, 0, 0, 0]))
+    assert guard.check(np.array([0, 0, 52.0, 0, 0, 1.0])) == ""
+    why = guard.check(np.full(6, np.nan))
+    assert why.startswith("wrist force/torque reading is not finite (1 implausible in a row)")
+    np.testing.assert_array_equal(guard.good, [0, 0, 52.0, 0, 0, 1.0])
+    assert guard.check(np.full(6, np.inf)) == "", "raised once per episode"
+    assert guard.check(np.array([0, 0, 53.0, 0, 0, 0])) == "" and not guard.faulty
+
+
+def test_a_force_spike_is_held_out_and_a_fault_only_when_it_persists():
+    limits = FtLimits()
+    guard = FtGuard(np.zeros(6), limits)
+    spike = np.array([2000.0, 0, 0, 0, 0, 0])
+    assert guard.check(spike) == "" and not guard.good.any(), "one spike: held out, no fault"
+    assert guard.check(np.array([1.0, 0, 0, 0, 0, 0])) == ""
+    whys = [guard.check(spike) for _ in range(limits.persist_ticks)]
+    assert whys[:-1] == [""] * (limits.persist_ticks - 1)
+    assert whys[-1].startswith("wrist force/torque reading jumped 1999 N in one tick (3 implausible")
+    assert guard.good[0] == 1.0

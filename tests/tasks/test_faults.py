@@ -1,0 +1,114 @@
+"""Faults injected into a coordinated carry: each is detected within its stated number of
+ticks, raised as an event the task handles, the robots are held, and no NaN reaches pybullet."""
+
+import numpy as np
+import pytest
+
+import tasklang
+from smart.faults import parse_fault
+from smart.sim.quiet_pybullet import pb
+from tasks.runner import RunOptions, format_summary, run
+
+CARRY = """\
+task carry "two PUMAs carry a beam; faults go to 'stopped', a slip to 'dropped'"
+use cell sandia
+object beam {
+    box 1.2 x 0.1 x 0.1 m  mass 20 kg  at (1.3, 0.19, 0.85)
+    grip left at (-0.45, 0, 0.05) facing down
+    grip right at (0.45, 0, 0.05) facing down
+}
+pose raised = (1.3, 0.45, 1.15) yaw 20 deg
+initial state reach {
+    puma_a move to beam.left in 1.5 s
+    puma_b move to beam.right in 1.5 s
+    when all done -> close
+}
+state close {
+    puma_a grip beam.left
+    puma_b grip beam.right
+    when all grasped -> lift
+}
+state lift {
+    coordinate puma_a, puma_b holding beam
+    carry beam to raised in 3 s
+    when done -> finished
+    when slip -> dropped
+    when fault -> stopped
+}
+final success state finished { all hold }
+final failure state stopped { all hold }
+final failure state dropped { all hold }
+"""
+AT = 2.5  # s: the carry is under way (it starts near 1.7 s)
+
+# fault → (final state, the most ticks it may take to be detected, the most squeeze of the run, N);
+# measured (``python -m pytest tests/tasks/test_faults.py``, see the summary): 37 ticks / 25 N,
+# 31 / 260, 1 / 13, 3 / 13, 3 / 165, 11 / 59, 11 / 62, 1 / 13, 1 / 49; the carry alone: 10 N
+CASES = {
+    f"slip:puma_a@{AT}": ("dropped", 50, 40.0),  # the grip gives; the part must fall 3 mm
+    f"stall:puma_a.j2@{AT}": ("stopped", 31, 400.0),  # 30 ticks at the torque limit, losing ground
+    f"ft-nan:puma_a@{AT}": ("stopped", 1, 30.0),
+    f"ft-spike:puma_a@{AT}": ("stopped", 3, 30.0),  # 3 implausible readings in a row
+    f"encoder:puma_a.j2@{AT}": ("stopped", 3, 250.0),  # 3 ticks unchanged while asked to move
+    f"link-drop:puma_a@{AT}": ("stopped", 11, 100.0),  # no new wave for more than 10 ticks
+    f"link-delay:puma_a@{AT}+1=0.2": ("stopped", 11, 100.0),
+    f"raise:KBI@{AT}": ("stopped", 1, 30.0),
+    f"nan:puma_a@{AT}": ("stopped", 1, 80.0),
+}
+
+
+@pytest.fixture
+def torques(monkeypatch):
+    """Every torque sent to pybullet, checked as it goes (a spy: the real call is made)."""
+    sent = {"n": 0, "bad": 0}
+    real = pb.setJointMotorControlArray
+
+    def spy(*args, **kw):
+        forces = kw.get("forces", ())
+        sent["n"] += 1
+        sent["bad"] += not np.isfinite(np.asarray(forces, dtype=float)).all()
+        return real(*args, **kw)
+
+    monkeypatch.setattr(pb, "setJointMotorControlArray", spy)
+    return sent
+
+
+def _run(*faults: str):
+    program = tasklang.check(tasklang.parse(CARRY, "carry.task"))
+    return run(program, RunOptions(faults=tuple(parse_fault(f) for f in faults), max_seconds=10.0))
+
+
+def test_the_carry_succeeds_without_faults():
+    s = _run()
+    assert s.outcome == "success" and s.faults == []
+    assert s.peak_internal_N["beam"] < 15.0
+    assert not [line for line in s.log if "fault" in line]
+
+
+@pytest.mark.parametrize("fault", sorted(CASES))
+def test_a_fault_is_detected_handled_and_the_robots_held(fault, torques):
+    state, ticks, squeeze_N = CASES[fault]
+    s = _run(fault)
+    (report,) = s.faults
+    assert report.injected_s == pytest.approx(AT)
+    assert report.detected_ticks is not None and report.detected_ticks <= ticks, report
+    assert s.final_state == state and s.outcome == "failure"
+    assert [v.state for v in s.visits][-2:] == ["lift", state]
+    assert s.visits[-2].left_s <= report.detected_s + 2e-3, "handled within a tick or two"
+    assert torques["n"] > 1000 and torques["bad"] == 0, "no NaN or Inf ever reaches pybullet"
+    assert s.peak_internal_N["beam"] <= squeeze_N
+    text = "\n".join(s.log)
+    assert f"fault injected: {parse_fault(fault)}" in text
+    assert f"fault {parse_fault(fault)} detected in {report.detected_ticks} tick" in text
+    summary = format_summary(s)
+    assert (
+        f"fault {parse_fault(fault)} injected at {AT:.3f} s: detected at {report.detected_s:.3f} s" in summary
+    )
+    assert s.as_dict()["faults"][0]["detected_ticks"] == report.detected_ticks
+
+
+def test_a_short_link_delay_is_no_fault_the_waves_keep_it_stable():
+    s = _run(f"link-delay:puma_a@{AT}+1=0.005")
+    assert s.outcome == "success"
+    assert s.faults[0].detected_s is None
+    assert s.peak_internal_N["beam"] < 80.0
