@@ -133,7 +133,7 @@ class FaultyLine:
                     self.reader.module.name,
                     tick * self.dt_s,
                     f"link {self.writer.path} -> {self.reader.path}: no new wave for {age} ticks "
-                    f"(limit {imp.stale_ticks}); what is missing reads as a zero wave",
+                    f"(limit {imp.stale_ticks}); the last wave bridged the gap, fading to zero",
                     float(age),
                 )
             )

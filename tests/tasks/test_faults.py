@@ -3,6 +3,7 @@ ticks, raised as an event the task handles, the robots are held, and no NaN reac
 
 import numpy as np
 import pytest
+from rrd import column, read_rrd
 
 import tasklang
 from smart.faults import parse_fault
@@ -19,8 +20,8 @@ object beam {
 }
 pose raised = (1.3, 0.45, 1.15) yaw 20 deg
 initial state reach {
-    puma_a move to beam.left in 1.5 s
-    puma_b move to beam.right in 1.5 s
+    puma_a move to beam.left in 2 s
+    puma_b move to beam.right in 2 s
     when all done -> close
 }
 state close {
@@ -39,11 +40,11 @@ final success state finished { all hold }
 final failure state stopped { all hold }
 final failure state dropped { all hold }
 """
-AT = 2.5  # s: the carry is under way (it starts near 1.7 s)
+AT = 3.0  # s: the carry is under way (it starts near 2.2 s)
 
 # fault → (final state, the most ticks it may take to be detected, the most squeeze of the run, N);
 # measured (``python -m pytest tests/tasks/test_faults.py``, see the summary): 37 ticks / 25 N,
-# 31 / 260, 1 / 13, 3 / 13, 3 / 165, 11 / 59, 11 / 62, 1 / 13, 1 / 49; the carry alone: 10 N
+# 30 / 290, 1 / 12, 3 / 11, 3 / 156, 11 / 70, 11 / 73, 1 / 13, 1 / 67; the carry alone: 4 N
 CASES = {
     f"slip:puma_a@{AT}": ("dropped", 50, 40.0),  # the grip gives; the part must fall 3 mm
     f"stall:puma_a.j2@{AT}": ("stopped", 31, 400.0),  # 30 ticks at the torque limit, losing ground
@@ -73,9 +74,10 @@ def torques(monkeypatch):
     return sent
 
 
-def _run(*faults: str):
+def _run(*faults: str, rerun: str | None = None):
     program = tasklang.check(tasklang.parse(CARRY, "carry.task"))
-    return run(program, RunOptions(faults=tuple(parse_fault(f) for f in faults), max_seconds=10.0))
+    options = RunOptions(faults=tuple(parse_fault(f) for f in faults), max_seconds=10.0, rerun=rerun)
+    return run(program, options)
 
 
 def test_the_carry_succeeds_without_faults():
@@ -112,3 +114,18 @@ def test_a_short_link_delay_is_no_fault_the_waves_keep_it_stable():
     assert s.outcome == "success"
     assert s.faults[0].detected_s is None
     assert s.peak_internal_N["beam"] < 80.0
+
+
+def test_the_recording_says_what_fault_was_injected_and_when_it_was_found(tmp_path):
+    path = tmp_path / "fault.rrd"
+    s = _run(f"link-drop:puma_a@{AT}", rerun=str(path))
+    events = read_rrd(path)["/events"]
+    texts = [x[0] for x in column(events, "TextLog:text")]
+    levels = [x[0] for x in column(events, "TextLog:level")]
+    lines = list(zip(column(events, "tick"), texts, levels, strict=True))
+    injected = next(x for x in lines if "fault injected: link-drop:puma_a@3+0.2" in x[1])
+    found = next(x for x in lines if "fault link-drop:puma_a@3+0.2 detected in 11 ticks" in x[1])
+    assert injected[0] == round(AT / 1e-3) + 1 and injected[2] == "WARN", "logged at the end of its tick"
+    assert found[0] == round(s.faults[0].detected_s / 1e-3) + 1 and found[2] == "WARN"
+    states = read_rrd(path)["/task/state"]
+    assert column(states, "StateChange:state")[-1] == ["stopped"]
