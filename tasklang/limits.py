@@ -143,7 +143,9 @@ class _Limits:
     def runways(self, state: prog.State, entry: Poses, decl: ast.StateDecl, objects) -> None:
         moves = {b.robot: b for b in state.behaviours if isinstance(b, prog.Move)}
         for w in self.cell.runways:
-            places: dict[str, list[tuple[float, pin.SE3]]] = {}
+            if w.a not in moves and w.b not in moves:
+                continue  # where they were on entry was checked where they went there
+            places: dict[str, list[tuple[float | None, pin.SE3]]] = {}
             for r in (w.a, w.b):
                 b = moves.get(r)
                 X_to = _static(b.target, objects, entry) if b is not None else None

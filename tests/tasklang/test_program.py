@@ -58,7 +58,11 @@ def test_relative_poses_follow_their_object_and_rise_above_it():
 
 def test_a_world_pose_faces_down_by_default_and_up_when_asked():
     down = _load(mutate("puma_a move to beam.left", "puma_a move to (1.0, 0.2, 1.1)"))
-    up = _load(mutate("puma_a move to beam.left", "puma_a move to (0.5, 0.19, 1.8) facing up yaw 90 deg"))
+    up = _load(
+        mutate(
+            "puma_a move to beam.left in 2 s", "puma_a move to (0.5, 0.19, 1.8) facing up yaw 90 deg in 4 s"
+        )
+    )
     R_down = down.states["reach"].behaviours[0].target.X_W.rotation
     R_up = up.states["reach"].behaviours[0].target.X_W.rotation
     np.testing.assert_allclose(R_down @ [0, 0, 1], [0, 0, -1], atol=1e-12)
