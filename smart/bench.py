@@ -1,4 +1,4 @@
-"""`smart bench`: the network tick on ideal robots, and the simulated triple lift split by part."""
+"""The network tick on ideal robots, for `smart bench` (`tasks.bench` builds the whole table)."""
 
 from __future__ import annotations
 
@@ -58,65 +58,4 @@ def time_ticks(n_robots: int, ticks: int = 2000, warmup: int = 200) -> BenchResu
         float(np.percentile(us, 10)),
         float(np.percentile(us, 90)),
         ticks,
-    )
-
-
-def format_table(results: list[BenchResult]) -> str:
-    rows = [f"{'network tick (ideal robots)':34s} {'median µs':>10s} {'p10':>8s} {'p90':>8s}"]
-    for r in results:
-        rows.append(f"{r.name:34s} {r.median_us:10.1f} {r.p10_us:8.1f} {r.p90_us:8.1f}")
-    return "\n".join(rows)
-
-
-@dataclass(frozen=True)
-class LiftTiming:
-    """Median wall time per simulated tick of a lift, by part, and the real-time factor."""
-
-    robots: tuple[str, ...]
-    network_us: float
-    physics_us: float
-    rest_us: float
-    total_us: float
-    real_time_factor: float
-    ticks: int
-
-
-def time_lift(robots: tuple[str, ...] = ("puma_a", "puma_b", "par_a"), seconds: float = 3.5) -> LiftTiming:
-    """The whole lift in the pybullet cell: network step, physics step (servos included), the rest."""
-    from smart.sim.lift import Lift, LiftPlan
-
-    grasps = ("left", "right", "middle")[: len(robots)]
-    with Lift(LiftPlan(robots, grasps)) as lift:
-        lift.build()
-        ticks = round(seconds / lift.world.dt_s)
-        t = np.empty((ticks, 3))
-        clock = time.perf_counter_ns
-        net, world = lift.network, lift.world
-        start = clock()
-        for i in range(ticks):
-            t0 = clock()
-            net.step()
-            t1 = clock()
-            world.step()
-            t2 = clock()
-            t[i] = t0, t1, t2
-        wall_s = (clock() - start) * 1e-9
-    ends = np.append(t[1:, 0], t[-1, 2])
-    us = np.column_stack([t[:, 1] - t[:, 0], t[:, 2] - t[:, 1], ends - t[:, 2]]) / 1e3
-    med = np.median(us, axis=0)
-    total = float(np.median(us.sum(axis=1)))
-    return LiftTiming(robots, *map(float, med), total, ticks * 1e-3 / wall_s, ticks)
-
-
-def format_lift(r: LiftTiming) -> str:
-    name = " + ".join(r.robots)
-    return "\n".join(
-        [
-            f"{'lift in the pybullet cell (' + name + ')':58s} {'median µs':>10s}",
-            f"  {'network':56s} {r.network_us:10.1f}",
-            f"  {'physics (servos, grasps, pybullet step)':56s} {r.physics_us:10.1f}",
-            f"  {'rest of the loop':56s} {r.rest_us:10.1f}",
-            f"  {'one simulated tick (1 ms)':56s} {r.total_us:10.1f}",
-            f"  real-time factor over {r.ticks} ticks: {r.real_time_factor:.2f}× (goal ≥ 3×)",
-        ]
     )

@@ -46,6 +46,8 @@ class RobotModel:
         self.qd_max = self.model.velocityLimit.copy()
         self.effort = self.model.effortLimit.copy()
         self.joint_names = list(self.model.names[1:])
+        self._fk_key = b""
+        self._fk: tuple[pin.SE3, np.ndarray] = (pin.SE3.Identity(), np.zeros((6, self.dof)))
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> RobotModel:
@@ -57,10 +59,16 @@ class RobotModel:
         return pin.SE3(self.data.oMf[self.tool_id])
 
     def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
-        """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass."""
-        J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
-        pin.updateFramePlacement(self.model, self.data, self.tool_id)
-        return pin.SE3(self.data.oMf[self.tool_id]), J
+        """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass.
+
+        The last result is kept: ROBOT-KIN, ROBOT-JOINTS and the servo all ask at the same
+        joints every tick.  Treat both as read-only."""
+        key = q.tobytes()
+        if key != self._fk_key:
+            J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
+            pin.updateFramePlacement(self.model, self.data, self.tool_id)
+            self._fk_key, self._fk = key, (pin.SE3(self.data.oMf[self.tool_id]), J)
+        return self._fk
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         return self.fk_jacobian(q)[1]

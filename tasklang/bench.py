@@ -41,7 +41,12 @@ class ParseTiming:
     states: int
     lines: int
     median_ms: float
-    spread_ms: float  # max − min over the repeats
+    min_ms: float
+    max_ms: float
+
+    @property
+    def spread_ms(self) -> float:
+        return self.max_ms - self.min_ms
 
 
 def time_parse(n_states: int = 1000, busy: bool = False, repeats: int = 5) -> ParseTiming:
@@ -53,7 +58,7 @@ def time_parse(n_states: int = 1000, busy: bool = False, repeats: int = 5) -> Pa
         check(parse(src, "generated.task"))
         times.append((time.perf_counter() - t0) * 1e3)
     kind = "move, 3 transitions" if busy else "hold, 1 timeout"
-    return ParseTiming(kind, n_states, src.count("\n"), statistics.median(times), max(times) - min(times))
+    return ParseTiming(kind, n_states, src.count("\n"), statistics.median(times), min(times), max(times))
 
 
 def format_parse(results: list[ParseTiming]) -> str:

@@ -6,9 +6,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from smart.commands import bench, cell, demo, modules
+from smart.commands import cell, demo, modules
 from smart.errors import SmartError
-from tasks.commands import check, graph
+from tasks.commands import bench, check, graph
 from tasks.commands import run as run_cmd
 
 

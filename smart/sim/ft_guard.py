@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import isfinite, sqrt
 
 import numpy as np
 
@@ -29,9 +30,11 @@ class FtGuard:
 
     def check(self, raw: np.ndarray) -> str:
         """Take one reading; return a fault message the tick a fault is found, else ''."""
-        if not np.isfinite(raw).all():
+        d = raw[:3] - self.good[:3]
+        jump2 = float(d @ d) + 0.0 * float(raw[3:] @ raw[3:])  # NaN or Inf anywhere shows here
+        if not isfinite(jump2):
             return self._implausible("is not finite", 1)
-        jump = float(np.linalg.norm(raw[:3] - self.good[:3]))
+        jump = sqrt(jump2)
         if jump > self.limits.jump_N:
             return self._implausible(f"jumped {jump:.0f} N in one tick", self.limits.persist_ticks)
         self.good = raw

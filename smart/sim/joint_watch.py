@@ -34,14 +34,21 @@ class JointWatch:
         self._q_prev: np.ndarray | None = None
         self._still = np.zeros(n, dtype=int)
         self._saturated = np.zeros(n, dtype=int)
-        self._error = np.zeros(n)
+        self._error: np.ndarray | None = None  # last tick's velocity errors, while saturated
+        self._counting = False  # some count is above zero
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
-        """A message if an encoder has frozen, else ''."""
-        if self._q_prev is not None:
-            stuck = (q == self._q_prev) & (np.abs(qd_cmd) > self.limits.moving_rad_s)
-            self._still = np.where(stuck, self._still + 1, 0)
-        self._q_prev = q.copy()
+        """A message if an encoder has frozen, else ''.  ``q`` must be a fresh array (kept)."""
+        prev, self._q_prev = self._q_prev, q
+        if prev is None:
+            return ""
+        same = q == prev
+        if not same.any():  # the usual case, kept cheap: every reading changed
+            if self._still.any():
+                self._still[:] = 0
+            return ""
+        stuck = same & (np.abs(qd_cmd) > self.limits.moving_rad_s)
+        self._still = np.where(stuck, self._still + 1, 0)
         j = int(np.argmax(self._still))
         if self._still[j] != self.limits.frozen_ticks:
             return ""
@@ -52,10 +59,17 @@ class JointWatch:
 
     def drives(self, saturated: np.ndarray, tau: np.ndarray, qd_error: np.ndarray) -> str:
         """A message if a drive has been at its torque limit, losing ground, too long, else ''."""
+        if not saturated.any():  # the usual case, kept cheap
+            if self._counting:
+                self._saturated[:] = 0
+                self._counting = False
+            self._error = None
+            return ""
         error = np.abs(qd_error)
-        losing = saturated & (error >= self._error)
+        losing = saturated & (error >= self._error) if self._error is not None else saturated
         self._error = error
         self._saturated = np.where(losing, self._saturated + 1, 0)
+        self._counting = True
         j = int(np.argmax(self._saturated))
         if self._saturated[j] != self.limits.stall_ticks:
             return ""

@@ -13,8 +13,6 @@ from smart.sim.joint_watch import JointWatch
 from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
 
 class SimRobot:
     """Measures joints after each physics step and realises the last command with its servo.
@@ -116,8 +114,7 @@ class SimRobot:
         if cmd.tau_ff is not None:
             tau += cmd.tau_ff
         if self._ff_active:
-            J = pin.computeFrameJacobian(m.model, m.data, q, m.tool_id, _LWA)
-            tau += J.T @ (self._R6_BW @ self.wrench_ff_W)
+            tau += m.jacobian(q).T @ (self._R6_BW @ self.wrench_ff_W)
         cap = m.effort * self.effort_scale
         self.tau = np.minimum(np.maximum(tau, -cap), cap)
         if why := self.watch.drives(np.abs(tau) >= cap, self.tau, cmd.qd - qd):

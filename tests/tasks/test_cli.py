@@ -78,12 +78,25 @@ def test_cell_export_writes_urdfs_that_check_urdf_accepts(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_bench_prints_the_network_and_the_lift_tables(capsys):
-    assert main(["bench", "--ticks", "200", "--lift-seconds", "0.5", "--states", "50"]) == 0
-    out = capsys.readouterr().out
-    assert "parse + check of a generated task" in out and "move, 3 transitions" in out
-    assert "3 robots, 2 DUAL-KIN" in out and "median µs" in out
-    assert "lift in the pybullet cell (puma_a + puma_b + par_a)" in out and "real-time factor" in out
+def test_bench_prints_one_table_of_medians_with_their_spread(capsys):
+    argv = ["bench", "--ticks", "200", "--repeats", "1", "--states", "50", "--carry-seconds", "0.3"]
+    assert main([*argv, "--run-seconds", "0.3", "--no-demo"]) == 0
+    lines = capsys.readouterr().out.splitlines()[2:]
+    rows = {line[:52].strip(): line[52:].split() for line in lines}
+    for name in (
+        "network tick, 3 robots, 2 DUAL-KIN",
+        "controller step, nothing fires",
+        "physics step (servos, grasps, pybullet)",
+        "plain pybullet + Pinocchio loop, one tick",
+        "full tick, triple lift, recorded",
+        "real-time factor, triple lift, recorded",
+        "parse + check, 50 states (move, 3 transitions)",
+    ):
+        assert name in rows, sorted(rows)
+        assert float(rows[name][0]) > 0
+    tick = rows["network tick, 3 robots, 2 DUAL-KIN"]
+    assert tick[1] == "µs" and rows["framework / plain loop"][1] == "×"
+    assert float(tick[2]) <= float(tick[0]) <= float(tick[4]), "the median lies within its spread"
 
 
 TASK = """

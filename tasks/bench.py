@@ -1,0 +1,184 @@
+"""`smart bench`: one table of the figures a user can quote, each a median with its spread.
+
+Per-tick figures are medians over the ticks timed, their spread p10–p90; whole runs
+are medians over ``repeats`` runs, their spread min–max.  All are measured in one
+invocation, side by side, on this machine.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import tasklang
+from smart.bench import time_ticks
+from smart.network import Network
+from smart.sim.lift import Lift, LiftPlan
+from smart.sim.plain_loop import PlainLoop
+from tasklang.bench import time_parse
+from tasks.controller import TaskController
+from tasks.runner import RunOptions, build_world, run
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+TRIPLE = ("puma_a", "puma_b", "par_a"), ("left", "right", "middle")
+IDLE_TASK = """use cell sandia
+initial state wait { puma_a hold  puma_b hold  after 1000 s -> done }
+final state done { all hold }
+"""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One line of the table."""
+
+    name: str
+    unit: str
+    median: float
+    low: float
+    high: float
+    note: str = ""
+
+
+def _per_tick(name: str, samples_us: np.ndarray, note: str = "") -> Figure:
+    return Figure(
+        name,
+        "µs",
+        float(np.median(samples_us)),
+        float(np.percentile(samples_us, 10)),
+        float(np.percentile(samples_us, 90)),
+        note,
+    )
+
+
+def _over_runs(name: str, unit: str, values: list[float], note: str = "") -> Figure:
+    return Figure(name, unit, statistics.median(values), min(values), max(values), note)
+
+
+def network_ticks(ticks: int) -> list[Figure]:
+    out = []
+    for n in (1, 2, 3):
+        r = time_ticks(n, ticks)
+        out.append(Figure(f"network tick, {r.name}", "µs", r.median_us, r.p10_us, r.p90_us, "ideal robots"))
+    return out
+
+
+def controller_step(ticks: int) -> Figure:
+    """`TaskController.observe` + `step` when nothing fires: what the task layer adds to a tick."""
+    program = tasklang.check(tasklang.parse(IDLE_TASK, "idle.task"))
+    world = build_world(program)
+    try:
+        ctl = TaskController(program, world, Network(dt_s=world.dt_s))
+        samples = np.empty(ticks)
+        clock = time.perf_counter_ns
+        for i in range(ticks):
+            t0 = clock()
+            ctl.observe([])
+            ctl.step()
+            samples[i] = clock() - t0
+    finally:
+        world.close()
+    return _per_tick("controller step, nothing fires", samples / 1e3)
+
+
+def lift_ticks(seconds: float) -> list[Figure]:
+    """The triple lift's carry in the cell: physics step, the framework's whole tick, and the same
+    motion in a plain hand-written pybullet + Pinocchio loop."""
+    ticks = round(seconds / 1e-3)
+    clock = time.perf_counter_ns
+    with Lift(LiftPlan(*TRIPLE)) as lift:
+        lift.build()
+        net, world = lift.network, lift.world
+        phys, whole = np.empty(ticks), np.empty(ticks)
+        for i in range(ticks):
+            t0 = clock()
+            net.step()
+            t1 = clock()
+            world.step()
+            t2 = clock()
+            phys[i], whole[i] = t2 - t1, t2 - t0
+    with Lift(LiftPlan(*TRIPLE)) as lift:
+        loop = PlainLoop(lift)
+        plain = np.empty(ticks)
+        for i in range(ticks):
+            t0 = clock()
+            loop.tick()
+            plain[i] = clock() - t0
+        off_mm = loop.tracking_mm()
+    ratio = float(np.median(whole) / np.median(plain))
+    return [
+        _per_tick("physics step (servos, grasps, pybullet)", phys / 1e3, "triple lift"),
+        _per_tick("network + physics, one tick", whole / 1e3, "triple lift carry"),
+        _per_tick("plain pybullet + Pinocchio loop, one tick", plain / 1e3, f"same carry ({off_mm:.1f} mm)"),
+        Figure("framework / plain loop", "×", ratio, ratio, ratio, "goal ≤ 1.5"),
+    ]
+
+
+def task_runs(task: str, repeats: int, max_seconds: float, recorded: bool, tmp: Path) -> list[Figure]:
+    """Whole runs of an example through `smart run`: wall time per simulated tick and real-time factor."""
+    program = tasklang.load(EXAMPLES / task)
+    per_tick, rtf = [], []
+    for k in range(repeats):
+        rrd = str(tmp / f"bench{k}.rrd") if recorded else None
+        s = run(program, RunOptions(rerun=rrd, max_seconds=max_seconds))
+        per_tick.append(s.wall_s / (s.sim_s / 1e-3) * 1e6)
+        rtf.append(s.real_time_factor)
+    how = "recorded" if recorded else "not recorded"
+    name = task.removesuffix(".task").replace("_", " ")
+    goal = "; goal ≥ 5×" if recorded and task == "triple_lift.task" else ""
+    return [
+        _over_runs(f"full tick, {name}, {how}", "µs", per_tick, f"{repeats} runs"),
+        _over_runs(f"real-time factor, {name}, {how}", "×", rtf, f"{repeats} runs{goal}"),
+    ]
+
+
+def parse_check(states: int, repeats: int) -> list[Figure]:
+    out = []
+    for busy in (False, True):
+        r = time_parse(states, busy, repeats=repeats)
+        name = f"parse + check, {states} states ({r.kind})"
+        out.append(Figure(name, "ms", r.median_ms, r.min_ms, r.max_ms, f"{repeats} runs; goal ≤ 500 ms"))
+    return out
+
+
+def format_figures(figures: list[Figure]) -> str:
+    rows = [f"{'':52s} {'median':>10s} {'spread':>21s}  "]
+    for f in figures:
+        spread = f"{f.low:9.1f} – {f.high:<9.1f}" if f.high > f.low else " " * 21
+        rows.append(f"{f.name:52s} {f.median:8.2f} {f.unit:2s}{spread}  {f.note}")
+    return "\n".join(rows)
+
+
+def bench(
+    *,
+    ticks: int,
+    repeats: int,
+    states: int,
+    carry_s: float,
+    run_s: float,
+    sim: bool,
+    demo: bool,
+    tmp: Path,
+    say: Callable[[str], None],
+) -> list[Figure]:
+    figures: list[Figure] = []
+    say(f"network ticks (1, 2, 3 robots, {ticks} ticks each)...")
+    figures += network_ticks(ticks)
+    say("controller step...")
+    figures.append(controller_step(ticks))
+    if sim:
+        say(f"the triple lift's carry, framework and plain loop ({carry_s:g} s simulated each)...")
+        figures += lift_ticks(carry_s)
+        for recorded in (False, True):
+            say(f"examples/triple_lift.task, {repeats} runs, {'recorded' if recorded else 'not recorded'}...")
+            figures += task_runs("triple_lift.task", repeats, run_s, recorded, tmp)
+        if demo:
+            say(f"examples/paper_demo.task, {repeats} runs...")
+            figures += task_runs("paper_demo.task", repeats, run_s, False, tmp)
+    say(f"parse + check of generated {states}-state tasks...")
+    figures += parse_check(states, max(repeats, 3))
+    return figures
