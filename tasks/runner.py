@@ -45,6 +45,7 @@ class RunOptions:
     spacemouse: bool = False  # a 3D mouse drives them
     commands: TextIO | None = None  # typed commands (events), e.g. the terminal's stdin
     faults: tuple[FaultSpec, ...] = ()  # faults to inject (testing the task's fault handling)
+    probe: Callable[[int, TaskController], None] | None = None  # after every tick (monitoring, soak)
 
 
 @dataclass
@@ -184,6 +185,8 @@ def run(
             ctl.step()
             if recording is not None:
                 recording.tick()
+            if options.probe is not None:
+                options.probe(tick, ctl)
             while len(per_visit) < len(ctl.visits):
                 per_visit.append({o: [0.0, 0.0, 0] for o in peaks})
                 tracking.append(0.0)
