@@ -161,6 +161,11 @@ class SimRobot:
         )
         return pin.SE3(_rotation(st[5]), np.array(st[4]))
 
+    def let_go(self) -> None:
+        """The gripper opened: forget the servo's integral, which carried part of the load (a
+        servo that kept it would throw the arm up and away, 9 cm for a 20 kg beam)."""
+        self._integral[:] = 0.0
+
     def hold_here(self) -> None:
         """Command a hold at the present joints and forget the servo's integral."""
         self._integral[:] = 0.0

@@ -191,6 +191,7 @@ class World:
                 pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
         g.robot.wrench_ff_W = np.zeros(6)
         g.robot.wrist = None
+        g.robot.let_go()
         if self.payload_feedforward:  # the others take the share it carried, at once
             self._share_payloads()
         verb = "slipped off" if why is EventKind.SLIP else "released"
