@@ -1,16 +1,37 @@
 import sys
 from pathlib import Path
 
+import pytest
+
 sys.path.insert(0, str(Path(__file__).parent))
+
+
+FUZZED: dict[str, int] = {}  # counts sent back by xdist workers
+
+
+def _fuzz_counts() -> dict[str, int] | None:
+    fuzz = next((m for name, m in sys.modules.items() if name.endswith("test_fuzz")), None)
+    return getattr(fuzz, "TRIED", None)
+
+
+def pytest_sessionfinish(session):
+    """In an xdist worker: hand the fuzzer's counts to the controller."""
+    if hasattr(session.config, "workeroutput") and (tried := _fuzz_counts()):
+        session.config.workeroutput["fuzzed"] = dict(tried)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    for key, n in getattr(node, "workeroutput", {}).get("fuzzed", {}).items():
+        FUZZED[key] = FUZZED.get(key, 0) + n
 
 
 def pytest_terminal_summary(terminalreporter):
     """Say how many damaged task files the fuzzer tried (issue: report the count)."""
-    fuzz = sys.modules.get("test_fuzz") or next(
-        (m for name, m in sys.modules.items() if name.endswith("test_fuzz")), None
-    )
-    tried = getattr(fuzz, "TRIED", None)
-    if tried and tried["inputs"]:
+    tried = dict(FUZZED)
+    for key, n in (_fuzz_counts() or {}).items():
+        tried[key] = tried.get(key, 0) + n
+    if tried.get("inputs"):
         terminalreporter.write_line(
             f"task-language fuzzing: {tried['inputs']} damaged files tried, {tried['valid']} checked "
             f"valid, {tried['errors']} gave located errors"

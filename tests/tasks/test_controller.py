@@ -193,14 +193,17 @@ def test_a_module_that_raises_is_a_fault_that_no_state_handles_and_the_robots_ho
 
 def test_the_same_file_gives_the_same_run():
     task = """
-        initial state go { puma_a move to box.top above 0.1 m in 0.8 s  when done -> finished }
+        initial state go { puma_a move to box.top above 0.1 m in 1 s  when done -> finished }
         final state finished { all hold }
     """
     assert _run(task).as_dict() == _run(task).as_dict()
 
 
+CYCLING = {"soak_cycle"}  # runs until stopped: tests/tasks/test_soak.py
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.task")))
+@pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.task") if p.stem not in CYCLING))
 def test_every_example_reaches_success_within_the_internal_force_goal(name):
     """The work cell's goal holds in every coordinated carry: RMS ≤ 5% and peak ≤ 15% of the weight.
 
