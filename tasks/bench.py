@@ -148,7 +148,8 @@ def parse_check(states: int, repeats: int) -> list[Figure]:
 def format_figures(figures: list[Figure]) -> str:
     rows = [f"{'':52s} {'median':>10s} {'spread':>21s}  "]
     for f in figures:
-        spread = f"{f.low:9.1f} – {f.high:<9.1f}" if f.high > f.low else " " * 21
+        digits = 2 if f.unit == "×" else 1
+        spread = f"{f.low:9.{digits}f} – {f.high:<9.{digits}f}" if f.high > f.low else " " * 21
         rows.append(f"{f.name:52s} {f.median:8.2f} {f.unit:2s}{spread}  {f.note}")
     return "\n".join(rows)
 

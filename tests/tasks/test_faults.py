@@ -129,3 +129,11 @@ def test_the_recording_says_what_fault_was_injected_and_when_it_was_found(tmp_pa
     assert found[0] == round(s.faults[0].detected_s / 1e-3) + 1 and found[2] == "WARN"
     states = read_rrd(path)["/task/state"]
     assert column(states, "StateChange:state")[-1] == ["stopped"]
+
+
+def test_a_state_that_handles_slips_does_not_swallow_other_faults():
+    only_slip = CARRY.replace("when fault -> stopped", "when event halt -> stopped")
+    program = tasklang.check(tasklang.parse(only_slip, "carry.task"))
+    s = run(program, RunOptions(faults=(parse_fault(f"ft-nan:puma_a@{AT}"),), max_seconds=10.0))
+    assert s.final_state == "stopped" and s.outcome == "failure"
+    assert any("unhandled fault: puma_a: wrist force/torque reading is not finite" in line for line in s.log)
