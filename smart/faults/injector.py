@@ -127,7 +127,14 @@ class FaultInjector:
         if k in (FaultKind.LINK_DROP, FaultKind.LINK_DELAY):
             imp = self.network.impair(*self.tail_links[spec.robot])
             return self._impair(spec, imp)
-        module = self.network.module(self._module_of(spec))
+        name = self._module_of(spec)
+        if name not in self.network.modules:
+            kinds = sorted({m.KIND for m in self.network.modules.values()})
+            raise FaultSpecError(
+                f"fault '{spec}': no module '{name}' in the network at {self.world.t_s:.3f} s; valid "
+                f"choices: a robot, a kind ({', '.join(kinds)}) or a module ({', '.join(self.network.order)})"
+            )
+        module = self.network.module(name)
         update = module.update
 
         def broken(t_s: float, dt_s: float) -> None:

@@ -197,3 +197,12 @@ def test_faults_on_the_command_line_are_checked_before_anything_moves(tmp_path, 
     assert "unknown joint of puma_a in fault 'stall:puma_a.j9@0.1' 'j9'; valid choices: j1, j2" in (
         capsys.readouterr().err
     )
+
+
+def test_a_fault_naming_no_module_of_the_running_network_lists_what_there_is(tmp_path, capsys):
+    path = tmp_path / "job.task"
+    path.write_text(TASK)
+    assert main(["run", str(path), "--fault", "raise:WOBBLE@0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "fault 'raise:WOBBLE@0.1': no module 'WOBBLE' in the network at 0.100 s; valid choices: a robot" in err
+    assert "a kind (FRAME, KBI, PATH, ROBOT-JOINTS, ROBOT-KIN)" in err and "Traceback" not in err
