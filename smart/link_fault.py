@@ -18,7 +18,7 @@ from enum import Enum
 import numpy as np
 
 from smart.events import Event, EventKind
-from smart.port import Port, Reference
+from smart.port import Port, Reference, Role
 
 STALE_TICKS = 10  # a wave older than this (10 ms at 1 kHz) is a link fault
 
@@ -73,7 +73,7 @@ class FaultyLine:
         self.reader = reader
         self.impairment = impairment
         self.sink = sink
-        self.delay = 1
+        self.delay = 1  # when healthy, as `DelayLine` counts it
         self.fresh = True
         self._history: deque[tuple[int, np.ndarray, Reference | None]] = deque(maxlen=1024)
         self._last_sent = -1
@@ -82,7 +82,8 @@ class FaultyLine:
 
     @property
     def with_reference(self) -> bool:
-        return self.reader.spec.role.value == "up"
+        """References travel forward only: into an UP port."""
+        return self.reader.spec.role is Role.UP
 
     def serves(self, writer: Port, reader: Port, impairment: object) -> bool:
         return self.writer is writer and self.reader is reader and self.impairment is impairment

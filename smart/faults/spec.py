@@ -37,6 +37,7 @@ DEFAULT_FOR_S = {
     FaultKind.LINK_DELAY: 1.0,
 }
 FORM = "KIND:TARGET@T[+DURATION][=VALUE], e.g. slip:puma_a@4.5 or link-drop:puma_b@4+0.2"
+MAX_DELAY_S = 1.0  # what a faulty link keeps in flight
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,8 @@ def parse_fault(text: str) -> FaultSpec:
         raise FaultSpecError(f"fault '{text}': a stalled drive keeps a fraction of its torque in [0, 1)")
     if kind in (FaultKind.SLIP, FaultKind.LINK_DELAY) and value is not None and value <= 0:
         raise FaultSpecError(f"fault '{text}': the value must be > 0")
+    if kind is FaultKind.LINK_DELAY and value is not None and value > MAX_DELAY_S:
+        raise FaultSpecError(f"fault '{text}': a link delays waves by at most {MAX_DELAY_S:g} s")
     return FaultSpec(kind, target, at_s, for_s, value)
 
 

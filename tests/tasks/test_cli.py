@@ -204,5 +204,8 @@ def test_a_fault_naming_no_module_of_the_running_network_lists_what_there_is(tmp
     path.write_text(TASK)
     assert main(["run", str(path), "--fault", "raise:WOBBLE@0.1"]) == 2
     err = capsys.readouterr().err
-    assert "fault 'raise:WOBBLE@0.1': no module 'WOBBLE' in the network at 0.100 s; valid choices: a robot" in err
+    assert (
+        "fault 'raise:WOBBLE@0.1': no module 'WOBBLE' in the network at 0.100 s; valid choices: a robot"
+        in err
+    )
     assert "a kind (FRAME, KBI, PATH, ROBOT-JOINTS, ROBOT-KIN)" in err and "Traceback" not in err

@@ -25,6 +25,7 @@ def test_a_spec_gives_kind_target_start_duration_and_value():
         ("link-drop:puma_a@1+0", "the start must be ≥ 0 s and a duration > 0 s"),
         ("stall:puma_a.j2@1=1.5", "a stalled drive keeps a fraction of its torque in [0, 1)"),
         ("slip:puma_a@1=nan", "value must be finite"),
+        ("link-delay:puma_a@1+2=1.5", "a link delays waves by at most 1 s"),
     ],
 )
 def test_malformed_specs_say_what_is_wrong(text, message):
