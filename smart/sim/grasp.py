@@ -31,6 +31,9 @@ class GripSpec:
     slip_deg: float = 2.0
 
 
+LIMIT_SHARE = 0.98  # of the grip strength: a weld pulling this hard is at its limit
+
+
 class Grasp:
     """A robot's tool welded to an object at the tool's present pose (zero initial error).
 
@@ -68,7 +71,9 @@ class Grasp:
         )
         pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
         self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
-        self._wrench = self._read()
+        self._max_force_N = grip.max_force_N
+        self._at_limit = 0
+        self._weld = self._wrench = self._read()
         self.guard = FtGuard(self._wrench)
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
             pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
@@ -80,7 +85,7 @@ class Grasp:
 
     def sense(self) -> str:
         """Read the wrist sensor after a physics step; a fault message if it is faulty."""
-        raw = self._read()
+        raw = self._weld = self._read()
         if self.sensor_fault is not None:
             raw = self.sensor_fault(raw)
         why = self.guard.check(raw)
@@ -90,6 +95,7 @@ class Grasp:
     def weaken(self, max_force_N: float) -> None:
         """Lower the grip strength (a gripper losing pressure)."""
         pb.changeConstraint(self.cid, maxForce=max_force_N, physicsClientId=self._client)
+        self._max_force_N = max_force_N
 
     def _read(self) -> np.ndarray:
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
@@ -99,8 +105,12 @@ class Grasp:
         return _distance(self.robot.tool_pose_W(), self.obj.pose_W() * self.X_obj_tool)
 
     def slipped(self) -> bool:
+        """Stretched past ``slip_m`` or ``slip_deg``, or gripping at its force limit at two checks
+        in a row (the part slides in the fingers: the stretch would come only later)."""
         m, deg = self.stretch()
-        return m > self.grip.slip_m or deg > self.grip.slip_deg
+        at_limit = float(np.abs(self._weld).max()) >= LIMIT_SHARE * self._max_force_N
+        self._at_limit = self._at_limit + 1 if at_limit else 0
+        return m > self.grip.slip_m or deg > self.grip.slip_deg or self._at_limit >= 2
 
     def release(self) -> None:
         pb.removeConstraint(self.cid, physicsClientId=self._client)

@@ -43,10 +43,10 @@ final failure state dropped { all hold }
 AT = 3.0  # s: the carry is under way (it starts near 2.2 s)
 
 # fault → (final state, the most ticks it may take to be detected, the most squeeze of the run, N);
-# measured (``python -m pytest tests/tasks/test_faults.py``, see the summary): 37 ticks / 25 N,
+# measured (``python -m pytest tests/tasks/test_faults.py``, see the summary): 7 ticks / 24 N,
 # 30 / 290, 1 / 12, 3 / 11, 3 / 156, 11 / 70, 11 / 73, 1 / 13, 1 / 67; the carry alone: 4 N
 CASES = {
-    f"slip:puma_a@{AT}": ("dropped", 50, 40.0),  # the grip gives; the part must fall 3 mm
+    f"slip:puma_a@{AT}": ("dropped", 10, 40.0),  # the grip at its force limit at 2 checks, 5 ticks apart
     f"stall:puma_a.j2@{AT}": ("stopped", 31, 400.0),  # 30 ticks at the torque limit, losing ground
     f"ft-nan:puma_a@{AT}": ("stopped", 1, 30.0),
     f"ft-spike:puma_a@{AT}": ("stopped", 3, 30.0),  # 3 implausible readings in a row
