@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -56,51 +56,52 @@ class FaultInjector:
         for f in faults:
             _check(f, world)
         self._due = sorted(faults, key=lambda f: f.at_s)
-        self._active: list[tuple[FaultSpec, float, Callable[[], None] | None]] = []
-        self._waiting: dict[int, tuple[FaultSpec, float]] = {}  # not yet detected, by report index
+        self._specs: list[FaultSpec] = []  # by report index
+        self._undo: dict[int, Callable[[], None] | None] = {}  # acting now, by report index
+        self._waiting: dict[int, str] = {}  # not yet detected: the module it is in, if any
         self.reports: list[FaultReport] = []
 
     def step(self) -> None:
         t = self.world.t_s
-        for spec, started, undo in list(self._active):
-            if spec.for_s is not None and t >= started + spec.for_s - 1e-9:
+        for i, undo in list(self._undo.items()):
+            spec = self._specs[i]
+            if spec.for_s is not None and t >= self.reports[i].injected_s + spec.for_s - 1e-9:
                 if undo is not None:
                     undo()
-                self._active.remove((spec, started, undo))
-                self._ended(spec, t)
+                del self._undo[i]
+                self.reports[i] = replace(self.reports[i], ended_s=t)
+                self._log(f"[{t:8.3f} s] fault over: {spec}")
         while self._due and self._due[0].at_s <= t + 1e-9:
             spec = self._due.pop(0)
-            undo, note = self._start(spec)
+            module = self._module_of(spec)
+            undo, note = self._start(spec, module)
             self._log(f"[{t:8.3f} s] fault injected: {spec}{note}")
-            self._active.append((spec, t, undo))
-            self._waiting[len(self.reports)] = (spec, t)
+            i = len(self.reports)
+            self._specs.append(spec)
+            self._undo[i] = undo
+            self._waiting[i] = module
             self.reports.append(FaultReport(str(spec), t, None, None, None, ""))
 
     def observe(self, events: list[Event]) -> None:
         dt = self.world.dt_s
         for ev in events:
-            for i, (spec, t0) in list(self._waiting.items()):
-                if _detects(ev, spec, self._module_of(spec)):
-                    ticks = round((ev.t_s - t0) / dt) + 1
-                    r = self.reports[i]
-                    self.reports[i] = FaultReport(r.fault, r.injected_s, r.ended_s, ev.t_s, ticks, ev.message)
+            for i, module in list(self._waiting.items()):
+                spec = self._specs[i]
+                if _detects(ev, spec, module):
+                    ticks = round((ev.t_s - self.reports[i].injected_s) / dt) + 1
+                    self.reports[i] = replace(
+                        self.reports[i], detected_s=ev.t_s, detected_ticks=ticks, event=ev.message
+                    )
                     del self._waiting[i]
                     plural = "" if ticks == 1 else "s"
                     self._log(
                         f"[{ev.t_s:8.3f} s] fault {spec} detected in {ticks} tick{plural}: {ev.message}"
                     )
 
-    def _ended(self, spec: FaultSpec, t: float) -> None:
-        for i, r in enumerate(self.reports):
-            if r.fault == str(spec) and r.ended_s is None:
-                self.reports[i] = FaultReport(
-                    r.fault, r.injected_s, t, r.detected_s, r.detected_ticks, r.event
-                )
-        self._log(f"[{t:8.3f} s] fault over: {spec}")
-
     # -- the faults ------------------------------------------------------------------
-    def _start(self, spec: FaultSpec) -> tuple[Callable[[], None] | None, str]:
-        """Make the fault act; return how to end it, and a note for the log."""
+    def _start(self, spec: FaultSpec, name: str) -> tuple[Callable[[], None] | None, str]:
+        """Make the fault act (``name``: the module it is in, for a module's fault); return how
+        to end it, and a note for the log."""
         k, w = spec.kind, self.world
         if k in (FaultKind.SLIP, FaultKind.FT_NAN, FaultKind.FT_SPIKE):
             g = w.grasps.get(spec.robot)
@@ -127,7 +128,6 @@ class FaultInjector:
         if k in (FaultKind.LINK_DROP, FaultKind.LINK_DELAY):
             imp = self.network.impair(*self.tail_links[spec.robot])
             return self._impair(spec, imp)
-        name = self._module_of(spec)
         if name not in self.network.modules:
             kinds = sorted({m.KIND for m in self.network.modules.values()})
             raise FaultSpecError(
