@@ -95,8 +95,7 @@ class Network:
         self._E = np.zeros(0)
         self._link_base: dict[tuple[str, str], float] = {}  # ports' energies when each link was made
         self._impaired: dict[tuple[str, str], LinkImpairment] = {}
-        self._failed: dict[str, str] = {}  # module name → why it no longer runs
-        self._fades: dict[str, _Fade] = {}  # what runs in a failed module's place
+        self._fades: dict[str, _Fade] = {}  # a failed module's name → what runs in its place
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -127,7 +126,7 @@ class Network:
     @property
     def failed(self) -> dict[str, str]:
         """Modules that raised or wrote a non-finite wave, and why: they no longer run."""
-        return dict(self._failed)
+        return {name: fade.why for name, fade in self._fades.items()}
 
     # -- faults ----------------------------------------------------------------
     def impair(self, down: str, up: str) -> LinkImpairment:
@@ -152,9 +151,8 @@ class Network:
         for p in m.ports.values():
             off = int(self._offsets[self._ports.index(p)])
             last.append((p, prev[off : off + p.dim].copy()))
-        fade = _Fade(m, last)
+        fade = _Fade(m, last, why)
         fade.update(self.t_s, self.dt_s)
-        self._failed[m.name] = why
         self._fades[m.name] = fade
         self._plan = [(fade if x is m else x, k) for x, k in self._plan]
         self._sink.append(
@@ -196,8 +194,7 @@ class Network:
         self._energy = dict(zip(self._ports, self._E.tolist(), strict=True))
         self._modules, self._links, self._partner, self._order = modules, links, partner, order
         # Waves that passed a failed module say nothing of the motion: start from the measurement.
-        trust_waves = not any(n in self._failed for n in edit.removed)
-        self._failed = {n: why for n, why in self._failed.items() if n in modules}
+        trust_waves = not any(n in self._fades for n in edit.removed)
         self._fades = {n: f for n, f in self._fades.items() if n in modules}
         self._impaired = {k: v for k, v in self._impaired.items() if k in links}
         self._plan = [(self._fades.get(m.name, m), m.rate_divisor) for m in order]
@@ -416,9 +413,10 @@ class _Fade:
     What it gives out is bounded by ``½·dt·|b|²·FADE_TICKS/3`` per port: a bounded store,
     as the priming of a new module is."""
 
-    def __init__(self, module: Module, last: list[tuple[Port, np.ndarray]]) -> None:
+    def __init__(self, module: Module, last: list[tuple[Port, np.ndarray]], why: str) -> None:
         self.module = module
         self.last = last
+        self.why = why
         self.left = FADE_TICKS
 
     def update(self, t_s: float, dt_s: float) -> None:

@@ -96,13 +96,13 @@ class Path(Module):
         st = states["out"]
         if self.target is not None:
             self.start_s = self.now_s
-            if self.out.spec.space is Space.TASK and self.timing is Timing.STOP and _moving(st.v):
+            task = self.out.spec.space is Space.TASK
+            timing = Timing.MIN_JERK if self.timing is Timing.STOP else self.timing  # at rest: hold
+            if task and self.timing is Timing.STOP and _moving(st.v):
                 self.trajectory = StopTrajectory(st.x, np.array(st.v), STOP_S)
-            elif self.out.spec.space is Space.TASK:
-                timing = Timing.MIN_JERK if self.timing is Timing.STOP else self.timing
+            elif task:
                 self.trajectory = PoseTrajectory(st.x, self.target, self.duration_s, timing)
             else:
-                timing = Timing.MIN_JERK if self.timing is Timing.STOP else self.timing
                 self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s, timing)
         x, v = self.trajectory.sample(self.now_s - self.start_s)
         self.out.fwd.value = Reference(x, v)

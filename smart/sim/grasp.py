@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from math import degrees
 
 import numpy as np
@@ -71,7 +71,6 @@ class Grasp:
         )
         pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
         self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
-        self._max_force_N = grip.max_force_N
         self._at_limit = 0
         self._weld = self._wrench = self._read()
         self.guard = FtGuard(self._wrench)
@@ -95,7 +94,7 @@ class Grasp:
     def weaken(self, max_force_N: float) -> None:
         """Lower the grip strength (a gripper losing pressure)."""
         pb.changeConstraint(self.cid, maxForce=max_force_N, physicsClientId=self._client)
-        self._max_force_N = max_force_N
+        self.grip = replace(self.grip, max_force_N=max_force_N)
 
     def _read(self) -> np.ndarray:
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
@@ -108,7 +107,7 @@ class Grasp:
         """Stretched past ``slip_m`` or ``slip_deg``, or gripping at its force limit at two checks
         in a row (the part slides in the fingers: the stretch would come only later)."""
         m, deg = self.stretch()
-        at_limit = float(np.abs(self._weld).max()) >= LIMIT_SHARE * self._max_force_N
+        at_limit = float(np.abs(self._weld).max()) >= LIMIT_SHARE * self.grip.max_force_N
         self._at_limit = self._at_limit + 1 if at_limit else 0
         return m > self.grip.slip_m or deg > self.grip.slip_deg or self._at_limit >= 2
 
