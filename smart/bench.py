@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -11,15 +10,6 @@ import pinocchio as pin
 from smart.chains import autonomous, coordinated
 from smart.demo_scene import beam_scene, rotz
 from smart.network import Network
-
-
-@dataclass(frozen=True)
-class BenchResult:
-    name: str
-    median_us: float
-    p10_us: float
-    p90_us: float
-    ticks: int
 
 
 def _network(n_robots: int):
@@ -37,8 +27,8 @@ def _network(n_robots: int):
     return net, scene
 
 
-def time_ticks(n_robots: int, ticks: int = 2000, warmup: int = 200) -> BenchResult:
-    """Per-tick wall time of the network plus the ideal robots' integration."""
+def tick_samples_us(n_robots: int, ticks: int = 2000, warmup: int = 200) -> tuple[str, np.ndarray]:
+    """What the network is, and each tick's wall time (µs) of it plus the ideal robots' integration."""
     net, scene = _network(n_robots)
     for _ in range(warmup):
         net.step()
@@ -50,12 +40,5 @@ def time_ticks(n_robots: int, ticks: int = 2000, warmup: int = 200) -> BenchResu
         net.step()
         scene.step_robots(net.dt_s)
         samples[i] = clock() - t0
-    us = samples / 1e3
-    label = "1 robot, autonomous chain" if n_robots == 1 else (f"{n_robots} robots, {n_robots - 1} DUAL-KIN")
-    return BenchResult(
-        label,
-        float(np.median(us)),
-        float(np.percentile(us, 10)),
-        float(np.percentile(us, 90)),
-        ticks,
-    )
+    label = "1 robot, autonomous chain" if n_robots == 1 else f"{n_robots} robots, {n_robots - 1} DUAL-KIN"
+    return label, samples / 1e3

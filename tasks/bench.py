@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import tasklang
-from smart.bench import time_ticks
+from smart.bench import tick_samples_us
 from smart.network import Network
 from smart.sim.lift import Lift, LiftPlan
 from smart.sim.plain_loop import PlainLoop
@@ -62,8 +62,8 @@ def _over_runs(name: str, unit: str, values: list[float], note: str = "") -> Fig
 def network_ticks(ticks: int) -> list[Figure]:
     out = []
     for n in (1, 2, 3):
-        r = time_ticks(n, ticks)
-        out.append(Figure(f"network tick, {r.name}", "µs", r.median_us, r.p10_us, r.p90_us, "ideal robots"))
+        label, samples = tick_samples_us(n, ticks)
+        out.append(_per_tick(f"network tick, {label}", samples, "ideal robots"))
     return out
 
 
