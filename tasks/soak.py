@@ -39,13 +39,13 @@ class SoakWatch:
 
     cycles: list[Cycle] = field(default_factory=list)
     _first: pin.SE3 | None = None
-    _seen: int = 0
+    _seen: int = 0  # visits looked at so far
 
     def __call__(self, tick: int, ctl: TaskController) -> None:
-        lifts = sum(1 for v in ctl.visits if v.state == "lift")
-        if lifts == self._seen:
+        new = ctl.visits[self._seen :]  # the probe runs every tick: look at new visits only
+        self._seen = len(ctl.visits)
+        if not any(v.state == "lift" for v in new):
             return
-        self._seen = lifts
         world = ctl.world
         X = world.object("beam").pose_W()
         if self._first is None:
