@@ -59,3 +59,27 @@ initial parallel state fetch {
 final success state finished { all hold }
 final failure state failed { all hold }
 """
+
+
+def gripping_the_beam(then: str, on_fault: str) -> str:
+    """A task's start: puma_a and puma_b reach the 20 kg beam on the table and grip it, then
+    go to state ``then`` (a fault while gripping goes to ``on_fault``)."""
+    return f"""\
+use cell sandia
+object beam {{
+    box 1.2 x 0.1 x 0.1 m  mass 20 kg  at (1.3, 0.19, 0.85)
+    grip left at (-0.45, 0, 0.05) facing down
+    grip right at (0.45, 0, 0.05) facing down
+}}
+initial state reach {{
+    puma_a move to beam.left in 2 s
+    puma_b move to beam.right in 2 s
+    when all done -> close
+}}
+state close {{
+    puma_a grip beam.left
+    puma_b grip beam.right
+    when all grasped -> {then}
+    when fault -> {on_fault}
+}}
+"""

@@ -4,31 +4,18 @@ ticks, raised as an event the task handles, the robots are held, and no NaN reac
 import numpy as np
 import pytest
 from rrd import column, read_rrd
+from task_sources import gripping_the_beam
 
 import tasklang
 from smart.faults import parse_fault
 from smart.sim.quiet_pybullet import pb
 from tasks.runner import RunOptions, format_summary, run
 
-CARRY = """\
-task carry "two PUMAs carry a beam; faults go to 'stopped', a slip to 'dropped'"
-use cell sandia
-object beam {
-    box 1.2 x 0.1 x 0.1 m  mass 20 kg  at (1.3, 0.19, 0.85)
-    grip left at (-0.45, 0, 0.05) facing down
-    grip right at (0.45, 0, 0.05) facing down
-}
+CARRY = (
+    "task carry \"two PUMAs carry a beam; faults go to 'stopped', a slip to 'dropped'\"\n"
+    + gripping_the_beam("lift", "stopped")
+    + """\
 pose raised = (1.3, 0.45, 1.15) yaw 20 deg
-initial state reach {
-    puma_a move to beam.left in 2 s
-    puma_b move to beam.right in 2 s
-    when all done -> close
-}
-state close {
-    puma_a grip beam.left
-    puma_b grip beam.right
-    when all grasped -> lift
-}
 state lift {
     coordinate puma_a, puma_b holding beam
     carry beam to raised in 3 s
@@ -40,6 +27,7 @@ final success state finished { all hold }
 final failure state stopped { all hold }
 final failure state dropped { all hold }
 """
+)
 AT = 3.0  # s: the carry is under way (it starts near 2.2 s)
 
 # fault → (final state, the most ticks it may take to be detected, the most squeeze of the run, N);

@@ -5,29 +5,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 from rrd import column, read_rrd
+from task_sources import gripping_the_beam
 
 import tasklang
 from tasks.runner import RunOptions, run
 
-GRIPPED = """\
-task operated "the operator moves the beam the two PUMAs hold"
-use cell sandia
-object beam {
-    box 1.2 x 0.1 x 0.1 m  mass 20 kg  at (1.3, 0.19, 0.85)
-    grip left at (-0.45, 0, 0.05) facing down
-    grip right at (0.45, 0, 0.05) facing down
-}
-initial state reach {
-    puma_a move to beam.left in 2 s
-    puma_b move to beam.right in 2 s
-    when all done -> close
-}
-state close {
-    puma_a grip beam.left
-    puma_b grip beam.right
-    when all grasped -> operate
-    when fault -> failed
-}
+GRIPPED = (
+    'task operated "the operator moves the beam the two PUMAs hold"\n'
+    + gripping_the_beam("operate", "failed")
+    + """\
 state operate {
     coordinate puma_a, puma_b holding beam
     teleop beam
@@ -38,6 +24,7 @@ state operate {
 final success state finished { all hold }
 final failure state failed { all hold }
 """
+)
 
 
 def _teleop_run(tmp_path: Path, recorded: str, clearance: bool = False):
