@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
+import operator
+from collections.abc import Callable
+from typing import TypeVar
 
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.checker import Checker
 
 Holdings = frozenset[tuple[str, str, str]]  # (robot, object, grip)
+T = TypeVar("T")
 
 
 def check_graph(c: Checker, tree: ast.TaskFile, states: dict[str, prog.State], holdings: bool = True) -> str:
@@ -60,7 +64,7 @@ def _exit(state: prog.State, entry: Holdings) -> Holdings:
         elif isinstance(b, prog.Grip):
             held.add((b.robot, b.obj, b.grip))
     for region in state.regions:
-        inside = _flow(region.states, region.initial, _mine(frozenset(held), region))
+        inside = holdings_on_entry(region.states, region.initial, _mine(frozenset(held), region))
         finals = [_exit(s, inside[n]) for n, s in region.states.items() if s.final and n in inside]
         held = {h for h in held if h[0] not in region.robots} | set(
             frozenset.intersection(*finals) if finals else ()
@@ -72,21 +76,33 @@ def _mine(held: Holdings, region: prog.Region) -> Holdings:
     return frozenset(h for h in held if h[0] in region.robots)
 
 
-def _flow(states: dict[str, prog.State], start: str, at_start: Holdings) -> dict[str, Holdings]:
-    """What each robot surely holds on entering each state (the meet over every way in)."""
-    entry: dict[str, Holdings] = {start: at_start}
+def flow_forward(
+    states: dict[str, prog.State],
+    start: str,
+    at_start: T,
+    exit_of: Callable[[prog.State, T], T],
+    meet: Callable[[T, T], T],
+) -> dict[str, T]:
+    """A forward dataflow over the state diagram: what holds on entering each state, from
+    ``at_start`` at ``start``, each state's ``exit_of`` its entry, ``meet`` over every way in."""
+    entry: dict[str, T] = {start: at_start}
     todo = [start]
     while todo:  # a worklist: only states whose entry changed are looked at again
         name = todo.pop()
-        out = _exit(states[name], entry[name])
+        out = exit_of(states[name], entry[name])
         for t in states[name].transitions:
             if t.target not in states:
                 continue
-            new = out if t.target not in entry else entry[t.target] & out
+            new = out if t.target not in entry else meet(entry[t.target], out)
             if entry.get(t.target) != new:
                 entry[t.target] = new
                 todo.append(t.target)
     return entry
+
+
+def holdings_on_entry(states: dict[str, prog.State], start: str, at_start: Holdings) -> dict[str, Holdings]:
+    """What each robot surely holds on entering each state (the meet over every way in)."""
+    return flow_forward(states, start, at_start, _exit, operator.and_)
 
 
 def _holdings(
@@ -94,7 +110,7 @@ def _holdings(
 ) -> None:
     """Check each state's grips, releases and groups against what is held on entering it, and
     fill each group's grips; the same, inside each parallel state, for its regions."""
-    entry = _flow(states, start, at_start)
+    entry = holdings_on_entry(states, start, at_start)
     for name, state in states.items():
         held = entry.get(name)
         if held is None:
@@ -111,9 +127,9 @@ def _holdings(
 def _checked(c: Checker, decl: ast.StateDecl, name: str, b: prog.Behaviour, held: Holdings) -> prog.Behaviour:
     if isinstance(b, prog.Grip) and any(h[0] == b.robot for h in held):
         obj = next(h[1] for h in held if h[0] == b.robot)
-        c.error(_pos(decl, b), f"{b.robot} already holds '{obj}' here: release it first")
+        c.error(behaviour_pos(decl, b), f"{b.robot} already holds '{obj}' here: release it first")
     if isinstance(b, prog.Release) and not any(h[0] == b.robot for h in held):
-        c.error(_pos(decl, b), f"{b.robot} holds nothing to release in state '{name}'")
+        c.error(behaviour_pos(decl, b), f"{b.robot} holds nothing to release in state '{name}'")
     if not isinstance(b, prog.Coordinated):
         return b
     grips = []
@@ -121,7 +137,7 @@ def _checked(c: Checker, decl: ast.StateDecl, name: str, b: prog.Behaviour, held
         mine = [h for h in held if h[0] == r and h[1] == b.obj]
         if not mine:
             c.error(
-                _pos(decl, b),
+                behaviour_pos(decl, b),
                 f"{r} does not hold '{b.obj}' on entering state '{name}': "
                 "grip it in every state that leads here",
             )
@@ -129,7 +145,7 @@ def _checked(c: Checker, decl: ast.StateDecl, name: str, b: prog.Behaviour, held
     return dataclasses.replace(b, grips=tuple(grips))
 
 
-def _pos(decl: ast.StateDecl, b: prog.Behaviour) -> ast.Pos:
+def behaviour_pos(decl: ast.StateDecl, b: prog.Behaviour) -> ast.Pos:
     """The source position of the behaviour ``b`` compiled from ``decl``."""
     robot = getattr(b, "robot", None) or (b.robots[0] if isinstance(b, prog.Coordinated) else None)
     for a in decl.behaviours:

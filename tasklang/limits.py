@@ -16,12 +16,12 @@ import numpy as np
 import pinocchio as pin
 
 from smart.grasp_matrix import payload_shares
-from smart.robots import CATALOG, JointType
+from smart.robots import JointType
 from smart.sim.cell import CellSpec
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.checker import Checker
-from tasklang.graph import _flow, _pos
+from tasklang.graph import behaviour_pos, flow_forward, holdings_on_entry
 from tasklang.reach import Reach
 
 PEAK = 1.875  # peak / mean speed of a minimum-jerk profile
@@ -36,13 +36,13 @@ def check_limits(c: Checker, tree: ast.TaskFile, cell: CellSpec, objects, states
     start = {r.name: (limits.start_tool(r.name),) for r in cell.robots}
     start.update({name: (o.X_W,) for name, o in objects.items()})
     where = _pose_flow(states, initial, start, objects)
-    held = _flow(states, initial, frozenset())
+    held = holdings_on_entry(states, initial, frozenset())
     for name, state in states.items():
         if name not in where:
             continue
         entry = where[name]
         for b in state.behaviours:
-            pos = _pos(decls[name], b)
+            pos = behaviour_pos(decls[name], b)
             if isinstance(b, prog.Move):
                 limits.speed(b.robot, entry.get(b.robot, ()), _static(b.target, objects, entry), b, pos)
             if isinstance(b, prog.Move | prog.Teleop):
@@ -57,19 +57,9 @@ class _Limits:
     def __init__(self, c: Checker, cell: CellSpec, objects, reach: Reach) -> None:
         self.c, self.cell, self.objects, self.reach = c, cell, objects, reach
 
-    def spec(self, robot: str):
-        return CATALOG[self.cell.robot(robot).model]()
-
-    def start_joints(self, robot: str) -> np.ndarray:
-        place = self.cell.robot(robot)
-        return np.array(place.q0) if place.q0 is not None else self.spec(robot).home_q()
-
     def start_tool(self, robot: str) -> pin.SE3:
-        model = self.reach.model(robot)
-        return self.cell.robot(robot).X_W_B * model.fk(self.start_joints(robot))
-
-    def joints(self, robot: str, X_W: pin.SE3, seed: np.ndarray) -> np.ndarray | None:
-        return self.reach.joints(robot, X_W, seed)
+        r = self.reach
+        return self.cell.robot(robot).X_W_B * r.model(robot).fk(r.start_joints(robot))
 
     # -- speeds -------------------------------------------------------------------
     def speed(self, robot: str, starts, X_to: pin.SE3 | None, b: prog.Move, pos: ast.Pos) -> None:
@@ -87,11 +77,11 @@ class _Limits:
                 self._joint_speeds(r, tool_starts, b.X_W * o.grips[g], b.duration_s, what, pos)
 
     def _joint_speeds(self, robot: str, starts, X_to: pin.SE3, T: float, what: str, pos: ast.Pos) -> None:
-        spec = self.spec(robot)
+        spec = self.reach.spec(robot)
         worst: tuple[float, int] | None = None
         for X_from in starts:
-            q_from = self.joints(robot, X_from, self.start_joints(robot))
-            q_to = self.joints(robot, X_to, q_from) if q_from is not None else None
+            q_from = self.reach.joints(robot, X_from, self.reach.start_joints(robot))
+            q_to = self.reach.joints(robot, X_to, q_from) if q_from is not None else None
             if q_to is None:
                 continue
             need = PEAK * np.abs(q_to - q_from) / T
@@ -118,7 +108,7 @@ class _Limits:
         obj = mine[0][1]
         if any(h[1] == obj and h[0] != robot for h in held):
             return  # others hold it too: see the group's shares
-        mass, payload = self.objects[obj].mass_kg, self.spec(robot).payload_kg
+        mass, payload = self.objects[obj].mass_kg, self.reach.spec(robot).payload_kg
         if mass > payload:
             self.c.error(
                 pos, f"{robot} cannot carry '{obj}' ({mass:g} kg) alone: its payload is {payload:g} kg"
@@ -131,7 +121,7 @@ class _Limits:
         points = np.array([(o.X_W * o.grips[g]).translation for g in b.grips])
         shares = payload_shares(points, o.X_W.translation, o.mass_kg)
         for r, share in zip(b.robots, shares, strict=True):
-            kg, payload = float(share[2]) / G, self.spec(r).payload_kg
+            kg, payload = float(share[2]) / G, self.reach.spec(r).payload_kg
             if kg > payload + 1e-6:
                 self.c.error(
                     pos,
@@ -157,7 +147,7 @@ class _Limits:
                         continue
                     mover = w.a if w.a in moves else w.b
                     where = moves.get(mover)
-                    pos = _pos(decl, where) if where is not None else decl.pos
+                    pos = behaviour_pos(decl, where) if where is not None else decl.pos
                     self.c.error(
                         pos,
                         f"{w.a} at {x_a:.2f} m and {w.b} at {x_b:.2f} m along their runway are "
@@ -167,7 +157,7 @@ class _Limits:
                     return
 
     def _rail(self, robot: str, axis: int, X_W: pin.SE3) -> float | None:
-        q = self.joints(robot, X_W, self.start_joints(robot))
+        q = self.reach.joints(robot, X_W, self.reach.start_joints(robot))
         if q is None:
             return None
         X_B = self.cell.robot(robot).X_W_B
@@ -193,19 +183,7 @@ def _static(t: prog.ToolTarget, objects, entry: Poses) -> pin.SE3 | None:
 def _pose_flow(states, initial: str, start: Poses, objects) -> dict[str, Poses]:
     """Where each robot's tool (and each object) may be on entering each state: the union over
     every way in, as far as it is known before the run."""
-    entry: dict[str, Poses] = {initial: start}
-    todo = [initial]
-    while todo:
-        name = todo.pop()
-        out = _exit(states[name], entry[name], objects)
-        for t in states[name].transitions:
-            if t.target not in states:
-                continue
-            new = out if t.target not in entry else _union(entry[t.target], out)
-            if entry.get(t.target) != new:
-                entry[t.target] = new
-                todo.append(t.target)
-    return entry
+    return flow_forward(states, initial, start, lambda s, entry: _exit(s, entry, objects), _union)
 
 
 def _exit(state: prog.State, entry: Poses, objects) -> Poses:

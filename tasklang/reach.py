@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.kinematics import RobotModel, solve_ik
-from smart.robots import CATALOG
+from smart.robots import CATALOG, RobotSpec
 from smart.sim.cell import CellSpec
 from tasklang import ast
 from tasklang import program as prog
@@ -16,38 +16,44 @@ TOLERANCE_M = 1e-4
 
 
 class Reach:
-    """IK from each robot's start joints, cached by robot and pose."""
+    """Each robot's model and start joints, and IK from given joints, cached by robot, pose, seed."""
 
     def __init__(self, cell: CellSpec) -> None:
         self.cell = cell
+        self._specs: dict[str, RobotSpec] = {}
         self._models: dict[str, RobotModel] = {}
-        self._cache: dict[tuple, float] = {}
-        self._joints: dict[tuple, np.ndarray | None] = {}
+        self._solved: dict[tuple, tuple[np.ndarray, float]] = {}
+
+    def spec(self, robot: str) -> RobotSpec:
+        if robot not in self._specs:
+            self._specs[robot] = CATALOG[self.cell.robot(robot).model]()
+        return self._specs[robot]
 
     def model(self, robot: str) -> RobotModel:
         if robot not in self._models:
-            self._models[robot] = RobotModel.from_spec(CATALOG[self.cell.robot(robot).model]())
+            self._models[robot] = RobotModel.from_spec(self.spec(robot))
         return self._models[robot]
+
+    def start_joints(self, robot: str) -> np.ndarray:
+        place = self.cell.robot(robot)
+        return np.array(place.q0) if place.q0 is not None else self.spec(robot).home_q()
 
     def joints(self, robot: str, X_W_tool: pin.SE3, seed: np.ndarray) -> np.ndarray | None:
         """Joints that put the tool at ``X_W_tool``, found from ``seed`` (None if out of reach)."""
-        key = (robot, *np.round(X_W_tool.homogeneous[:3].ravel(), 6), *np.round(seed, 6))
-        if key not in self._joints:
-            X_B = self.cell.robot(robot).X_W_B.inverse() * X_W_tool
-            q, residual = solve_ik(self.model(robot), X_B, seed, iterations=300)
-            self._joints[key] = q if residual <= TOLERANCE_M else None
-        return self._joints[key]
+        q, residual = self._solve(robot, X_W_tool, seed)
+        return q if residual <= TOLERANCE_M else None
 
     def miss_m(self, robot: str, X_W_tool: pin.SE3) -> float:
-        """How far (m, position and rotation combined) the tool stays from ``X_W_tool``."""
-        place = self.cell.robot(robot)
-        key = (robot, *np.round(X_W_tool.homogeneous[:3].ravel(), 6))
-        if key not in self._cache:
-            m = self.model(robot)
-            q0 = np.array(place.q0) if place.q0 is not None else CATALOG[place.model]().home_q()
-            _, residual = solve_ik(m, place.X_W_B.inverse() * X_W_tool, q0, iterations=300)
-            self._cache[key] = residual
-        return self._cache[key]
+        """How far (m, position and rotation combined) the tool stays from ``X_W_tool``, from
+        the robot's start joints."""
+        return self._solve(robot, X_W_tool, self.start_joints(robot))[1]
+
+    def _solve(self, robot: str, X_W_tool: pin.SE3, seed: np.ndarray) -> tuple[np.ndarray, float]:
+        key = (robot, *np.round(X_W_tool.homogeneous[:3].ravel(), 6), *np.round(seed, 6))
+        if key not in self._solved:
+            X_B = self.cell.robot(robot).X_W_B.inverse() * X_W_tool
+            self._solved[key] = solve_ik(self.model(robot), X_B, seed, iterations=300)
+        return self._solved[key]
 
 
 def check_reach(c: Checker, tree: ast.TaskFile, cell: CellSpec, objects, states, initial: str) -> None:
@@ -94,6 +100,6 @@ def _tool_pose(t: prog.ToolTarget, objects, carried) -> pin.SE3 | None:
 
 
 def _positions(decl: ast.StateDecl, state: prog.State) -> list[ast.Pos]:
-    from tasklang.graph import _pos
+    from tasklang.graph import behaviour_pos
 
-    return [_pos(decl, b) for b in state.behaviours]
+    return [behaviour_pos(decl, b) for b in state.behaviours]
