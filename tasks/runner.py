@@ -46,6 +46,7 @@ class RunOptions:
     commands: TextIO | None = None  # typed commands (events), e.g. the terminal's stdin
     faults: tuple[FaultSpec, ...] = ()  # faults to inject (testing the task's fault handling)
     probe: Callable[[int, TaskController], None] | None = None  # after every tick (monitoring, soak)
+    settle_s: float = SETTLE_S  # how long a run goes on once a final state is entered
 
 
 @dataclass
@@ -129,7 +130,7 @@ def run(
     options: RunOptions = RunOptions(),
     progress: Callable[[str, float, float, str], None] | None = None,
 ) -> RunSummary:
-    """Run until a final state has held for `SETTLE_S`, or ``max_seconds`` of simulated time.
+    """Run until a final state has held for ``settle_s``, or ``max_seconds`` of simulated time.
 
     ``progress(state, t_s, wall_s, note)`` is called every 100 ticks; the note says what the
     run waits for, or what the operator feels."""
@@ -175,7 +176,7 @@ def run(
             try:
                 events = net.step()
             except Exception as err:  # a module failed: nothing it computed reaches a robot
-                _hold_everything(world, ctl, f"{type(err).__name__}: {err}", recording)
+                _hold_everything(world, ctl, f"{type(err).__name__}: {err}", recording, options.settle_s)
                 break
             world.step()
             events += world.drain_events()
@@ -199,7 +200,7 @@ def run(
                     acc = per_visit[i][obj]
                     acc[0], acc[1], acc[2] = max(acc[0], f), acc[1] + f * f, acc[2] + 1
             if ctl.finished and end_at is None:
-                end_at = world.t_s + SETTLE_S
+                end_at = world.t_s + options.settle_s
             if end_at is not None and world.t_s >= end_at:
                 break
             if options.realtime and (ahead := world.t_s - (time.perf_counter() - start)) > 0:
@@ -269,13 +270,15 @@ def _centre_of_work(program: prog.Program):
     return np.mean(places, axis=0) if places else None
 
 
-def _hold_everything(world: World, ctl: TaskController, why: str, recording: RunRecording | None) -> None:
-    """A network fault: every robot holds where it is, for SETTLE_S, and the run ends."""
+def _hold_everything(
+    world: World, ctl: TaskController, why: str, recording: RunRecording | None, settle_s: float
+) -> None:
+    """A network fault: every robot holds where it is, for ``settle_s``, and the run ends."""
     ctl.log.append(f"[{world.t_s:8.3f} s] network fault: {why}; every robot holds")
     ctl.halted = True
     for r in world.robots.values():
         r.hold_here()
-    for _ in range(round(SETTLE_S / world.dt_s)):
+    for _ in range(round(settle_s / world.dt_s)):
         world.step()
         if recording is not None:
             recording.tick()

@@ -59,7 +59,7 @@ class _Body:
         self.tool_id = m.tool_id
         self.R, self.p = X_W_B.rotation, X_W_B.translation
         self.s = np.linspace(0.0, 1.0, samples)
-        self.constraints: list[tuple[np.ndarray, float]] = []
+        self.constraints: list[tuple[np.ndarray, float, float]] = []
         self.link_radii = _collision_radii(
             m.urdf, [self.model.names[j] for j in range(1, self.model.njoints)]
         )
@@ -84,13 +84,14 @@ class _Body:
             owner += [i] * len(self.s)
         return self.p + np.vstack(pts) @ self.R.T, owner
 
-    def keep_off(self, point_W: np.ndarray, joint: int, away_W: np.ndarray, rate: float) -> None:
-        """The robot may not move ``point_W`` against ``away_W`` faster than ``-rate``."""
+    def keep_off(self, point_W: np.ndarray, joint: int, away_W: np.ndarray, room: float, gain: float) -> None:
+        """The robot may not move ``point_W`` against ``away_W`` faster than ``gain · room``,
+        nor past the ``room`` (m) left to its stop."""
         if joint == 0:
             return  # the fixed base cannot move away
         g = self.gradient(point_W, joint, away_W)
         if float(g @ g) > 1e-12:
-            self.constraints.append((g, rate))
+            self.constraints.append((g, room, gain))
 
     def gradient(self, point_W: np.ndarray, joint: int, away_W: np.ndarray) -> np.ndarray:
         """How the point moves along ``away_W`` per joint velocity: ``awayᵀ J(point)``."""
@@ -170,9 +171,9 @@ class Clearance(Module):
                     n = (pa[ia] - pb[ib]) / max(float(d[ia, ib]), 1e-9)  # from b towards a
                     # each may close half of what is left; inside the clearance, nothing (and
                     # nobody is made to back away: a robot holding still is not pushed)
-                    rate = -0.5 * c.gain_per_s * max(gap - c.clearance_m - c.margin_m, 0.0)
-                    a.keep_off(pa[ia], oa[ia], n, rate)
-                    b.keep_off(pb[ib], ob[ib], -n, rate)
+                    room = gap - c.clearance_m - c.margin_m
+                    a.keep_off(pa[ia], oa[ia], n, room, 0.5 * c.gain_per_s)
+                    b.keep_off(pb[ib], ob[ib], -n, room, 0.5 * c.gain_per_s)
             radius = radii[i]
             for o in self.obstacles:
                 _, off = o.offsets(pa)
@@ -182,8 +183,7 @@ class Clearance(Module):
                 self._gap(f"{a.name}/{o.name}", gap, t_s, c.obstacle_clearance_m)
                 if gap < c.obstacle_clearance_m + c.margin_m + c.watch_m and d[k] > 1e-9:
                     n = o.X_W.rotation @ (off[k] / d[k])
-                    rate = -c.gain_per_s * max(gap - c.obstacle_clearance_m - c.margin_m, 0.0)
-                    a.keep_off(pa[k], oa[k], n, rate)
+                    a.keep_off(pa[k], oa[k], n, gap - c.obstacle_clearance_m - c.margin_m, c.gain_per_s)
 
     def held_off(self, robot: str) -> bool:
         """Whether the robot is being held at its clearance from another robot or an obstacle."""

@@ -86,7 +86,7 @@ class RobotJoints(Module):
         self._last: tuple[np.ndarray, np.ndarray] | None = None
         self.q_off = np.zeros(n)
         self.qd_off = np.zeros(n)
-        self._keep: list[tuple[np.ndarray, float]] = []  # the keep_off constraints in force
+        self._keep: list[tuple[np.ndarray, float, float]] = []  # the keep_off constraints in force
         self._q_ref_sent: np.ndarray | None = None
         K_d = getattr(robot, "servo_damping", None)
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
@@ -161,10 +161,12 @@ class RobotJoints(Module):
         self.drift = drift
         if self._keep:
             qd = clip(self._kept_off(qd), -self._qd_max, self._qd_max)
-            # The servo's position goal obeys too: it advances no faster than allowed (held, it
-            # stays where it was; following the measured joints would let the servo creep on).
+            # The servo's position goal obeys too, judged by the room left where the goal is: it
+            # advances no faster than allowed there and stops at the margin (held, it stays where
+            # it was).  Judged where the robot is, it would ratchet on each time the robot swung
+            # back, and the servo's integral would pull the robot in after it.
             before = self._q_ref_sent if self._q_ref_sent is not None else q
-            q_ref = before + self._kept_off(q_ref - before, dt_s)
+            q_ref = before + self._kept_off(q_ref - before, dt_s, lead=before - q)
         if (qd != raw).any() or "limit" in self._active_flags:
             self._check_limits(t_s, q, qd_w)
         self._q_ref_sent = q_ref
@@ -185,19 +187,22 @@ class RobotJoints(Module):
             float(q[j]),
         )
 
-    def keep_off(self, constraints: list[tuple[np.ndarray, float]]) -> None:
-        """Until the next call: the joint velocity must keep ``g·q̇ ≥ min_rate`` for each
-        ``(g, min_rate ≤ 0)`` (a gap to another robot or an obstacle may close no faster than
-        that; a positive rate stops the closing); what asks for more is reflected, as at a
-        joint limit."""
-        self._keep = [(np.asarray(g, dtype=float), float(r)) for g, r in constraints]
+    def keep_off(self, constraints: list[tuple[np.ndarray, float, float]]) -> None:
+        """Until the next call, for each ``(g, room, gain)``: a gap whose opening per joint
+        velocity is ``g`` (m per rad or m) and which has ``room`` (m) left to its stop may close
+        no faster than ``gain · room`` (1/s), and not at all once the room is gone; what asks
+        for more is reflected, as at a joint limit."""
+        self._keep = [(np.asarray(g, dtype=float), float(room), float(gain)) for g, room, gain in constraints]
 
-    def _kept_off(self, qd: np.ndarray, dt_s: float = 1.0) -> np.ndarray:
+    def _kept_off(self, qd: np.ndarray, dt_s: float = 1.0, lead: np.ndarray | None = None) -> np.ndarray:
         """``qd`` (or a step over ``dt_s``) slowed along its own direction until no keep_off
-        constraint is broken: the robot slows and stops on its path, it does not swerve."""
+        constraint is broken: the robot slows and stops on its path, it does not swerve.
+        ``lead`` is how far what moves (the servo's goal) is ahead of the measured joints: the
+        room is judged there."""
         scale = 1.0
-        for g, r in self._keep:
-            allowed, closing = min(r * dt_s, 0.0), float(g @ qd)
+        for g, room, gain in self._keep:
+            left = room if lead is None else room + float(g @ lead)
+            allowed, closing = -gain * max(left, 0.0) * dt_s, float(g @ qd)
             if closing < allowed:
                 scale = min(scale, allowed / closing)
         return qd * scale

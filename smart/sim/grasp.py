@@ -103,13 +103,20 @@ class Grasp:
         """How far the weld has been pulled apart (m, degrees)."""
         return _distance(self.robot.tool_pose_W(), self.obj.pose_W() * self.X_obj_tool)
 
-    def slipped(self) -> bool:
-        """Stretched past ``slip_m`` or ``slip_deg``, or gripping at its force limit at two checks
-        in a row (the part slides in the fingers: the stretch would come only later)."""
+    def slipped(self) -> str:
+        """Why the part is slipping ('' while it holds): stretched past ``slip_m`` or
+        ``slip_deg``, or gripping at its force limit at two checks in a row (the part slides in
+        the fingers: the stretch would come only later)."""
         m, deg = self.stretch()
-        at_limit = float(np.abs(self._weld).max()) >= LIMIT_SHARE * self.grip.max_force_N
-        self._at_limit = self._at_limit + 1 if at_limit else 0
-        return m > self.grip.slip_m or deg > self.grip.slip_deg or self._at_limit >= 2
+        pull = float(np.abs(self._weld).max())
+        self._at_limit = self._at_limit + 1 if pull >= LIMIT_SHARE * self.grip.max_force_N else 0
+        if m > self.grip.slip_m:
+            return f"the weld stretched {m * 1e3:.1f} mm (a slip is {self.grip.slip_m * 1e3:g} mm)"
+        if deg > self.grip.slip_deg:
+            return f"the weld turned {deg:.1f}° (a slip is {self.grip.slip_deg:g}°)"
+        if self._at_limit >= 2:
+            return f"the grip at its force limit ({pull:.0f} of {self.grip.max_force_N:g} N) at two checks"
+        return ""
 
     def release(self) -> None:
         pb.removeConstraint(self.cid, physicsClientId=self._client)

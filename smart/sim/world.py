@@ -179,7 +179,7 @@ class World:
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
         return g
 
-    def release(self, robot: str, why: EventKind = EventKind.RELEASED) -> None:
+    def release(self, robot: str, why: EventKind = EventKind.RELEASED, reason: str = "") -> None:
         g = self.grasps.pop(robot, None)
         if g is None:
             return
@@ -195,7 +195,7 @@ class World:
         if self.payload_feedforward:  # the others take the share it carried, at once
             self._share_payloads()
         verb = "slipped off" if why is EventKind.SLIP else "released"
-        self._event(why, robot, f"{robot} {verb} {g.obj.name}")
+        self._event(why, robot, f"{robot} {verb} {g.obj.name}" + (f": {reason}" if reason else ""))
 
     def holders(self, obj: str) -> list[Grasp]:
         return [g for g in self.grasps.values() if g.obj.name == obj]
@@ -254,8 +254,8 @@ class World:
                 self._event(EventKind.GRASPED, robot, message)
         if checking:
             for name, g in list(self.grasps.items()):
-                if g.slipped():
-                    self.release(name, EventKind.SLIP)
+                if reason := g.slipped():
+                    self.release(name, EventKind.SLIP, reason)
 
     def _share_payloads(self) -> None:
         """Each holder's feedforward share of its object's weight.  When a robot joins others

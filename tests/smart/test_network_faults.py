@@ -7,8 +7,11 @@ from scenes import beam_scene
 
 from smart.chains import arm_tail, autonomous
 from smart.events import EventKind
-from smart.link_fault import STALE_TICKS, LinkMode
-from smart.network import FADE_TICKS, Network
+from smart.link_fault import LinkMode
+from smart.network import Network
+
+FADE_TICKS = 50  # the README: a failed module's waves fade to zero over 50 ticks
+STALE_TICKS = 10  # and a link that brings no new wave for more than 10 ticks is a fault
 
 
 def _moving_arm(duration_s: float = 1.0):
@@ -56,7 +59,15 @@ def test_a_module_that_raises_is_a_fault_event_and_its_waves_fade_to_zero():
     assert net.failed == {kbi.name: "raised ZeroDivisionError: in the test"}
     assert np.linalg.norm(kbi.down.b) <= np.linalg.norm(before) + 1e-12  # its last wave, not a jump
     E0 = net.port_energy()[f"{kbi.name}.down"]
-    _run(net, arm, FADE_TICKS + 5)
+    seen = []
+    for _ in range(FADE_TICKS + 5):
+        _run(net, arm, 1)
+        seen.append(float(np.linalg.norm(kbi.down.b)))
+    # from its last wave, linearly to nothing: the k-th tick after the fault sends (1 − k/50) of it
+    np.testing.assert_allclose(
+        seen[:FADE_TICKS], np.linalg.norm(before) * (1 - np.arange(1, 51) / 50), atol=1e-9
+    )
+    assert seen[FADE_TICKS - 2] > 0.0 and not any(seen[FADE_TICKS - 1 :])
     assert not kbi.down.b.any() and not kbi.up.b.any(), "after the fade: a matched termination"
     given = E0 - net.port_energy()[f"{kbi.name}.down"]  # energy the fade sent down
     assert given <= 0.5 * net.dt_s * float(before @ before) * FADE_TICKS / 3 + 1e-9

@@ -23,8 +23,10 @@ VECTORS = Path(__file__).resolve().parents[3] / "shared" / "vectors" / "scatteri
 
 
 def _vectors() -> dict:
-    if not VECTORS.exists():
-        pytest.skip(f"reference vectors not found at {VECTORS}")
+    """The shared reference vectors: a checkout without them fails here rather than skip the check."""
+    assert VECTORS.exists(), (
+        f"reference vectors not found at {VECTORS} (the shared/ folder beside the checkout)"
+    )
     return json.loads(VECTORS.read_text())
 
 

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import tasklang
@@ -95,28 +96,55 @@ def test_with_a_clearance_a_gantry_sent_at_an_arm_is_held_off_and_the_fallback_r
         final state finished { all hold }
         final state gave_way { all hold }
     """
-    s = run(tasklang.check(tasklang.parse(task, "keep.task")))
+    gaps = []
+    s = run(
+        tasklang.check(tasklang.parse(task, "keep.task")),
+        RunOptions(probe=lambda tick, ctl: gaps.append(ctl.tails.clearance.gaps_m.get("puma_a/par_a", 1.0))),
+    )
     held = [x for x in s.log if "clearance: puma_a and par_a held" in x]
     assert held, s.log
-    gap = float(held[0].split("held ")[1].split(" m")[0])
-    assert gap > 0.1
+    assert 0.1 < min(gaps) <= 0.1 + 0.01, "stopped between the clearance and 10 mm outside it"
     # Held off, par_a never arrives, so it is not 'done': the task's fallback runs.
     assert [v.state for v in s.visits] == ["go", "gave_way"] and s.visits[0].left_s == pytest.approx(
         6.0, abs=2e-3
     )
 
 
-def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway():
-    from smart.modules import Runway
-    from smart.sim import World, sandia
+def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway(monkeypatch):
+    """par_a is sent at par_b faster than par_b moves out of its way: each move ends 1.5 m from
+    the other (so `smart check` accepts it), but par_a would pass inside the clearance midway."""
+    from smart.sim import World, cell, sandia
     from tasks.behaviours import Tails
 
     with World(sandia()) as world:
-        both = Tails(world, ("par_a", "par_b", "puma_a"))
-        (runway,) = [m for m in both.keepers if isinstance(m, Runway)]
-        assert (runway.lower.robot.name, runway.upper.robot.name) == ("par_a", "par_b")
-        assert both.clearance is None, "no clearance unless the task asks for one"
+        assert Tails(world, ("par_a", "puma_a")).keepers == [], "no RUNWAY with one gantry, no clearance"
         assert not Tails(world, ("par_a", "puma_a"), clearance_m=0.1).keepers[0].exempt
+    near = cell.with_q0(sandia(), {"par_a": (5.3, 2.0, 0.9, 0.0, 0.0, 0.0)})  # 1.7 m from par_b
+    monkeypatch.setitem(cell.CELLS, "sandia", lambda: near)
+    task = """
+        use cell sandia
+        initial state go {
+            par_a move to (4.0, 0.19, 1.25) in 3 s
+            par_b move to (5.5, 0.19, 1.65) in 6 s
+            when all done -> finished
+            after 10 s -> failed
+        }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """
+    rail = []
+
+    def probe(tick, ctl):
+        rail.append([ctl.world.robot(r).measure().q[0] for r in ("par_a", "par_b")])
+
+    s = run(tasklang.check(tasklang.parse(task, "runway.task")), RunOptions(probe=probe))
+    assert s.outcome == "success"
+    rail = np.array(rail)
+    gap = rail[:, 1] - rail[:, 0]
+    assert gap.min() > 1.5 - 0.005, f"came {1.5 - gap.min():.4f} m inside the clearance"
+    assert gap[3000] == pytest.approx(1.5, abs=2e-3), "par_a waits behind par_b, at the clearance"
+    assert np.diff(rail[:, 1]).min() > -1e-5, "par_b is never pushed back"
+    assert any("par_a and par_b held 1.5" in line for line in s.log)
 
 
 def test_operator_events_and_the_time_limit():

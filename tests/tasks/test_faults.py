@@ -1,5 +1,10 @@
-"""Faults injected into a coordinated carry: each is detected within its stated number of
-ticks, raised as an event the task handles, the robots are held, and no NaN reaches pybullet."""
+"""Faults injected into a coordinated carry: each is found by its own detector in the number of
+ticks the README states, raised as an event the task handles, and what follows is what the README
+says (brakes on, or the robots held and coming to rest); no NaN ever reaches pybullet.
+
+Runs are bit-identical, so every figure is asserted at the README's value: detection ticks
+exactly, the peak squeeze within 3 % (or 0.5 N), which covers the README's rounding and the
+floating-point differences of a faithful rewrite of the hot path and nothing more."""
 
 import numpy as np
 import pytest
@@ -28,22 +33,105 @@ final failure state stopped { all hold }
 final failure state dropped { all hold }
 """
 )
-AT = 3.0  # s: the carry is under way (it starts near 2.2 s)
+AT = 3.0  # s: the carry is under way (it starts near 2.1 s)
+SETTLE_S = 1.0  # the run goes on this long in its final state: long enough to see the robots rest
 
-# fault → (final state, the most ticks it may take to be detected, the most squeeze of the run, N);
-# measured (``python -m pytest tests/tasks/test_faults.py``, see the summary): 7 ticks / 24 N,
-# 30 / 290, 1 / 12, 3 / 11, 3 / 156, 11 / 70, 11 / 73, 1 / 13, 1 / 67; the carry alone: 4 N
+
+def squeeze(figure_N: float):
+    """A README squeeze figure, within its rounding and 3 %."""
+    return pytest.approx(figure_N, rel=0.03, abs=0.5)
+
+
+# fault → (final state, detected in (ticks), what the detector says, README squeeze (N),
+#          the fastest any joint of the held robots may still move from 0.5 s after detection (rad/s))
 CASES = {
-    f"slip:puma_a@{AT}": ("dropped", 10, 40.0),  # the grip at its force limit at 2 checks, 5 ticks apart
-    f"stall:puma_a.j2@{AT}": ("stopped", 31, 400.0),  # 30 ticks at the torque limit, losing ground
-    f"ft-nan:puma_a@{AT}": ("stopped", 1, 30.0),
-    f"ft-spike:puma_a@{AT}": ("stopped", 3, 30.0),  # 3 implausible readings in a row
-    f"encoder:puma_a.j2@{AT}": ("stopped", 3, 250.0),  # 3 ticks unchanged while asked to move
-    f"link-drop:puma_a@{AT}": ("stopped", 11, 100.0),  # no new wave for more than 10 ticks
-    f"link-delay:puma_a@{AT}+1=0.2": ("stopped", 11, 100.0),
-    f"raise:KBI@{AT}": ("stopped", 1, 30.0),
-    f"nan:puma_a@{AT}": ("stopped", 1, 80.0),
+    "slip:puma_a": (
+        "dropped",
+        7,
+        "puma_a slipped off beam: the grip at its force limit (50 of 50 N) at two checks",
+        24,
+        0.02,  # the robot that lost the beam; its partner still holds one end of it
+    ),
+    "stall:puma_a.j2": (
+        "stopped",
+        30,
+        "puma_a: joint j2 stalled: its drive has been at its torque limit (150.0) for 30 ticks; brakes on",
+        290,
+        0.006,
+    ),
+    "ft-nan:puma_a": (
+        "stopped",
+        1,
+        "puma_a: wrist force/torque reading is not finite (1 implausible in a row); using the last plausible one",
+        12,
+        0.085,
+    ),
+    "ft-spike:puma_a": (
+        "stopped",
+        3,
+        "puma_a: wrist force/torque reading jumped 2000 N in one tick (3 implausible in a row); using the last",
+        11,
+        0.085,
+    ),
+    "encoder:puma_a.j2": (
+        "stopped",
+        3,
+        "puma_a: encoder of joint j2 frozen at -0.8660 for 3 ticks while asked to move at",
+        156,
+        0.006,
+    ),
+    "link-drop:puma_a": (
+        "stopped",
+        11,
+        "link puma_a_joints.joint -> puma_a_kin.joint: no new wave for 11 ticks",
+        70,
+        0.12,
+    ),
+    "link-delay:puma_a+1=0.2": (
+        "stopped",
+        11,
+        "link puma_a_joints.joint -> puma_a_kin.joint: no new wave for 11 ticks",
+        73,
+        0.07,
+    ),
+    "raise:KBI": (
+        "stopped",
+        1,
+        "KBI 'beam3_kbi' raised RuntimeError: injected fault raise:KBI@3; it no longer runs, its waves fade",
+        13,
+        0.11,
+    ),
+    "raise:beam3_kbi": (  # a module by its name
+        "stopped",
+        1,
+        "KBI 'beam3_kbi' raised RuntimeError: injected fault raise:beam3_kbi@3; it no longer runs",
+        13,
+        0.11,
+    ),
+    "raise:puma_a": (  # a robot: its ROBOT-KIN
+        "stopped",
+        1,
+        "ROBOT-KIN 'puma_a_kin' raised RuntimeError: injected fault raise:puma_a@3; it no longer runs",
+        67,
+        0.1,
+    ),
+    "nan:puma_a": (
+        "stopped",
+        1,
+        "ROBOT-KIN 'puma_a_kin' wrote a non-finite wave; it no longer runs, its waves fade to zero",
+        67,
+        0.1,
+    ),
 }
+BRAKED = {"stall:puma_a.j2", "encoder:puma_a.j2"}
+BRAKED_REST_RAD_S = (0.012, 0.04)  # the braked arm, and its partner, from 0.1 s after detection
+
+
+def _at(fault: str) -> str:
+    """``KIND:TARGET[+S][=V]`` at AT: ``link-delay:puma_a+1=0.2`` → ``link-delay:puma_a@3+1=0.2``."""
+    head, plus, tail = fault.partition("+")
+    head, eq, value = head.partition("=")
+    return f"{head}@{AT:g}" + (f"+{tail}" if plus else "") + (f"={value}" if eq else "")
 
 
 @pytest.fixture
@@ -62,9 +150,42 @@ def torques(monkeypatch):
     return sent
 
 
-def _run(*faults: str, rerun: str | None = None):
+class Watch:
+    """A run's probe: each tick's time, true joint speeds (rad/s, from pybullet: a frozen encoder
+    reads zero), squeeze; at the end, what the network and the cell were left in."""
+
+    def __init__(self) -> None:
+        self.t_s: list[float] = []
+        self.speed: dict[str, list[float]] = {}
+        self.internal_N: list[float] = []
+
+    def __call__(self, tick, ctl) -> None:
+        w = ctl.world
+        self.t_s.append(w.t_s)
+        for name, r in w.robots.items():
+            qd = [s[1] for s in pb.getJointStates(r.body, r.joint_ids, physicsClientId=w.client)]
+            self.speed.setdefault(name, []).append(float(np.abs(qd).max()))
+        self.internal_N.append(w.internal_force_N("beam"))
+        self.failed = dict(ctl.network.failed)
+        self.waves_finite = all(
+            np.isfinite(p.b).all() for m in ctl.network.modules.values() for p in m.ports.values()
+        )
+        self.held = {r: g.obj.name for r, g in w.grasps.items()}
+        self.braked = {r: x.braked for r, x in w.robots.items() if x.braked}
+
+    def fastest(self, robot: str, from_s: float) -> float:
+        return max(v for t, v in zip(self.t_s, self.speed[robot], strict=True) if t >= from_s)
+
+
+def _run(*faults: str, rerun: str | None = None, probe=None):
     program = tasklang.check(tasklang.parse(CARRY, "carry.task"))
-    options = RunOptions(faults=tuple(parse_fault(f) for f in faults), max_seconds=10.0, rerun=rerun)
+    options = RunOptions(
+        faults=tuple(parse_fault(f) for f in faults),
+        max_seconds=10.0,
+        rerun=rerun,
+        probe=probe,
+        settle_s=SETTLE_S,
+    )
     return run(program, options)
 
 
@@ -76,24 +197,42 @@ def test_the_carry_succeeds_without_faults():
 
 
 @pytest.mark.parametrize("fault", sorted(CASES))
-def test_a_fault_is_detected_handled_and_the_robots_held(fault, torques):
-    state, ticks, squeeze_N = CASES[fault]
-    s = _run(fault)
+def test_a_fault_is_found_by_its_detector_handled_and_the_robots_held(fault, torques):
+    state, ticks, detector, squeeze_N, rest_rad_s = CASES[fault]
+    spec = parse_fault(_at(fault))
+    watch = Watch()
+    s = _run(str(spec), probe=watch)
     (report,) = s.faults
     assert report.injected_s == pytest.approx(AT)
-    assert report.detected_ticks is not None and report.detected_ticks <= ticks, report
+    assert report.detected_ticks == ticks, report
+    assert report.event.startswith(detector), report.event
     assert s.final_state == state and s.outcome == "failure"
     assert [v.state for v in s.visits][-2:] == ["lift", state]
     assert s.visits[-2].left_s <= report.detected_s + 2e-3, "handled within a tick or two"
     assert torques["n"] > 1000 and torques["bad"] == 0, "no NaN or Inf ever reaches pybullet"
-    assert s.peak_internal_N["beam"] <= squeeze_N
+    assert s.peak_internal_N["beam"] == squeeze(squeeze_N)
+    assert np.isfinite(watch.internal_N).all(), "the squeeze is always known: the last plausible reading"
+    # What follows: the robots come to rest (the braked ones at once).
+    holders = ("puma_a",) if spec.kind.value == "slip" else ("puma_a", "puma_b")
+    for robot in holders:
+        assert watch.fastest(robot, report.detected_s + 0.5) <= rest_rad_s, robot
+    if fault in BRAKED:
+        assert watch.braked == {"puma_a": report.event.removesuffix("; brakes on")}
+        for robot, bound in zip(("puma_a", "puma_b"), BRAKED_REST_RAD_S, strict=True):
+            assert watch.fastest(robot, report.detected_s + 0.1) <= bound, robot
+    else:
+        assert watch.braked == {}
+    if spec.kind.value == "slip":
+        assert watch.held == {"puma_b": "beam"}, "the slipped grip is let go; the other holds on"
+    if spec.kind.value in ("raise", "nan"):
+        assert watch.waves_finite, "the NaN its readers saw is zeroed"
+        if spec.target != "puma_a":  # a head: it leaves with the state; a robot's tail stays, faded
+            assert watch.failed == {}
     text = "\n".join(s.log)
-    assert f"fault injected: {parse_fault(fault)}" in text
-    assert f"fault {parse_fault(fault)} detected in {report.detected_ticks} tick" in text
+    assert f"fault injected: {spec}" in text
+    assert f"fault {spec} detected in {report.detected_ticks} tick" in text
     summary = format_summary(s)
-    assert (
-        f"fault {parse_fault(fault)} injected at {AT:.3f} s: detected at {report.detected_s:.3f} s" in summary
-    )
+    assert f"fault {spec} injected at {AT:.3f} s: detected at {report.detected_s:.3f} s" in summary
     assert s.as_dict()["faults"][0]["detected_ticks"] == report.detected_ticks
 
 
@@ -101,7 +240,7 @@ def test_a_short_link_delay_is_no_fault_the_waves_keep_it_stable():
     s = _run(f"link-delay:puma_a@{AT}+1=0.005")
     assert s.outcome == "success"
     assert s.faults[0].detected_s is None
-    assert s.peak_internal_N["beam"] < 80.0
+    assert s.peak_internal_N["beam"] == squeeze(27)
 
 
 def test_the_recording_says_what_fault_was_injected_and_when_it_was_found(tmp_path):

@@ -60,6 +60,43 @@ def test_full_input_moves_the_tool_at_the_configured_speed_after_the_rate_limit(
     assert np.linalg.norm(teleop.feedback_W[:3]) < 100.0, "free motion: below the push that slows the hand"
 
 
+def test_the_defaults_are_the_readme_s_speeds_rate_limits_dead_band_and_dead_man():
+    """0.1 m/s and 0.3 rad/s at full input, reached at 0.5 m/s² and 1.5 rad/s², a 5 % dead-band,
+    and no input for 0.5 s is a dead-man stop."""
+    net, teleop, scene = _arm_network()
+    turn = np.array([0, 0, 0, 0, 0, 1.0])
+    _run(net, teleop, scene, 0.1, FULL_X + turn)
+    np.testing.assert_allclose(teleop.v_cmd, [0.05, 0, 0, 0, 0, 0.15], atol=1e-9)  # 0.1 s into the ramps
+    _run(net, teleop, scene, 0.1, FULL_X + turn)
+    np.testing.assert_allclose(teleop.v_cmd, [0.1, 0, 0, 0, 0, 0.3], atol=1e-9)  # full speed at 0.2 s
+    _run(net, teleop, scene, 0.3, FULL_X + turn)
+    np.testing.assert_allclose(teleop.v_cmd, [0.1, 0, 0, 0, 0, 0.3], atol=1e-9)
+    # the dead-band: 5 % of an axis is nothing, 6 % is 1/95 of full speed
+    net, teleop, scene = _arm_network()
+    _run(net, teleop, scene, 0.3, 0.05 * FULL_X)
+    assert not teleop.v_cmd.any()
+    _run(net, teleop, scene, 0.3, 0.06 * FULL_X)
+    assert teleop.v_cmd[0] == pytest.approx(0.1 * 0.01 / 0.95)
+    # the dead-man: the last input at t, the stop begins once 0.5 s have passed without one
+    last = net.t_s
+    events = _run(net, teleop, scene, 1.0, None)
+    (deadman,) = [e for e in events if e.kind is EventKind.DEADMAN]
+    assert deadman.t_s - last == pytest.approx(0.5, abs=1.5e-3)
+
+
+def test_a_push_beyond_100_N_slows_the_operator_and_200_N_stops_them():
+    teleop = Teleop("op")
+    v = np.array([0.1, 0.0, 0.0])
+    for push_N, speed in ((50.0, 0.1), (100.0, 0.1), (150.0, 0.05), (200.0, 0.0), (300.0, 0.0)):
+        teleop.feedback_W = np.array([-push_N, 0, 0, 0, 0, 0])  # against the motion along +x
+        np.testing.assert_allclose(teleop._yield(v, 0), [speed, 0, 0], atol=1e-12)
+    for twist_Nm, rate in ((10.0, 0.3), (25.0, 0.15), (40.0, 0.0)):
+        teleop.feedback_W = np.array([0, 0, 0, 0, 0, -twist_Nm])
+        np.testing.assert_allclose(teleop._yield(np.array([0, 0, 0.3]), 1), [0, 0, rate], atol=1e-12)
+    teleop.feedback_W = np.array([0, 500.0, 0, 0, 0, 0])  # across the motion: not felt as resistance
+    np.testing.assert_allclose(teleop._yield(v, 0), v)
+
+
 def test_input_inside_the_deadband_does_not_move_and_half_input_goes_at_a_fraction():
     net, teleop, scene = _arm_network(TeleopConstants(deadband=0.1))
     start = scene.tool_world(0).translation.copy()
@@ -92,8 +129,9 @@ def test_pushing_against_a_robot_that_cannot_move_stalls_and_the_operator_feels_
     x = teleop.X.translation.copy()
     _run(net, teleop, scene, 0.5, FULL_X)
     assert np.linalg.norm(teleop.X.translation - x) < 1e-3, "the operated point has stalled"
-    # The operator feels the push that stalls the hand (between 100 N and 200 N by default).
-    assert -200.0 * 1.15 < teleop.feedback_W[0] < -100.0
+    # The operator feels the push that stalls the hand: 200 N by default (measured 205 N: what the
+    # chain's spring holds beyond it while the hand comes to a stop).
+    assert -212.0 < teleop.feedback_W[0] < -200.0
     assert np.all(np.isfinite(teleop.feedback_W))
 
 

@@ -9,6 +9,7 @@ from smart.events import EventKind
 from smart.robot import JointCommand
 from smart.sim import BoxSpec, GripSpec, World, sandia
 from smart.sim.lift import DOWN, place_tool
+from smart.sim.quiet_pybullet import pb
 
 
 def _box_under(world: World, robot: str, mass_kg: float = 5.0) -> BoxSpec:
@@ -34,6 +35,53 @@ def test_grasp_is_refused_out_of_tolerance_with_the_distance_in_the_message():
             w.grasp("puma_a", "box", "side")
         with pytest.raises(UnknownNameError, match="unknown robot 'puma_z'; valid choices: puma_a"):
             w.robot("puma_z")
+
+
+def _box_at(world: World, robot: str, offset_m: np.ndarray, turn_deg: float = 0.0) -> None:
+    """A box whose grasp point 'top' is ``offset_m`` from the robot's tool and turned
+    ``turn_deg`` about the tool's x axis."""
+    X_tool = world.robot(robot).tool_pose_W()
+    X_grasp = pin.SE3(X_tool.rotation @ pin.exp3(np.radians([turn_deg, 0, 0])), X_tool.translation + offset_m)
+    X_box = pin.SE3(np.eye(3), X_grasp.translation - np.array([0.0, 0.0, 0.05]))
+    world.add_object(BoxSpec("box", (0.2, 0.2, 0.1), 2.0, X_box, {"top": X_box.actInv(X_grasp)}))
+
+
+@pytest.mark.parametrize(
+    ("offset_mm", "turn_deg", "accepted"),
+    [(4.9, 0.0, True), (5.1, 0.0, False), (0.0, 2.9, True), (0.0, 3.1, False)],
+)
+def test_a_grasp_closes_within_5_mm_and_3_degrees_and_not_beyond(offset_mm, turn_deg, accepted):
+    with World(sandia().with_robots(["puma_a"])) as w:
+        _box_at(w, "puma_a", np.array([offset_mm * 1e-3, 0.0, 0.0]), turn_deg)
+        if accepted:
+            assert w.grasp("puma_a", "box", "top").grasp == "top"
+        else:
+            with pytest.raises(GraspError, match=r"\(tolerance 5\.0 mm, 3\.0°\)"):
+                w.grasp("puma_a", "box", "top")
+
+
+@pytest.mark.parametrize(
+    ("moved_mm", "turned_deg", "why"),
+    [
+        (2.9, 0.0, ""),
+        (3.1, 0.0, "the weld stretched 3.1 mm (a slip is 3 mm)"),
+        (0.0, 1.9, ""),
+        (0.0, 2.1, "the weld turned 2.1° (a slip is 2°)"),
+    ],
+)
+def test_a_weld_stretched_past_3_mm_or_2_degrees_is_a_slip(moved_mm, turned_deg, why):
+    with World(sandia().with_robots(["puma_a"])) as w:
+        spec = _box_under(w, "puma_a", 2.0)
+        g = w.grasp("puma_a", "box", "top")
+        X = spec.X_W * pin.SE3(pin.exp3(np.radians([0, turned_deg, 0])), np.array([moved_mm * 1e-3, 0, 0]))
+        pb.resetBasePositionAndOrientation(
+            w.objects["box"].body,
+            X.translation,
+            pin.Quaternion(X.rotation).coeffs(),
+            physicsClientId=w.client,
+        )
+        stretched = X.actInv(spec.X_W * g.X_obj_tool)  # where the tool is, seen from the moved box
+        assert g.slipped() == why, stretched
 
 
 def test_a_weak_grip_slips_and_is_reported_while_a_firm_one_holds():
