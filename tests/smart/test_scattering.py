@@ -5,7 +5,6 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import pytest
 from scenes import puma_model
 
 from smart.kinematics import RobotModel
