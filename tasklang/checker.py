@@ -223,12 +223,12 @@ def check(tree: ast.TaskFile) -> prog.Program:
     robots = tuple(r for r in ctx.robots if any(_uses(s, r) for s in _all_states(states)))
     if not tree.states:
         c.error(ast.Pos(1, 1), "the file has no states: a task needs 'initial state NAME { ... }'")
-    if not c.errors:
+    if not c.errors:  # what a robot can reach and do, once every name resolves (poses it cannot
+        # reach are skipped by the limit checks, so both passes report what they find)
         check_reach(c, tree, cell, objects, states, initial)
         for s in states.values():
             for region, decl in zip(s.regions, _region_decls(tree, s.name), strict=True):
                 check_reach(c, decl, cell, objects, region.states, region.initial)
-    if not c.errors:
         check_limits(c, tree, cell, objects, states, initial)
     if c.errors:
         raise TaskCheckError(sorted(c.errors, key=lambda d: (d.file != tree.path, d.file, d.line, d.column)))

@@ -31,6 +31,14 @@ SETTLE_S = 0.5  # after a final state is entered, keep running this long, then s
 TRACKING_EVERY = 5  # ticks between samples of the tool errors for the summary
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run: when, so the user knows what the recording holds."""
+
+    def __init__(self, t_s: float, tick: int) -> None:
+        super().__init__(f"interrupted at {t_s:.3f} s (tick {tick})")
+        self.t_s, self.tick = t_s, tick
+
+
 @dataclass(frozen=True)
 class RunOptions:
     gui: bool = False
@@ -69,6 +77,8 @@ class RunSummary:
         return self.sim_s / self.wall_s if self.wall_s > 0 else 0.0
 
     def as_dict(self) -> dict:
+        """Times to the microsecond (they are whole ticks), measured values unrounded: the same
+        run gives the same file, to the last bit."""
         return {
             "task": self.task,
             "outcome": self.outcome,
@@ -80,15 +90,15 @@ class RunSummary:
                     "entered_s": round(v.entered_s, 6),
                     "left_s": v.left_s,
                     "reason": v.reason,
-                    "internal_N": {o: {"peak": round(p, 3), "rms": round(r, 3)} for o, (p, r) in f.items()},
-                    "worst_tracking_mm": round(e, 3),
+                    "internal_N": {o: {"peak": p, "rms": r} for o, (p, r) in f.items()},
+                    "worst_tracking_mm": e,
                 }
                 for v, f, e in zip(
                     self.visits, self.internal_by_visit, self.tracking_mm_by_visit, strict=False
                 )
             ],
-            "peak_internal_N": {k: round(v, 3) for k, v in self.peak_internal_N.items()},
-            "peak_operator_feedback_N": {k: round(v, 3) for k, v in self.peak_feedback_N.items()},
+            "peak_internal_N": dict(self.peak_internal_N),
+            "peak_operator_feedback_N": dict(self.peak_feedback_N),
             "faults": [f.as_dict() for f in self.faults],
             "log": self.log,
         }
@@ -227,11 +237,13 @@ def run(
             tracking,
             injector.reports if injector is not None else [],
         )
+    except KeyboardInterrupt as err:
+        raise RunInterrupted(world.t_s, world.tick) from err
     finally:
         for source in sources:
             source.close()
         if recorder is not None:
-            recorder.close()
+            recorder.close()  # flushed: the file holds every tick run
         world.close()
 
 

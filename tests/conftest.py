@@ -10,7 +10,7 @@ FUZZED: dict[str, int] = {}  # counts sent back by xdist workers
 
 
 def _fuzz_counts() -> dict[str, int] | None:
-    fuzz = next((m for name, m in sys.modules.items() if name.endswith("test_fuzz")), None)
+    fuzz = next((m for name, m in sys.modules.items() if name.endswith(("fuzz_examples", "test_fuzz"))), None)
     return getattr(fuzz, "TRIED", None)
 
 

@@ -11,13 +11,14 @@ import tasklang
 from smart.errors import FaultSpecError, SmartError
 from smart.faults import FaultSpec, parse_fault
 from smart.recording import viewer_unavailable
-from tasks.runner import RunOptions, format_summary, run
+from tasks.runner import RunInterrupted, RunOptions, format_summary, run
 
 EXIT_HELP = """exit status:
   0  the task reached a success final state
   1  the .task file has errors (nothing moved)
   2  bad command line or a problem with the cell
-  3  the task ended in a failure state, a fault no state handled, or ran out of time"""
+  3  the task ended in a failure state, a fault no state handled, or ran out of time
+  130  interrupted (Ctrl-C); a recording keeps every tick run until then"""
 
 
 def _event(text: str) -> tuple[str, float]:
@@ -78,6 +79,10 @@ def cmd(args: argparse.Namespace) -> int:
     except SmartError as err:
         print(f"smart: error: {err}", file=sys.stderr)
         return 2
+    except RunInterrupted as stop:
+        kept = f"; the recording holds every tick up to there: {args.rerun}" if args.rerun else ""
+        print(f"\nsmart: {stop}{kept}", file=sys.stderr)
+        return 130
     if tty:
         print(file=sys.stderr)
     for line in summary.log:

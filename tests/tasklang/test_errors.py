@@ -344,3 +344,45 @@ def test_a_file_that_cannot_be_read_is_an_error_not_a_crash(tmp_path, capsys):
     latin.write_bytes("state caf\xe9 {}".encode("latin-1"))
     assert main(["check", str(latin)]) == 1
     assert "latin.task:1:1: error: the file is not UTF-8 text" in capsys.readouterr().err
+
+
+def test_check_reports_every_error_of_a_file_not_only_the_first(tmp_path, capsys):
+    names = (
+        mutate("puma_b move to beam.right", "puma_b move to beam.rite")
+        .replace("when all done -> close", "when all done -> clsoe")
+        .replace("after 10 s -> failed", "after 10 kg -> failed")
+    )
+    with pytest.raises(tasklang.TaskError) as info:
+        tasklang.check(tasklang.parse(names, "job.task"))
+    found = [(d.line, d.column, d.message) for d in info.value.diagnostics]
+    assert found[:3] == [
+        (13, 20, "object 'beam' has no grip 'rite'; did you mean 'right'?"),
+        (14, 22, "unknown state 'clsoe'; did you mean 'close'?"),
+        (15, 11, "'kg' is not a duration; use s, ms, min"),
+    ]
+    assert [m for _, _, m in found[3:]] == [
+        "state 'close' cannot be reached from the initial state 'reach'",
+        "state 'lift' cannot be reached from the initial state 'reach'",
+        "state 'finished' cannot be reached from the initial state 'reach'",
+    ]
+    (tmp_path / "job.task").write_text(names)
+    assert main(["check", str(tmp_path / "job.task")]) == 1
+    err = capsys.readouterr().err
+    assert err.count(": error: ") == 6 and err.rstrip().endswith("job.task: 6 errors")
+    # What the robots cannot do is found all at once too: a move too fast, a pose out of reach,
+    # and shares beyond two payloads.
+    limits = (
+        mutate("puma_a move to beam.left in 2 s", "puma_a move to beam.left in 0.1 s")
+        .replace("mass 20 kg", "mass 50 kg")
+        .replace("carry beam to raised in 3 s", "carry beam to (4.5, 0, 0.7) in 3 s")
+    )
+    with pytest.raises(tasklang.TaskError) as info:
+        tasklang.check(tasklang.parse(limits, "job.task"))
+    messages = [(d.line, d.message.split(":")[0]) for d in info.value.diagnostics]
+    assert messages == [
+        (12, "puma_a cannot move to 'beam.left' in 0.1 s"),
+        (24, "puma_a cannot reach its grip beam.left with beam at a world pose at (4.050, 0.000, 0.750) m"),
+        (24, "puma_b cannot reach its grip beam.right with beam at a world pose at (4.950, 0.000, 0.750) m"),
+        (24, "puma_a's share of 'beam' is 25.0 kg of its 50 kg, beyond its payload of 20 kg"),
+        (24, "puma_b's share of 'beam' is 25.0 kg of its 50 kg, beyond its payload of 20 kg"),
+    ]

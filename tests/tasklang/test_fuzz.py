@@ -1,77 +1,40 @@
-"""Random damage to the examples gives a valid program or a located error, never a traceback or
-a hang.  How many inputs were tried is printed at the end of the test run."""
+"""The fuzzing of the task language (`fuzz_examples.py`, run here in a pytest of its own, on two
+workers as CI runs it): 300 damaged files, each a valid program or a located error, and the count
+printed at the end of the run."""
 
 import re
-import signal
+import subprocess
+import sys
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-from task_sources import BASE
-
-import tasklang
-
-EXAMPLES = {p.name: p.read_text() for p in sorted((Path(__file__).parents[2] / "examples").glob("*.task"))}
-SOURCES = {"base": BASE, **EXAMPLES}
-UNITS = ["s", "ms", "m", "mm", "kg", "g", "N", "deg", "rad", "m/s", "furlong"]
-HUGE = ["1e308", "1e400", "-1e18", "0", "-0.0", "nan", "inf", "123456789012345678901234567890"]
-PER_INPUT_S = 10  # a hang fails the test instead of stalling the run
-TRIED = {"inputs": 0, "valid": 0, "errors": 0}
+HERE = Path(__file__).resolve().parent
+TRIED = {"inputs": 0, "valid": 0, "errors": 0}  # printed at the end of this run too (conftest)
 
 
-def _tokens(text: str) -> list[str]:
-    return re.findall(r"\s+|[A-Za-z_][\w.]*|-?\d+(?:\.\d+)?|\S", text)
-
-
-@st.composite
-def damaged(draw) -> str:
-    """One example with 1–4 of: a deleted token, two tokens swapped, one name replaced by another
-    name of the file, a unit replaced, a number made huge, unicode or binary junk; or nothing."""
-    kind = draw(st.sampled_from(["mutate"] * 8 + ["empty", "binary"]))
-    if kind == "empty":
-        return draw(st.sampled_from(["", " ", "\n\n", "\ufeff"]))
-    if kind == "binary":
-        return draw(st.binary(min_size=1, max_size=200)).decode("latin-1")
-    words = _tokens(SOURCES[draw(st.sampled_from(sorted(SOURCES)))])
-    names = sorted({w for w in words if w[:1].isalpha()})
-    for _ in range(draw(st.integers(1, 4))):
-        i = draw(st.integers(0, len(words) - 1))
-        action = draw(st.sampled_from(["delete", "swap", "name", "unit", "number", "unicode"]))
-        if action == "delete":
-            del words[i]
-        elif action == "swap":
-            j = draw(st.integers(0, len(words) - 1))
-            words[i], words[j] = words[j], words[i]
-        elif action == "name":
-            words[i] = draw(st.sampled_from(names))
-        elif action == "unit":
-            words[i] = draw(st.sampled_from(UNITS))
-        elif action == "number":
-            words[i] = draw(st.sampled_from(HUGE))
-        else:
-            words[i] = draw(st.text(min_size=1, max_size=6))
-    return "".join(words)
-
-
-def _alarm(signum, frame):
-    raise TimeoutError(f"parse + check took more than {PER_INPUT_S} s")
-
-
-@settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-@given(damaged())
-def test_damaged_files_give_located_errors_not_tracebacks(source):
-    TRIED["inputs"] += 1
-    old = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(PER_INPUT_S)
-    try:
-        tasklang.check(tasklang.parse(source, "fuzz.task"))
-        TRIED["valid"] += 1
-    except tasklang.TaskError as err:
-        TRIED["errors"] += 1
-        assert err.diagnostics
-        for d in err.diagnostics:
-            assert str(d).startswith(f"fuzz.task:{d.line}:{d.column}: error: ")
-            assert d.line >= 1 and d.column >= 1 and d.message
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
+def test_300_damaged_files_are_tried_and_the_count_is_printed_at_the_end_of_the_run():
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            str(HERE / "fuzz_examples.py"),
+            "-n",
+            "2",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+        ],
+        cwd=HERE.parents[1],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stdout[-3000:]
+    (line,) = re.findall(r"task-language fuzzing: .*", r.stdout)
+    tried, valid, errors = map(int, re.findall(r"\d+", line))
+    assert tried == 300 and valid + errors == 300 and valid > 0 and errors > 0, line
+    assert (
+        line
+        == f"task-language fuzzing: 300 damaged files tried, {valid} checked valid, {errors} gave located errors"
+    )
+    TRIED.update(inputs=tried, valid=valid, errors=errors)

@@ -141,6 +141,26 @@ def test_run_exits_three_on_a_failure_state_and_one_on_a_bad_file(tmp_path, caps
     assert r.returncode == 2 and "expected NAME@SECONDS, e.g. go@2.5, got 'go@soon'" in r.stderr
 
 
+def test_run_exits_three_when_time_runs_out_or_a_fault_goes_unhandled(tmp_path, capsys):
+    path = tmp_path / "job.task"
+    path.write_text(TASK)
+    assert main(["run", str(path), "--max-seconds", "0.5"]) == 3
+    out = capsys.readouterr().out
+    assert "simulated 0.50 s in" in out and "result: timeout (final state wait)" in out
+    # A grip out of reach is a fault; no state handles it and there is no failure state.
+    path.write_text(
+        TASK.replace(
+            "puma_a hold  when event go -> done  after 2 s -> failed",
+            "puma_a grip box.top  when grasped -> done",
+        )
+    )
+    path.write_text(path.read_text().replace("final failure state failed { all hold }\n", ""))
+    assert main(["run", str(path)]) == 3
+    out = capsys.readouterr().out
+    assert "unhandled fault: puma_a cannot grasp 'box' at 'top'" in out
+    assert "result: failure (final state _safe_hold)" in out
+
+
 def test_spawn_without_a_display_says_why_and_still_records_to_the_file(tmp_path, capsys, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

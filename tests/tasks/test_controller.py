@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from figures import readme
 
 import tasklang
 from tasks.runner import RunOptions, run
@@ -255,3 +256,54 @@ def test_every_example_reaches_success_within_the_internal_force_goal(name):
     assert carries == sum(
         1 for st in program.states.values() for b in st.behaviours if getattr(b, "X_W", None)
     )
+
+
+def test_a_hold_entered_mid_carry_eases_the_motion_to_rest_in_a_quarter_second():
+    """Not stopped dead: the group's commanded motion falls off smoothly to nothing over 0.25 s,
+    the squeeze stays at 11 N, and the beam is at rest half a second after."""
+    from task_sources import gripping_the_beam
+
+    from smart.sim.quiet_pybullet import pb
+
+    task = (
+        gripping_the_beam("lift", "failed")
+        + """
+        state lift {
+            coordinate puma_a, puma_b holding beam
+            carry beam to (1.3, 0.45, 1.15) yaw 20 deg in 3 s
+            when event halt -> halted
+            when done or fault -> failed
+        }
+        state halted { all hold  after 1 s -> finished }
+        final state finished { all hold }
+        final failure state failed { all hold }
+    """
+    )
+    rows = []
+
+    def probe(tick, ctl):
+        path = next(m for m in ctl.network.modules.values() if m.KIND == "PATH")
+        lin, ang = pb.getBaseVelocity(ctl.world.objects["beam"].body, physicsClientId=ctl.world.client)
+        rows.append(
+            (
+                ctl.world.t_s,
+                np.linalg.norm(path.out.fwd.value.v[:3]),
+                np.linalg.norm(lin),
+                np.linalg.norm(ang),
+            )
+        )
+
+    s = run(
+        tasklang.check(tasklang.parse(task, "halt.task")), RunOptions(events=(("halt", 3.0),), probe=probe)
+    )
+    assert [v.state for v in s.visits][-3:] == ["lift", "halted", "finished"]
+    entered = s.visits[-2].entered_s
+    t, commanded, beam_v, beam_w = (np.array(c) for c in zip(*rows, strict=True))
+    easing = commanded[(t >= entered) & (t < entered + 0.25)]
+    assert easing[0] > 0.17 and (np.diff(easing) <= 1e-12).all(), "from the carry's speed, never faster"
+    assert commanded[int(np.searchsorted(t, entered + 0.1))] > 0.6 * easing[0], "not stopped dead"
+    halted_after = (t > entered + 0.25 + 1e-9) & (t < s.visits[-2].left_s)
+    assert not commanded[halted_after].any(), "at rest after 0.25 s"
+    rest = t >= entered + 0.5
+    assert beam_v[rest].max() < 0.02 and beam_w[rest].max() < 0.06, "the beam at rest half a second after"
+    assert s.internal_by_visit[-2]["beam"][0] == readme(11, 0.5)

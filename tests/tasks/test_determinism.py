@@ -1,4 +1,6 @@
-"""The same file and options give the same run in two processes: summary and recording."""
+"""The same file and options give the same run in two processes, to the last bit: the JSON summary
+(measured values unrounded) and the recording's contents, for a coordinated carry, a run with a
+fault and a teleoperated run."""
 
 import json
 import os
@@ -6,19 +8,37 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from rrd import read_rrd
+from task_sources import BASE, gripping_the_beam
 
 ROOT = Path(__file__).resolve().parents[2]
 
-TASK = """
-use cell sandia
-object box { box 0.12 x 0.12 x 0.1 m  mass 2 kg  at (1.15, 0.19, 0.85)  grip top at (0, 0, 0.05) facing down }
-initial state go { puma_a move to box.top in 1 s  when done -> grab }
-state grab { puma_a grip box.top  when grasped -> lift  when fault -> failed }
-state lift { puma_a move to box.top above 0.1 m in 0.6 s  when done -> finished }
-final state finished { all hold }
+TELEOP = (
+    'use input "op.input"\n'
+    + gripping_the_beam("operate", "failed")
+    + """\
+state operate {
+    coordinate puma_a, puma_b holding beam
+    teleop beam
+    when event placed -> finished
+    after 10 s -> failed
+}
+final success state finished { all hold }
 final failure state failed { all hold }
 """
+)
+INPUT = """\
+0.0  0 0 0 0 0 0
+2.2  0 0.3 1 0 0 0.5
+3.5  0 0 0 0 0 0
+3.8  event placed
+"""
+RUNS = {  # name: (task source, extra arguments, the outcome)
+    "a coordinated carry": (BASE, (), "success"),
+    "a fault": (BASE, ("--fault", "encoder:puma_b.j3@3.2"), "failure"),
+    "teleoperation": (TELEOP, (), "success"),
+}
 
 
 def _contents(path) -> dict[str, list]:
@@ -36,28 +56,45 @@ def _contents(path) -> dict[str, list]:
     return out
 
 
-def test_two_processes_give_identical_summaries_and_recordings(tmp_path):
-    (tmp_path / "job.task").write_text(TASK)
-    runs = []
-    for k in (1, 2):
-        cmd = [
-            sys.executable,
-            "-m",
-            "tasks.cli",
-            "run",
-            "job.task",
-            "--json",
-            f"s{k}.json",
-            "--rerun",
-            f"r{k}.rrd",
-        ]
-        env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-        r = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, env=env)
-        assert r.returncode == 0, r.stderr
-        runs.append((json.loads((tmp_path / f"s{k}.json").read_text()), _contents(tmp_path / f"r{k}.rrd")))
-    (s1, c1), (s2, c2) = runs
-    assert s1["outcome"] == "success"
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_two_processes_give_bit_identical_summaries_and_recordings(tmp_path, name):
+    source, extra, outcome = RUNS[name]
+    (tmp_path / "job.task").write_text(source)
+    (tmp_path / "op.input").write_text(INPUT)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    procs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "tasks.cli",
+                "run",
+                "job.task",
+                "--json",
+                f"s{k}.json",
+                "--rerun",
+                f"r{k}.rrd",
+            ]
+            + list(extra),
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for k in (1, 2)
+    ]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode in (0, 3), err
+    s1, s2 = (json.loads((tmp_path / f"s{k}.json").read_text()) for k in (1, 2))
+    assert s1["outcome"] == outcome, s1["log"]
     assert s1 == s2, "bit-identical summaries"
+    c1, c2 = (_contents(tmp_path / f"r{k}.rrd") for k in (1, 2))
     assert c1.keys() == c2.keys()
     for entity in c1:
         assert c1[entity] == c2[entity], entity
+    if name == "a fault":
+        assert s1["faults"][0]["detected_ticks"] == 3
+    if name == "teleoperation":
+        assert s1["peak_operator_feedback_N"]["beam"] > 0.0, "the operator moved the beam"

@@ -2,12 +2,12 @@
 ticks the README states, raised as an event the task handles, and what follows is what the README
 says (brakes on, or the robots held and coming to rest); no NaN ever reaches pybullet.
 
-Runs are bit-identical, so every figure is asserted at the README's value: detection ticks
-exactly, the peak squeeze within 3 % (or 0.5 N), which covers the README's rounding and the
-floating-point differences of a faithful rewrite of the hot path and nothing more."""
+Runs are bit-identical, so every figure is asserted at the README's value (`figures.readme`):
+detection ticks exactly, the peak squeeze within its rounding and 3 %."""
 
 import numpy as np
 import pytest
+from figures import readme
 from rrd import column, read_rrd
 from task_sources import gripping_the_beam
 
@@ -38,8 +38,8 @@ SETTLE_S = 1.0  # the run goes on this long in its final state: long enough to s
 
 
 def squeeze(figure_N: float):
-    """A README squeeze figure, within its rounding and 3 %."""
-    return pytest.approx(figure_N, rel=0.03, abs=0.5)
+    """A README squeeze figure: whole newtons."""
+    return readme(figure_N, 0.5)
 
 
 # fault → (final state, detected in (ticks), what the detector says, README squeeze (N),
@@ -264,3 +264,17 @@ def test_a_state_that_handles_slips_does_not_swallow_other_faults():
     s = run(program, RunOptions(faults=(parse_fault(f"ft-nan:puma_a@{AT}"),), max_seconds=10.0))
     assert s.final_state == "stopped" and s.outcome == "failure"
     assert any("unhandled fault: puma_a: wrist force/torque reading is not finite" in line for line in s.log)
+
+
+@pytest.mark.parametrize(("at_s", "ticks"), [(2.9, 100), (3.1, 7)])
+def test_an_encoder_of_a_joint_barely_asked_to_move_takes_longer_to_find(at_s, ticks):
+    """In pick_place puma_a's j1 is asked for about 1 mrad/s, at the edge of what counts as
+    moving: the ticks it is not asked to move do not count."""
+    from pathlib import Path
+
+    program = tasklang.load(Path(__file__).resolve().parents[2] / "examples" / "pick_place.task")
+    s = run(program, RunOptions(faults=(parse_fault(f"encoder:puma_a.j1@{at_s}"),)))
+    (report,) = s.faults
+    assert report.detected_ticks == ticks
+    assert report.event.startswith("puma_a: encoder of joint j1 frozen at -0.0001 for 3 ticks")
+    assert s.final_state == "failed"

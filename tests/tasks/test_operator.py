@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from figures import readme
 from rrd import column, read_rrd
 from task_sources import gripping_the_beam
 
@@ -72,13 +73,13 @@ def test_driving_the_beam_past_the_robots_reach_stops_it_short_and_the_push_back
     )
     assert summary.outcome == "success", summary.log
     assert not any("slip" in line for line in summary.log), "nothing slips"
-    commanded_y = -0.1 * 11.5  # what the operator asked for
-    y = [b[1] for b in beam]
-    assert y[-1] - y[0] > 0.75 * commanded_y, "the beam stopped short of where it was pushed"
-    assert abs(y[-1] - y[-60]) < 0.01, "and stands still (no creeping on)"
+    y = np.array([b[1] for b in beam]) - beam[0][1]  # one pose every 10 ticks
+    # Asked to go 1.15 m along -y (11.5 s at 0.1 m/s), the beam stops after 0.76 m.
+    assert y.min() == readme(-0.76, 0.005), "stopped short of where it was pushed"
+    assert abs(y[1600] - y[1650]) < 1e-3, "and stands still while the operator still pushes"
     pushed = max(np.linalg.norm(f[:3]) for f in feedback)
-    assert pushed > 150.0, "the operator feels the robots push back"
-    assert summary.peak_internal_N["beam"] < 0.25 * 9.81 * 20
+    assert pushed == readme(261, 0.5), "the operator feels the robots push back"
+    assert summary.peak_internal_N["beam"] == readme(19, 0.5)
 
 
 def test_driving_the_held_beam_into_the_table_eases_it_to_a_stop_just_above(tmp_path):
@@ -95,10 +96,10 @@ def test_driving_the_held_beam_into_the_table_eases_it_to_a_stop_just_above(tmp_
     assert summary.outcome == "success", summary.log
     resting = 0.8 + 0.05  # the beam's centre when it lies on the table
     lowest = min(b[2] for b in beam[len(beam) // 2 :])  # after the lift
-    assert resting + 0.002 < lowest < resting + 0.01, "stopped within the 5 mm clearance, not on it"
-    assert max(np.linalg.norm(f[:3]) for f in feedback) > 150.0, "the operator feels the table"
+    assert lowest - resting == readme(4.8e-3, 0.05e-3), "stopped 4.8 mm above it, inside its 5 mm clearance"
+    assert max(np.linalg.norm(f[:3]) for f in feedback) == readme(200, 0.5), "the operator feels the table"
     assert not any("slip" in line for line in summary.log)
-    assert summary.peak_internal_N["beam"] < 0.15 * 9.81 * 20, "eased, not jolted"
+    assert summary.peak_internal_N["beam"] == readme(11, 0.5), "eased, not jolted"
 
 
 WAIT = """\

@@ -1,12 +1,16 @@
 """Every run can be recorded for Rerun; the file says what the run did, even when interrupted."""
 
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from figures import readme
 from rrd import column, read_rrd
 from task_sources import BASE, PARALLEL
 
@@ -16,6 +20,7 @@ from smart.robots import CATALOG
 from tasks.runner import RunOptions, run
 
 RERUN = str(Path(sys.executable).parent / "rerun")
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _rows(chunks: list[dict]) -> int:
@@ -150,16 +155,64 @@ def test_the_signals_a_user_needs_are_recorded_and_the_links_stay_passive(carry)
     )
 
 
-def test_an_interrupted_run_leaves_a_valid_recording(tmp_path):
-    path = tmp_path / "stopped.rrd"
-    program = tasklang.check(tasklang.parse(PARALLEL, "bin.task"))
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
-    def interrupt(state, t_s, wall_s, note):
-        if t_s >= 0.5:
-            raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
-        run(program, RunOptions(rerun=str(path)), progress=interrupt)
-    r = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True)
+@pytest.mark.slow
+@pytest.mark.parametrize(("every", "MB_per_minute"), [(1, 52), (10, 10.4)])
+def test_record_every_keeps_one_tick_in_n_and_the_triple_lift_records_its_megabytes(
+    tmp_path, every, MB_per_minute
+):
+    """Joints, poses and forces every N ticks, tool errors, waves and energies every 5 N, the 3D
+    cell every 10 N; the triple lift takes 52 MB a simulated minute, 10.4 MB one tick in ten."""
+    path = tmp_path / "lift.rrd"
+    s = run(tasklang.load(EXAMPLES / "triple_lift.task"), RunOptions(rerun=str(path), record_every=every))
+    assert s.outcome == "success"
+    entities = read_rrd(path)
+    ticks = round(s.sim_s / 1e-3)
+
+    def kept(entity: str) -> list[int]:
+        return sorted(t for c in entities[entity] if "tick" in c for t in c["tick"])
+
+    assert kept("/joints/puma_a/q") == list(range(0, ticks + 1, every))
+    assert kept("/forces/internal/pipe") == list(range(0, ticks + 1, every))
+    assert kept("/waves/puma_a") == list(range(0, ticks + 1, 5 * every))
+    assert kept("/errors/puma_a") == list(range(5 * every, ticks + 1, 5 * every)), "once it has a goal"
+    assert set(kept("/tf/puma_a/j1")) <= set(range(0, ticks + 1, 10 * every))
+    assert len(kept("/tf/puma_a/j1")) == pytest.approx(ticks / (10 * every), abs=2)
+    assert path.stat().st_size / 1e6 / s.sim_s * 60 == readme(MB_per_minute)
+
+
+def _smart_run(*args: str, cwd: Path) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    return subprocess.Popen(
+        [sys.executable, "-m", "tasks.cli", "run", *args],
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def test_ctrl_c_during_smart_run_exits_130_and_leaves_a_valid_recording_to_the_last_tick(tmp_path):
+    (tmp_path / "bin.task").write_text(PARALLEL)
+    rrd = tmp_path / "bin.rrd"
+    proc = _smart_run("bin.task", "--rerun", str(rrd), cwd=tmp_path)
+    deadline = time.monotonic() + 60.0
+    while rrd.stat().st_size < 400_000 if rrd.exists() else True:  # under way: a few flushes written
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    (line,) = [x for x in err.splitlines() if x.startswith("smart: interrupted at ")]
+    tick = int(line.split("(tick ")[1].split(")")[0])
+    assert f"the recording holds every tick up to there: {rrd}" in line
+    r = subprocess.run([RERUN, "rrd", "verify", str(rrd)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert _rows(read_rrd(path)["/joints/puma_a/q"]) >= 500
+    entities = read_rrd(rrd)
+    assert tick > 500, "interrupted mid-run"
+    assert max(t for c in entities["/joints/puma_a/q"] for t in c["tick"]) in (tick - 1, tick)
+    assert _states(entities["/task/state"])[0] == (0, "fetch")

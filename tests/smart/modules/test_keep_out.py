@@ -31,6 +31,13 @@ def test_far_above_it_passes_then_slows_then_stops_at_the_clearance():
     assert np.isclose(far, _push_down(_keep_out(1.0))), "untouched far away"
 
 
+def test_the_slowing_starts_5_cm_above_the_5_mm_clearance_and_stops_the_part_at_it():
+    free = _push_down(_keep_out(1.0))
+    assert _push_down(_keep_out(0.0551)) == free, "untouched above 55 mm"
+    assert _push_down(_keep_out(0.0549)) > free, "slowed below it"  # (a downward velocity: negative)
+    assert _push_down(_keep_out(0.0051)) < 0.0 and _push_down(_keep_out(0.0049)) == 0.0, "stopped at 5 mm"
+
+
 def test_moving_away_is_never_held():
     keep = _keep_out(0.0)
     keep.up.a[:] = keep.up.W * np.array([0.0, 0.0, 0.1, 0, 0, 0]) / np.sqrt(2.0)

@@ -90,6 +90,13 @@ def test_a_wrist_sensor_reading_nan_is_a_fault_at_once_and_never_used():
     assert guard.check(np.array([0, 0, 53.0, 0, 0, 0])) == "" and not guard.faulty
 
 
+def test_a_reading_is_implausible_when_it_jumps_more_than_500_N_in_a_tick():
+    guard = FtGuard(np.zeros(6))
+    assert guard.check(np.array([0, 499.0, 0, 0, 0, 0])) == "" and guard.good[1] == 499.0
+    guard.check(np.array([0, 499.0 + 501.0, 0, 0, 0, 0]))
+    assert guard.good[1] == 499.0, "a 501 N jump is held out"
+
+
 def test_a_force_spike_is_held_out_and_a_fault_only_when_it_persists():
     limits = FtLimits()
     guard = FtGuard(np.zeros(6), limits)

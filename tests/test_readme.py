@@ -1,0 +1,25 @@
+"""The README's Python example runs as printed, and its two-robot carry ends where it was sent."""
+
+import contextlib
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_the_python_example_runs_and_carries_the_beam_to_its_target():
+    (code,) = re.findall(r"## Using the network from Python\n\n```python\n(.*?)```", README.read_text(), re.S)
+    scope: dict = {}
+    with contextlib.redirect_stdout(io.StringIO()) as out:
+        exec(compile(code, str(README), "exec"), scope)
+    energies = eval(out.getvalue().strip(), {})  # what it prints: J per module
+    assert energies and all(np.isfinite(e) for e in energies.values()), energies
+    passive = {name: e for name, e in energies.items() if not name.endswith("_path")}  # the source gives
+    assert min(passive.values()) >= -1e-9, passive
+    scene, target = scope["scene"], scope["target"]
+    for i, grasp in enumerate(scene.grasps):  # each tool at its grasp point of the carried beam
+        error = scene.tool_world(i).actInv(target * grasp)
+        assert np.linalg.norm(error.translation) < 1e-3, i
