@@ -11,7 +11,8 @@ import numpy as np
 
 from smart.errors import UnknownNameError
 from smart.events import Event, EventKind
-from smart.port import Port, PortSpec, PortState
+from smart.kernels import Kernel
+from smart.port import Port, PortSpec, PortState, Role, slot_size
 
 
 class Module(ABC):
@@ -26,6 +27,7 @@ class Module(ABC):
 
     KIND: ClassVar[str] = "MODULE"
     PASSIVE: ClassVar[bool] = True  # False for sources (PATH, robots' motors)
+    KERNEL: ClassVar[Kernel] = Kernel.PYTHON  # its compiled update, if it has one (`smart.kernels`)
 
     def __init__(self, name: str, *, rate_divisor: int = 1) -> None:
         if not name or not name.replace("_", "").replace("-", "").isalnum():
@@ -38,6 +40,10 @@ class Module(ABC):
         self._events: list[Event] = []
         self._active_flags: set[str] = set()
         self.now_s = 0.0  # the network's time when the module was (re)initialised
+        # A compiled module's constants and state as floats (the network lays them out with
+        # every other module's; properties read them back).
+        self.P = np.zeros(0)
+        self.S = np.zeros(0)
 
     # -- declaration -------------------------------------------------------
     def _declare(self, spec: PortSpec, B: np.ndarray) -> Port:
@@ -77,6 +83,53 @@ class Module(ABC):
     def rewired(self) -> None:  # noqa: B027 - optional hook
         """Called when a module that stays gets a new neighbour; default: nothing."""
 
+    # -- a compiled update, run on this module alone ------------------------------
+    def _run(self, fn, t_s: float = 0.0, dt_s: float = 0.0) -> None:
+        """Run the kernel ``fn`` over this module's own ports, references and state (at a
+        switch, or in a test): what a network does for every compiled module each tick."""
+        from smart.kernels.layout import (
+            DIV,
+            INDEX,
+            KIND,
+            PORT_A,
+            PORT_B,
+            PORT_DIM,
+            PORT_SLOT,
+            PORT_WIDTH,
+            PORTS,
+            ROW,
+            events_buffer,
+            pending_events,
+        )
+
+        ports = list(self.ports.values())
+        W = np.concatenate([np.concatenate([p.b, p.a]) for p in ports])
+        R = np.concatenate([p.fwd.buf[p.fwd.off : p.fwd.off + _slot_len(p)] for p in ports])
+        row = np.zeros(ROW, dtype=np.int64)
+        row[KIND], row[INDEX], row[DIV] = int(self.KERNEL), 0, 1
+        w = r = 0
+        for i, p in enumerate(ports):
+            k = PORTS + PORT_WIDTH * i
+            row[k + PORT_B], row[k + PORT_A], row[k + PORT_SLOT], row[k + PORT_DIM] = w, w + p.dim, r, p.dim
+            w += 2 * p.dim
+            r += _slot_len(p)
+        ev = events_buffer()
+        fn(row, W, R, self.P, self.S, ev, t_s, dt_s)
+        w = r = 0
+        for p in ports:
+            p.b[:] = W[w : w + p.dim]
+            n = _slot_len(p)
+            if p.spec.role is Role.DOWN:
+                p.fwd.buf[p.fwd.off : p.fwd.off + n] = R[r : r + n]
+            w += 2 * p.dim
+            r += n
+        for _, key, v1, v2 in pending_events(ev):
+            self.kernel_event(key, v1, v2, t_s)
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        """An event the compiled update raised: ``key`` and two values it gave."""
+        raise NotImplementedError(f"{self.KIND} raised kernel event {key} but does not describe it")
+
     # -- events --------------------------------------------------------------
     def _flag(self, key: str, active: bool, kind: EventKind, t_s: float, msg: str, value: float):
         """Raise an event on the rising edge of a condition named ``key``."""
@@ -99,3 +152,7 @@ class Module(ABC):
 
     def __repr__(self) -> str:
         return f"{self.KIND}({self.name!r})"
+
+
+def _slot_len(p: Port) -> int:
+    return slot_size(p.spec.space, p.dim)

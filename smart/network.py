@@ -14,10 +14,11 @@ import numpy as np
 
 from smart.errors import PortConnectionError, TopologyError, UnknownNameError
 from smart.events import Event, EventKind
+from smart.kernels.layout import FAULT, FAULT_NAN, FAULT_RAISE
 from smart.link import DelayLine, LinkSpec
 from smart.link_fault import FaultyLine, LinkImpairment
 from smart.module import Module
-from smart.port import Port, PortState, Role
+from smart.port import Port, PortState, Role, Slot, slot_size
 
 
 class NetworkEdit:
@@ -89,6 +90,7 @@ class Network:
         self._energy: dict[Port, float] = {}
         self._ports: list[Port] = []
         self._buf = np.zeros(0)
+        self._refs = np.zeros(0)  # every reference slot (`Slot`), laid out with the waves
         self._nb = 0
         self._a_idx = np.zeros(0, dtype=np.intp)
         self._offsets = np.zeros(0, dtype=np.intp)
@@ -96,6 +98,14 @@ class Network:
         self._link_base: dict[tuple[str, str], float] = {}  # ports' energies when each link was made
         self._impaired: dict[tuple[str, str], LinkImpairment] = {}
         self._fades: dict[str, _Fade] = {}  # a failed module's name → what runs in its place
+        # Compiled modules: a row each (where its data is), their constants and states, and the
+        # plan cut into calls: runs of compiled modules between the Python ones.
+        self._rows = np.zeros((0, 0), dtype=np.int64)
+        self._P = np.zeros(0)
+        self._S = np.zeros(0)
+        self._ev = np.zeros(0)
+        self._segments: list = []
+        self._injected: dict[str, tuple[int, str]] = {}  # module → (fault mode, why it fails)
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -155,6 +165,7 @@ class Network:
         fade.update(self.t_s, self.dt_s)
         self._fades[m.name] = fade
         self._plan = [(fade if x is m else x, k) for x, k in self._plan]
+        self._segments = self._cut(self._plan)
         self._sink.append(
             Event(
                 EventKind.FAULT,
@@ -198,9 +209,11 @@ class Network:
         self._fades = {n: f for n, f in self._fades.items() if n in modules}
         self._impaired = {k: v for k, v in self._impaired.items() if k in links}
         self._plan = [(self._fades.get(m.name, m), m.rate_divisor) for m in order]
+        self._injected = {n: f for n, f in self._injected.items() if n in modules}
         for m in modules.values():
             m._events = self._sink
         self._rebind(old_values)
+        self._lay_out_compiled()
         self._rebase_links(old_partner)
         self._init_new(new, old_values if trust_waves else {})
         for m in rewired:
@@ -237,11 +250,7 @@ class Network:
             later = position[q.module.name] > position[p.module.name]
             start = b_off[q] + (nb + na if later else 0)
             a_idx[b_off[p] : b_off[p] + p.dim] = np.arange(start, start + p.dim)
-        for p in ports:
-            if p.spec.role is Role.UP and not self._fwd_delay(p):
-                p.fwd = self._partner[p].fwd
-            elif p.spec.role is Role.UP and p.fwd is self._partner[p].fwd:
-                p.fwd = type(p.fwd)(p.fwd.value)
+        self._bind_slots(ports)
         for p, (a_val, b_val) in old_values.items():
             if p in b_off:
                 p.b[:] = b_val
@@ -253,6 +262,86 @@ class Network:
         self._energy = {}
         self._ports, self._buf, self._nb, self._a_idx = ports, buf, nb, a_idx
         self._offsets = np.array([b_off[p] for p in ports], dtype=np.intp)
+
+    def _bind_slots(self, ports: list[Port]) -> None:
+        """Lay out the references in one buffer: a slot per DOWN port, and per UP port whose
+        link delays them (the others read their partner's); each keeps what it held."""
+        owners = [p for p in ports if p.spec.role is Role.DOWN or self._fwd_delay(p)]
+        sizes = [slot_size(p.spec.space, p.dim) for p in owners]
+        refs = np.zeros(sum(sizes))
+        off = 0
+        for p, n in zip(owners, sizes, strict=True):
+            slot = Slot(p.spec.space, p.dim, refs, off)
+            slot.copy_from(p.fwd)
+            p.fwd = slot
+            off += n
+        for p in ports:
+            if p.spec.role is Role.UP and not self._fwd_delay(p):
+                p.fwd = self._partner[p].fwd
+        self._refs = refs
+
+    def _lay_out_compiled(self) -> None:
+        """One row per module (used by the compiled ones), their floats in two arrays (the
+        modules keep views of them), and the plan cut into calls."""
+        from smart.kernels.layout import (
+            DIV,
+            FAULT,
+            INDEX,
+            KIND,
+            P_OFF,
+            PORT_A,
+            PORT_B,
+            PORT_DIM,
+            PORT_SLOT,
+            PORT_WIDTH,
+            PORTS,
+            ROW,
+            S_OFF,
+            events_buffer,
+        )
+
+        compiled = [m for m in self._order if m.KERNEL]
+        self._P = np.concatenate([m.P for m in compiled]) if compiled else np.zeros(0)
+        self._S = np.concatenate([m.S for m in compiled]) if compiled else np.zeros(0)
+        rows = np.zeros((len(self._order), ROW), dtype=np.int64)
+        b_off = dict(zip(self._ports, self._offsets.tolist(), strict=True))
+        p = s = 0
+        for i, m in enumerate(self._order):
+            row = rows[i]
+            row[KIND], row[INDEX], row[DIV] = int(m.KERNEL), i, m.rate_divisor
+            row[FAULT] = self._injected.get(m.name, (0, ""))[0]
+            if not m.KERNEL:
+                continue
+            row[P_OFF], row[S_OFF] = p, s
+            m.P, m.S = self._P[p : p + len(m.P)], self._S[s : s + len(m.S)]
+            p, s = p + len(m.P), s + len(m.S)
+            for j, port in enumerate(m.ports.values()):
+                k = PORTS + PORT_WIDTH * j
+                row[k + PORT_B] = b_off[port]
+                row[k + PORT_A] = self._a_idx[b_off[port]]
+                row[k + PORT_SLOT] = port.fwd.off
+                row[k + PORT_DIM] = port.dim
+        self._rows = rows
+        self._ev = events_buffer()
+        self._segments = self._cut(self._plan)
+
+    def _cut(self, plan: list) -> list:
+        """The plan as calls: each run of compiled modules one array of rows, each Python module
+        (or fade) on its own."""
+        index = {m.name: i for i, m in enumerate(self._order)}
+        out: list = []
+        run: list[int] = []
+        for x, k in plan:
+            if isinstance(x, Module) and x.KERNEL:
+                run.append(index[x.name])
+                continue
+            if run:
+                out.append(np.array(run, dtype=np.int64))
+                run = []
+            out.append((x, k))
+        if run:
+            out.append(np.array(run, dtype=np.int64))
+        return out
 
     def _rebase_links(self, old_partner: dict[Port, Port]) -> None:
         """A new link starts empty: its observer counts from its ports' energies now."""
@@ -343,27 +432,73 @@ class Network:
         t = tick * dt
         for tr in self._transfers:
             tr.run(tick)
-        for m, k in self._plan:
+        for seg in self._segments:
+            if seg.__class__ is np.ndarray:
+                from smart.kernels.plan import run_plan
+
+                run_plan(seg, self._rows, self._buf, self._refs, self._P, self._S, self._ev, t, dt, tick)
+                if self._ev[0]:
+                    self._kernel_events(t)
+                continue
+            m, k = seg
+            if k > 1 and tick % k:
+                continue
+            mode, why = self._injected.get(getattr(m, "name", ""), (0, ""))
+            if mode == FAULT_RAISE:
+                self._fail(m, f"raised {why}")
+                continue
             try:
-                if k == 1:
-                    m.update(t, dt)
-                elif tick % k == 0:
-                    m.update(t, dt * k)
+                m.update(t, dt * k)
             except Exception as err:
                 self._fail(m, f"raised {type(err).__name__}: {err}")
-        buf, nb = self._buf, self._nb
-        b = buf[:nb]
-        if not np.isfinite(b).all():
-            self._fail_nonfinite()
-        a = buf[self._a_idx]
-        self._E += (0.5 * dt) * np.add.reduceat(a * a - b * b, self._offsets)
-        buf[len(buf) - nb :] = b
+                continue
+            if mode == FAULT_NAN:
+                for p in m.ports.values():
+                    p.b[:] = np.nan
+        self._settle(dt)
         self.tick = tick + 1
         if self._sink:
             events = list(self._sink)
             self._sink.clear()
             return events
         return []
+
+    def _kernel_events(self, t: float) -> None:
+        from smart.kernels.layout import RAISED, pending_events
+
+        for i, key, v1, v2 in pending_events(self._ev):
+            m = self._order[i]
+            if key == RAISED:
+                self._fail(m, f"raised {self._injected[m.name][1]}")
+            else:
+                m.kernel_event(key, v1, v2, t)
+
+    def _settle(self, dt: float) -> None:
+        buf, nb = self._buf, self._nb
+        if self._rows.size:
+            from smart.kernels.plan import settle
+
+            if not settle(buf, self._a_idx, self._offsets, self._E, nb, dt):
+                self._fail_nonfinite()
+                settle(buf, self._a_idx, self._offsets, self._E, nb, dt)
+            return
+        b = buf[:nb]
+        if not np.isfinite(b).all():
+            self._fail_nonfinite()
+        a = buf[self._a_idx]
+        self._E += (0.5 * dt) * np.add.reduceat(a * a - b * b, self._offsets)
+        buf[len(buf) - nb :] = b
+
+    def inject(self, module: str, mode: int, why: str = "") -> None:
+        """Make ``module`` fail from the next tick (testing fault handling): ``FAULT_RAISE`` (its
+        update raises; ``why`` says what), ``FAULT_NAN`` (it writes NaN waves), 0 heals it."""
+        m = self.module(module)
+        if mode:
+            self._injected[m.name] = (mode, why)
+        else:
+            self._injected.pop(m.name, None)
+        if self._rows.size:
+            self._rows[self._order.index(m), FAULT] = mode
 
     def _fail_nonfinite(self) -> None:
         """The first module in the schedule to write NaN or Inf is the fault; those after it

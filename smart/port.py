@@ -7,6 +7,7 @@ from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+import pinocchio as pin
 
 if TYPE_CHECKING:
     from smart.module import Module
@@ -51,13 +52,58 @@ class PortState:
         return PortState(self.x, self.v, -self.f)
 
 
+TASK_SLOT = 19  # valid, position (3), rotation (9, row-major), twist (6)
+
+
+def slot_size(space: Space, dim: int) -> int:
+    """Floats a reference of this port takes in a slot buffer: a flag, the pose, the velocity."""
+    return TASK_SLOT if space is Space.TASK else 1 + 2 * dim
+
+
 class Slot:
-    """A mutable cell for a reference; linked ports share one when there is no delay."""
+    """A reference's cell, kept as floats in a buffer (``buf[off]`` is 1 when it holds one), so
+    compiled modules read and write it in place; linked ports share one when there is no delay.
 
-    __slots__ = ("value",)
+    ``value`` gives and takes a `Reference` (a copy: what a module emitted stays as it was)."""
 
-    def __init__(self, value: Reference | None = None) -> None:
-        self.value = value
+    __slots__ = ("buf", "dim", "off", "space")
+
+    def __init__(self, space: Space, dim: int, buf: np.ndarray | None = None, off: int = 0) -> None:
+        self.space, self.dim = space, dim
+        self.buf = np.zeros(slot_size(space, dim)) if buf is None else buf
+        self.off = off
+
+    @property
+    def value(self) -> Reference | None:
+        b, o = self.buf, self.off
+        if b[o] == 0.0:
+            return None
+        if self.space is Space.TASK:
+            x = pin.SE3(b[o + 4 : o + 13].reshape(3, 3), b[o + 1 : o + 4])
+            return Reference(x, b[o + 13 : o + 19].copy())
+        n = self.dim
+        return Reference(b[o + 1 : o + 1 + n].copy(), b[o + 1 + n : o + 1 + 2 * n].copy())
+
+    @value.setter
+    def value(self, ref: Reference | None) -> None:
+        b, o = self.buf, self.off
+        if ref is None:
+            b[o] = 0.0
+            return
+        if self.space is Space.TASK:
+            b[o + 1 : o + 4] = ref.x.translation
+            b[o + 4 : o + 13] = ref.x.rotation.reshape(9)
+            b[o + 13 : o + 19] = ref.v
+        else:
+            n = self.dim
+            b[o + 1 : o + 1 + n] = ref.x
+            b[o + 1 + n : o + 1 + 2 * n] = ref.v
+        b[o] = 1.0
+
+    def copy_from(self, other: Slot) -> None:
+        """Take ``other``'s reference as it is now (floats copied)."""
+        n = slot_size(self.space, self.dim)
+        self.buf[self.off : self.off + n] = other.buf[other.off : other.off + n]
 
 
 @dataclass(frozen=True)
@@ -88,7 +134,7 @@ class Port:
         self.set_impedance(self.B)
         self.a = np.zeros(self.spec.dim)
         self.b = np.zeros(self.spec.dim)
-        self.fwd = Slot()
+        self.fwd = Slot(self.spec.space, self.spec.dim)
 
     def set_impedance(self, B: np.ndarray) -> None:
         B = np.asarray(B, dtype=float).reshape(-1)

@@ -10,6 +10,7 @@ import numpy as np
 from smart.errors import FaultSpecError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.faults.spec import JOINT_TARGETS, MODULE_TARGETS, FaultKind, FaultSpec
+from smart.kernels.layout import FAULT_NAN, FAULT_RAISE
 from smart.link_fault import LinkImpairment, LinkMode
 from smart.network import Network
 from smart.sim.world import World
@@ -134,18 +135,11 @@ class FaultInjector:
                 f"fault '{spec}': no module '{name}' in the network at {self.world.t_s:.3f} s; valid "
                 f"choices: a robot, a kind ({', '.join(kinds)}) or a module ({', '.join(self.network.order)})"
             )
-        module = self.network.module(name)
-        update = module.update
-
-        def broken(t_s: float, dt_s: float) -> None:
-            if k is FaultKind.RAISE:
-                raise RuntimeError(f"injected fault {spec}")
-            update(t_s, dt_s)
-            for p in module.ports.values():
-                p.b[:] = np.nan
-
-        module.update = broken  # type: ignore[method-assign]
-        return None, f" (module {module.name})"
+        if k is FaultKind.RAISE:
+            self.network.inject(name, FAULT_RAISE, f"RuntimeError: injected fault {spec}")
+        else:
+            self.network.inject(name, FAULT_NAN)
+        return None, f" (module {name})"
 
     def _impair(self, spec: FaultSpec, imp: LinkImpairment) -> tuple[Callable[[], None], str]:
         if spec.kind is FaultKind.LINK_DROP:

@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from smart.kernels import Kernel
 from smart.module import Module
-from smart.port import PortSpec, PortState, Reference, Role, Space
+from smart.port import PortSpec, PortState, Role, Space
 from smart.waves import task_impedance
 
 
@@ -27,6 +28,7 @@ class FrameChange(Module):
     ``Q = diag(Rᵀ, Rᵀ)``.  Orthogonal; poses and twists are re-expressed forward."""
 
     KIND = "FRAME"
+    KERNEL = Kernel.FRAME
 
     def __init__(self, name: str, constants: FrameChangeConstants) -> None:
         super().__init__(name)
@@ -43,6 +45,7 @@ class FrameChange(Module):
         self.X_B_W = constants.X_W_B.inverse()
         R = self.X_B_W.rotation
         self.Q = np.block([[R, np.zeros((3, 3))], [np.zeros((3, 3)), R]])
+        self.P = np.concatenate([R.reshape(9), self.X_B_W.translation])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         st = known["base"]
@@ -53,15 +56,12 @@ class FrameChange(Module):
         }
 
     def init(self, states: Mapping[str, PortState]) -> None:
+        from smart.kernels.frame import forward
+
         super().init(states)
-        self._forward()
+        self._run(forward)
 
     def update(self, t_s: float, dt_s: float) -> None:
-        self.base.b[:] = self.Q @ self.world.a
-        self.world.b[:] = self.Q.T @ self.base.a
-        self._forward()
+        from smart.kernels.frame import update
 
-    def _forward(self) -> None:
-        ref = self.world.fwd.value
-        if ref is not None:
-            self.base.fwd.value = Reference(self.X_B_W * ref.x, self.Q @ ref.v)
+        self._run(update, t_s, dt_s)

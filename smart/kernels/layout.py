@@ -1,0 +1,38 @@
+"""How a compiled module finds its data: one row of integers per module, and the events buffer.
+
+No numba here: the Python side (`smart.module`, `smart.network`) lays rows out, the kernels
+read them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+KIND, INDEX, FAULT, P_OFF, S_OFF, DIV = range(6)  # a row's head
+PORTS = 6  # then per port, in declaration order: its b, its a, its reference slot, its size
+PORT_B, PORT_A, PORT_SLOT, PORT_DIM = range(4)
+PORT_WIDTH = 4
+MAX_PORTS = 3
+ROW = PORTS + PORT_WIDTH * MAX_PORTS
+
+NO_FAULT, FAULT_RAISE, FAULT_NAN = 0, 1, 2  # injected: the update raises, or writes NaN waves
+
+EVENT_WIDTH = 4  # module index, key, two values
+EVENT_CAPACITY = 64
+RAISED = -1  # the key of the event a module raises when its update fails
+
+
+def events_buffer() -> np.ndarray:
+    """``[count, (module, key, value, value) × capacity]``."""
+    return np.zeros(1 + EVENT_WIDTH * EVENT_CAPACITY)
+
+
+def pending_events(ev: np.ndarray) -> list[tuple[int, int, float, float]]:
+    """The events written since the buffer was last cleared; clears it."""
+    n = min(int(ev[0]), EVENT_CAPACITY)
+    out = []
+    for k in range(n):
+        m, key, v1, v2 = ev[1 + EVENT_WIDTH * k : 1 + EVENT_WIDTH * (k + 1)]
+        out.append((int(m), int(key), float(v1), float(v2)))
+    ev[0] = 0.0
+    return out

@@ -1,0 +1,71 @@
+"""One tick of a network's compiled modules, in schedule order, in one call.
+
+``plan`` lists the rows (of ``M``) to run; each row names its module's kernel, where its
+data is, its injected fault and its rate divisor.  Then the tick's bookkeeping: whether any
+wave is not finite, each port's energy, and the waves kept for the next tick's readers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smart.kernels import Kernel, frame
+from smart.kernels.base import event
+from smart.kernels.jit import kernel
+from smart.kernels.layout import (
+    DIV,
+    FAULT,
+    FAULT_NAN,
+    FAULT_RAISE,
+    KIND,
+    PORT_B,
+    PORT_DIM,
+    PORT_WIDTH,
+    PORTS,
+    RAISED,
+)
+
+_FRAME = int(Kernel.FRAME)
+
+
+@kernel
+def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
+    for i in range(plan.shape[0]):
+        r = M[plan[i]]
+        div = r[DIV]
+        if div > 1 and tick % div != 0:
+            continue
+        dt = dt_s * div
+        if r[FAULT] == FAULT_RAISE:
+            event(ev, r, RAISED, 0.0, 0.0)
+            continue
+        k = r[KIND]
+        if k == _FRAME:
+            frame.update(r, W, R, P, S, ev, t_s, dt)
+        if r[FAULT] == FAULT_NAN:
+            for j in range(3):
+                o = PORTS + PORT_WIDTH * j
+                for x in range(r[o + PORT_DIM]):
+                    W[r[o + PORT_B] + x] = np.nan
+
+
+@kernel
+def settle(W, a_idx, offsets, E, nb, dt_s) -> bool:
+    """If every wave written is finite: count each port's energy (``½·dt·(|a|² − |b|²)``) and keep
+    this tick's waves for the readers that run before their writers, and say so; else change
+    nothing (the caller deals with the culprit, then settles again)."""
+    for x in range(nb):
+        if not np.isfinite(W[x]):
+            return False
+    n_ports = offsets.shape[0]
+    for p in range(n_ports):
+        end = offsets[p + 1] if p + 1 < n_ports else nb
+        acc = 0.0
+        for x in range(offsets[p], end):
+            a, b = W[a_idx[x]], W[x]
+            acc += a * a - b * b
+        E[p] += 0.5 * dt_s * acc
+    off = W.shape[0] - nb
+    for x in range(nb):
+        W[off + x] = W[x]
+    return True
