@@ -29,6 +29,20 @@ class Module(ABC):
     PASSIVE: ClassVar[bool] = True  # False for sources (PATH, robots' motors)
     KERNEL: ClassVar[Kernel] = Kernel.PYTHON  # its compiled update, if it has one (`smart.kernels`)
 
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        if "KERNEL" in cls.__dict__:
+            cls._compiled_update = cls.update  # a subclass that overrides it runs in Python
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the network runs this module's kernel rather than its Python ``update``."""
+        return (
+            bool(self.KERNEL)
+            and "update" not in self.__dict__
+            and type(self).update is getattr(type(self), "_compiled_update", None)
+        )
+
     def __init__(self, name: str, *, rate_divisor: int = 1) -> None:
         if not name or not name.replace("_", "").replace("-", "").isalnum():
             raise ValueError(f"module name must be a non-empty identifier, got {name!r}")

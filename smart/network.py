@@ -106,6 +106,8 @@ class Network:
         self._ev = np.zeros(0)
         self._segments: list = []
         self._injected: dict[str, tuple[int, str]] = {}  # module → (fault mode, why it fails)
+        self._prepare: list = []
+        self._deliver: list = []
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -166,6 +168,7 @@ class Network:
         self._fades[m.name] = fade
         self._plan = [(fade if x is m else x, k) for x, k in self._plan]
         self._segments = self._cut(self._plan)
+        self._hooks()
         self._sink.append(
             Event(
                 EventKind.FAULT,
@@ -300,7 +303,7 @@ class Network:
             events_buffer,
         )
 
-        compiled = [m for m in self._order if m.KERNEL]
+        compiled = [m for m in self._order if m.compiled]
         self._P = np.concatenate([m.P for m in compiled]) if compiled else np.zeros(0)
         self._S = np.concatenate([m.S for m in compiled]) if compiled else np.zeros(0)
         rows = np.zeros((len(self._order), ROW), dtype=np.int64)
@@ -310,7 +313,7 @@ class Network:
             row = rows[i]
             row[KIND], row[INDEX], row[DIV] = int(m.KERNEL), i, m.rate_divisor
             row[FAULT] = self._injected.get(m.name, (0, ""))[0]
-            if not m.KERNEL:
+            if not m.compiled:
                 continue
             row[P_OFF], row[S_OFF] = p, s
             m.P, m.S = self._P[p : p + len(m.P)], self._S[s : s + len(m.S)]
@@ -324,6 +327,14 @@ class Network:
         self._rows = rows
         self._ev = events_buffer()
         self._segments = self._cut(self._plan)
+        self._hooks()
+
+    def _hooks(self) -> None:
+        """What the compiled modules need from outside each tick (measurements), and give back
+        (commands); a failed module gives nothing."""
+        running = [m for m in self._order if m.compiled and m.name not in self._fades]
+        self._prepare = [m.prepare for m in running if hasattr(m, "prepare")]
+        self._deliver = [m.deliver for m in running if hasattr(m, "deliver")]
 
     def _cut(self, plan: list) -> list:
         """The plan as calls: each run of compiled modules one array of rows, each Python module
@@ -332,7 +343,7 @@ class Network:
         out: list = []
         run: list[int] = []
         for x, k in plan:
-            if isinstance(x, Module) and x.KERNEL:
+            if isinstance(x, Module) and x.compiled:
                 run.append(index[x.name])
                 continue
             if run:
@@ -432,6 +443,8 @@ class Network:
         t = tick * dt
         for tr in self._transfers:
             tr.run(tick)
+        for prepare in self._prepare:
+            prepare()
         for seg in self._segments:
             if seg.__class__ is np.ndarray:
                 from smart.kernels.plan import run_plan
@@ -456,6 +469,8 @@ class Network:
                 for p in m.ports.values():
                     p.b[:] = np.nan
         self._settle(dt)
+        for deliver in self._deliver:
+            deliver()
         self.tick = tick + 1
         if self._sink:
             events = list(self._sink)

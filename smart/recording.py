@@ -175,8 +175,9 @@ class Recorder:
 
     # -- signals --------------------------------------------------------------------
     def signal(self, entity: str, values: float | np.ndarray) -> None:
-        """This tick's value(s) of ``entity``; the same number of values every time."""
-        self._pending[entity] = values
+        """This tick's value(s) of ``entity``; the same number of values every time (copied:
+        a module's state array changes in place tick after tick)."""
+        self._pending[entity] = values if isinstance(values, float) else np.array(values, dtype=float)
 
     def keeps(self, tick: int, slow: bool = False) -> bool:
         """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``

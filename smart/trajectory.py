@@ -1,4 +1,8 @@
-"""Point-to-point trajectories in SE(3) and joint space, with minimum-jerk or trapezoidal timing."""
+"""Point-to-point trajectories in SE(3) and joint space, with minimum-jerk or trapezoidal timing.
+
+Each is a value that describes itself as floats (`floats`); sampling runs the compiled
+`smart.kernels.trajectory.sample`, the one implementation PATH's update uses too.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +13,6 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from smart.fastmath import cross
-
 
 class Timing(Enum):
     MIN_JERK = "min_jerk"
@@ -18,22 +20,20 @@ class Timing(Enum):
     STOP = "stop"  # from the motion under way to rest (`StopTrajectory`); the target is ignored
 
 
-def timing_profile(timing: Timing, tau: float) -> tuple[float, float]:
-    """``(s, ds/dτ)`` for the normalized time ``τ ∈ [0, 1]`` (clamped outside)."""
-    if tau <= 0.0:
-        return 0.0, 0.0
-    if tau >= 1.0:
-        return 1.0, 0.0
-    if timing is Timing.MIN_JERK:
-        t2 = tau * tau
-        return t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2), 30.0 * t2 * (1.0 - tau) ** 2
-    acc = 1.0 / (0.25 * 0.75)  # peak speed 4/3 reached at τ = 0.25
-    if tau < 0.25:
-        return 0.5 * acc * tau * tau, acc * tau
-    if tau > 0.75:
-        r = 1.0 - tau
-        return 1.0 - 0.5 * acc * r * r, acc * r
-    return 0.5 * acc * 0.0625 + acc * 0.25 * (tau - 0.25), acc * 0.25
+_TIMING = {Timing.MIN_JERK: 0, Timing.TRAPEZOIDAL: 1, Timing.STOP: 0}
+_POSE, _STOP, _OFFSET, _JOINT = 0, 1, 2, 3  # as `smart.kernels.trajectory` numbers them
+
+
+def _task_sample(T: np.ndarray, t_s: float) -> tuple[pin.SE3, np.ndarray]:
+    from smart.kernels.trajectory import sample
+
+    out = np.empty(18)
+    sample(T, float(t_s), out)
+    return pin.SE3(out[3:12].reshape(3, 3), out[:3]), out[12:18]
+
+
+def _pose(X: pin.SE3) -> list[float]:
+    return [*X.translation, *X.rotation.reshape(9)]
 
 
 @dataclass(frozen=True)
@@ -50,22 +50,14 @@ class PoseTrajectory:
             raise ValueError(f"trajectory duration must be positive, got {self.duration_s} s")
 
     @cached_property
-    def _geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Start position and rotation, the straight move, the rotation vector (constant)."""
+    def floats(self) -> np.ndarray:
         p0, R0 = self.X0.translation, self.X0.rotation
-        return p0, R0, self.X1.translation - p0, pin.log3(self.X1.rotation @ R0.T)
+        dp, w = self.X1.translation - p0, pin.log3(self.X1.rotation @ R0.T)
+        return np.array([_POSE, self.duration_s, _TIMING[self.timing], *_pose(self.X0), *dp, *w])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         """Pose and twist ``[v; ω]`` (world axes) at ``t_s`` after the start."""
-        s, ds = timing_profile(self.timing, t_s / self.duration_s)
-        p0, R0, dp, w = self._geometry
-        rate = ds / self.duration_s
-        V = np.empty(6)
-        V[:3] = rate * dp
-        V[3:] = rate * w
-        if s == 0.0:
-            return pin.SE3(R0, p0), V
-        return pin.SE3(pin.exp3(s * w) @ R0, p0 + s * dp), V
+        return _task_sample(self.floats, t_s)
 
 
 @dataclass(frozen=True)
@@ -78,14 +70,12 @@ class StopTrajectory:
     V0: np.ndarray
     duration_s: float
 
+    @cached_property
+    def floats(self) -> np.ndarray:
+        return np.array([_STOP, self.duration_s, 0, *_pose(self.X0), *np.asarray(self.V0, dtype=float)])
+
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
-        tau = min(max(t_s / self.duration_s, 0.0), 1.0)
-        s, _ = timing_profile(Timing.MIN_JERK, tau)
-        t2 = tau * tau
-        g = self.duration_s * (tau - t2 * t2 * (2.5 - 3.0 * tau + t2))  # ∫ (1 − s) dt
-        V = np.asarray(self.V0, dtype=float)
-        X = pin.SE3(pin.exp3(g * V[3:]) @ self.X0.rotation, self.X0.translation + g * V[:3])
-        return X, (1.0 - s) * V
+        return _task_sample(self.floats, t_s)
 
 
 @dataclass(frozen=True)
@@ -103,10 +93,18 @@ class JointTrajectory:
         if np.shape(self.q0) != np.shape(self.q1):
             raise ValueError(f"q0 and q1 differ in size: {np.shape(self.q0)} vs {np.shape(self.q1)}")
 
+    @cached_property
+    def floats(self) -> np.ndarray:
+        n = len(self.q0)
+        return np.array([_JOINT, self.duration_s, _TIMING[self.timing], n, *self.q0, *self.q1], dtype=float)
+
     def sample(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
-        s, ds = timing_profile(self.timing, t_s / self.duration_s)
-        dq = np.asarray(self.q1) - np.asarray(self.q0)
-        return np.asarray(self.q0) + s * dq, (ds / self.duration_s) * dq
+        from smart.kernels.trajectory import sample
+
+        n = len(self.q0)
+        out = np.empty(2 * n)
+        sample(self.floats, float(t_s), out)
+        return out[:n], out[n:]
 
 
 @dataclass(frozen=True)
@@ -123,8 +121,11 @@ class OffsetTrajectory:
     def duration_s(self) -> float:
         return self.base.duration_s
 
+    @cached_property
+    def floats(self) -> np.ndarray:
+        T = self.base.floats.copy()
+        T[0] = _OFFSET
+        return np.concatenate([T, _pose(self.offset)])
+
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
-        Xb, V = self.base.sample(t_s)
-        X = Xb * self.offset
-        v = V[:3] + cross(V[3:], X.translation - Xb.translation)
-        return X, np.concatenate([v, V[3:]])
+        return _task_sample(self.floats, t_s)

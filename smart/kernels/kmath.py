@@ -139,3 +139,50 @@ def solve(A: np.ndarray, B: np.ndarray) -> None:
             for r in range(c + 1, n):
                 s -= A[c, r] * B[r, j]
             B[c, j] = s * inv
+
+
+@kernel
+def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: np.ndarray) -> None:
+    """The pose ``(p, R)`` displaced by the world-axes twist ``d`` (translation, rotation
+    vector): ``p + d_v``, ``exp(d_ω) R``.  The outputs may be the inputs."""
+    E = np.empty((3, 3))
+    exp3(d[3:6], E)
+    tmp = np.empty((3, 3))
+    mat3(E, R, tmp)
+    R_out[:, :] = tmp
+    for i in range(3):
+        p_out[i] = p[i] + d[i]
+
+
+@kernel
+def minus(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray, out: np.ndarray) -> None:
+    """The world-axes displacement that carries pose ``b`` onto pose ``a``."""
+    tmp = np.empty((3, 3))
+    rot_rel(Ra, Rb, tmp)
+    log3(tmp, out[3:6])
+    for i in range(3):
+        out[i] = pa[i] - pb[i]
+
+
+@kernel
+def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray) -> None:
+    """Damped least squares: ``out = Jᵀ (J Jᵀ + λ² I)⁻¹ rhs`` (``J`` m×n, ``rhs`` m×k), well
+    defined at singularities."""
+    m, n = J.shape
+    k = rhs.shape[1]
+    A = np.empty((m, m))
+    for i in range(m):
+        for j in range(m):
+            acc = 0.0
+            for x in range(n):
+                acc += J[i, x] * J[j, x]
+            A[i, j] = acc
+        A[i, i] += lam2
+    B = rhs.copy()
+    solve(A, B)
+    for i in range(n):
+        for j in range(k):
+            acc = 0.0
+            for x in range(m):
+                acc += J[x, i] * B[x, j]
+            out[i, j] = acc

@@ -9,7 +9,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from smart.kernels import Kernel, frame
+from smart.kernels import (
+    Kernel,
+    dual_kin,
+    frame,
+    hold,
+    kbi,
+    keep_out,
+    path,
+    robot_joints,
+    robot_kin,
+    teleop,
+    wall,
+)
 from smart.kernels.base import event
 from smart.kernels.jit import kernel
 from smart.kernels.layout import (
@@ -25,7 +37,10 @@ from smart.kernels.layout import (
     RAISED,
 )
 
-_FRAME = int(Kernel.FRAME)
+_FRAME, _PATH, _KBI, _DUAL = int(Kernel.FRAME), int(Kernel.PATH), int(Kernel.KBI), int(Kernel.DUAL_KIN)
+_KIN, _JOINTS = int(Kernel.ROBOT_KIN), int(Kernel.ROBOT_JOINTS)
+_HOLD, _WALL, _TELEOP = int(Kernel.HOLD), int(Kernel.WALL), int(Kernel.TELEOP)
+_KEEP_OUT = int(Kernel.KEEP_OUT)
 
 
 @kernel
@@ -42,6 +57,24 @@ def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
         k = r[KIND]
         if k == _FRAME:
             frame.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _PATH:
+            path.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _KBI:
+            kbi.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _DUAL:
+            dual_kin.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _KIN:
+            robot_kin.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _JOINTS:
+            robot_joints.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _HOLD:
+            hold.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _WALL:
+            wall.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _TELEOP:
+            teleop.update(r, W, R, P, S, ev, t_s, dt)
+        elif k == _KEEP_OUT:
+            keep_out.update(r, W, R, P, S, ev, t_s, dt)
         if r[FAULT] == FAULT_NAN:
             for j in range(3):
                 o = PORTS + PORT_WIDTH * j

@@ -9,13 +9,17 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.fastmath import cross
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.scattering import rigid_junction, skew
 from smart.waves import task_impedance
 
 _PORTS = ("p", "n", "t")
+# Where `smart.kernels.dual_kin` finds its constants: the junction in object axes (18×18), the
+# axes each port speaks in (3 rotations), then poses (position 3, rotation 9): the commanded
+# point's offset inverted, the grasp offsets of n and t, the inverses of the frames of n and t.
+JUNCTION, FRAMES, G_P_INV, G_N, G_T, X_N_INV, X_T_INV, P_SIZE = 0, 324, 351, 363, 375, 387, 399, 411
 
 
 @dataclass(frozen=True)
@@ -55,6 +59,7 @@ class DualKin(Module):
     """
 
     KIND = "DUAL-KIN"
+    KERNEL = Kernel.DUAL_KIN
 
     def __init__(self, name: str, constants: DualKinConstants) -> None:
         super().__init__(name)
@@ -62,7 +67,8 @@ class DualKin(Module):
         self.p = self._declare(PortSpec("p", 6, Role.UP, Space.TASK, "object command point"), B)
         self.n = self._declare(PortSpec("n", 6, Role.DOWN, Space.TASK, "grasp n (next)"), B)
         self.t = self._declare(PortSpec("t", 6, Role.DOWN, Space.TASK, "grasp t (top)"), B)
-        self.R_W_obj = np.eye(3)
+        self.P = np.zeros(P_SIZE)
+        self.S = np.eye(3).reshape(9)  # the object's orientation in the world
         self.set_constants(constants)
 
     def set_constants(self, constants: DualKinConstants) -> None:
@@ -76,12 +82,19 @@ class DualKin(Module):
         self.S_obj = rigid_junction(
             np.array([c.g_p.translation, c.g_n.translation, c.g_t.translation]), c.B_t, c.B_r
         )
-        self._R_frames = np.stack([np.eye(3), c.X_W_n.rotation, c.X_W_t.rotation])
-        self._X_n_inv = c.X_W_n.inverse()
-        self._X_t_inv = c.X_W_t.inverse()
         self._g_p_inv = c.g_p.inverse()
-        self._Q = np.zeros((3, 3, 3))
-        self._a = np.zeros((3, 2, 3))
+        frames = np.stack([np.eye(3), c.X_W_n.rotation, c.X_W_t.rotation]).reshape(27)
+        poses = [self._g_p_inv, c.g_n, c.g_t, c.X_W_n.inverse(), c.X_W_t.inverse()]
+        self.P[:] = np.concatenate([self.S_obj.reshape(324), frames, *(_floats(X) for X in poses)])
+
+    @property
+    def R_W_obj(self) -> np.ndarray:
+        """The object's orientation in the world (the junction's axes)."""
+        return self.S.reshape(3, 3)
+
+    @R_W_obj.setter
+    def R_W_obj(self, R: np.ndarray) -> None:
+        self.S[:] = np.asarray(R).reshape(9)
 
     # -- geometry ------------------------------------------------------------
     def object_pose(self, X_W_p: pin.SE3) -> pin.SE3:
@@ -128,36 +141,23 @@ class DualKin(Module):
         return states
 
     def init(self, states: Mapping[str, PortState]) -> None:
+        from smart.kernels.dual_kin import forward
+
         self.R_W_obj = self.object_pose(states["p"].x).rotation
         super().init(states)
-        ref = self.p.fwd.value
-        self._forward(ref if ref is not None else Reference(states["p"].x, states["p"].v))
+        given = self.p.fwd.value
+        if given is None:  # go forward from where the commanded point is
+            self.p.fwd.value = Reference(states["p"].x, states["p"].v)
+        self._run(forward)
+        if given is None:
+            self.p.fwd.value = None
 
     # -- one tick ----------------------------------------------------------------
     def update(self, t_s: float, dt_s: float) -> None:
-        ref = self.p.fwd.value
-        if ref is not None:
-            self._forward(ref)
-        RT = self.R_W_obj.T
-        Q = np.matmul(RT, self._R_frames, out=self._Q)  # port axes → object axes
-        a = self._a
-        a[0] = self.p.a.reshape(2, 3)
-        a[1] = self.n.a.reshape(2, 3)
-        a[2] = self.t.a.reshape(2, 3)
-        a_obj = np.matmul(a, Q.transpose(0, 2, 1))  # rows: (Q a)ᵀ
-        b_obj = (self.S_obj @ a_obj.reshape(18)).reshape(3, 2, 3)
-        b = np.matmul(b_obj, Q)  # rows: (Qᵀ b)ᵀ
-        self.p.b[:] = b[0].reshape(6)
-        self.n.b[:] = b[1].reshape(6)
-        self.t.b[:] = b[2].reshape(6)
+        from smart.kernels.dual_kin import update
 
-    def _forward(self, ref: Reference) -> None:
-        X_obj = self.object_pose(ref.x)
-        self.R_W_obj = X_obj.rotation
-        xp = ref.x.translation
-        v, w = ref.v[:3], ref.v[3:]
-        for port, X_inv, out in (("n", self._X_n_inv, self.n), ("t", self._X_t_inv, self.t)):
-            Xw = X_obj * self.g[port]
-            vw = v + cross(w, Xw.translation - xp)
-            R = X_inv.rotation
-            out.fwd.value = Reference(X_inv * Xw, np.concatenate([R @ vw, R @ w]))
+        self._run(update, t_s, dt_s)
+
+
+def _floats(X: pin.SE3) -> np.ndarray:
+    return np.concatenate([X.translation, X.rotation.reshape(9)])

@@ -7,8 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from smart.kernels import Kernel
 from smart.module import Module
-from smart.port import PortSpec, PortState, Reference, Role, Space
+from smart.port import PortSpec, PortState, Reference, Role, Slot, Space, slot_size
 
 
 @dataclass(frozen=True)
@@ -20,12 +21,14 @@ class HoldConstants:
 
 
 class Hold(Module):
-    """A zero-velocity flow source (``b = −a``) passing the held pose forward.
+    """A zero-velocity flow source (``b = −a``) passing the held pose forward
+    (`smart.kernels.hold`).
 
     Starts at the measured pose; ``pose`` may be set to hold elsewhere.
     """
 
     KIND = "HOLD"
+    KERNEL = Kernel.HOLD
 
     def __init__(self, name: str, constants: HoldConstants) -> None:
         super().__init__(name)
@@ -33,22 +36,31 @@ class Hold(Module):
             PortSpec("out", len(constants.B), Role.DOWN, constants.space, "held pose"),
             np.array(constants.B),
         )
-        self.pose = None
+        n = slot_size(constants.space, len(constants.B))
+        self.P = np.zeros(1 + n)
+        self.P[0] = n
+        self._held = Slot(constants.space, len(constants.B), self.P, 1)  # the reference it holds
         self.set_constants(constants)
 
     def set_constants(self, constants: HoldConstants) -> None:
         self.constants = constants
         self.out.set_impedance(np.array(constants.B))
 
+    @property
+    def pose(self):
+        ref = self._held.value
+        return None if ref is None else ref.x
+
+    @pose.setter
+    def pose(self, x) -> None:
+        self._held.value = Reference(x, np.zeros(self.out.dim))
+
     def init(self, states: Mapping[str, PortState]) -> None:
-        st = states["out"]
-        self.pose = st.x
-        self._zero = np.zeros(self.out.dim)
-        self.out.fwd.value = Reference(st.x, self._zero)
+        self.pose = states["out"].x
+        self.out.fwd.value = self._held.value
         self.out.b[:] = -self.out.a
 
     def update(self, t_s: float, dt_s: float) -> None:
-        self.out.b[:] = -self.out.a
-        ref = self.out.fwd.value
-        if ref is None or ref.x is not self.pose:
-            self.out.fwd.value = Reference(self.pose, self._zero)
+        from smart.kernels.hold import update
+
+        self._run(update, t_s, dt_s)

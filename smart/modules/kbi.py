@@ -9,11 +9,18 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.events import EventKind
+from smart.events import Event, EventKind
 from smart.fastmath import clip
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
-from smart.waves import SQRT2, task_impedance
+from smart.waves import task_impedance
+
+# Where `smart.kernels.kbi` keeps the constants (mass, stiffness, damping, limits: 6 each; the
+# offset's decay; √B of up and down) and the state (the body's pose: position, rotation;
+# its velocity; the stretch; the inherited offset; the anchor's pose; the spring force; saturated).
+M, K, C, FMAX, DECAY, W_UP, W_DOWN, P_SIZE = 0, 6, 12, 18, 24, 25, 31, 37
+BODY_P, VEL, STRETCH, OFFSET, ANCHOR_P, FORCE, SATURATED, S_SIZE = 0, 12, 18, 24, 30, 42, 48, 49
 
 
 @dataclass(frozen=True)
@@ -54,10 +61,12 @@ class Kbi(Module):
     With a reference from upstream the spring's anchor is that reference
     (plus any stretch inherited at insertion, decaying); without one the anchor
     moves with the upstream port's velocity and the module is passive.
-    Integration is the implicit midpoint rule, exact for the linear regime.
+    Integration is the implicit midpoint rule, exact for the linear regime
+    (`smart.kernels.kbi`).
     """
 
     KIND = "KBI"
+    KERNEL = Kernel.KBI
 
     def __init__(self, name: str, constants: KbiConstants | None = None) -> None:
         super().__init__(name)
@@ -65,12 +74,9 @@ class Kbi(Module):
         B = task_impedance(c.B_t, c.B_r)
         self.up = self._declare(PortSpec("up", 6, Role.UP, Space.TASK, "spring anchor"), B)
         self.down = self._declare(PortSpec("down", 6, Role.DOWN, Space.TASK, "virtual body"), B)
-        self.X_body = pin.SE3.Identity()
-        self.V = np.zeros(6)
-        self.stretch = np.zeros(6)  # anchor ⊖ body, world axes
-        self.offset = np.zeros(6)  # anchor ⊖ reference
-        self.X_anchor = pin.SE3.Identity()
-        self.spring_force = np.zeros(6)
+        self.P = np.zeros(P_SIZE)
+        self.S = np.zeros(S_SIZE)
+        self.X_body = self.X_anchor = pin.SE3.Identity()
         self.set_constants(c)
 
     def set_constants(self, constants: KbiConstants) -> None:
@@ -81,12 +87,56 @@ class Kbi(Module):
         self.down.set_impedance(B)
         self._M = np.array([c.mass_kg] * 3 + [c.inertia_kgm2] * 3)
         self._K = np.array([c.K_t] * 3 + [c.K_r] * 3)
-        self._C = np.array([c.damping_t] * 3 + [c.damping_r] * 3)
         self._Fmax = np.array([c.force_max_N] * 3 + [c.torque_max_Nm] * 3)
+        damping = [c.damping_t] * 3 + [c.damping_r] * 3
+        self.P[:] = [
+            *self._M,
+            *self._K,
+            *damping,
+            *self._Fmax,
+            c.offset_decay_per_s,
+            *self.up.W,
+            *self.down.W,
+        ]
+
+    # -- the state, as the kernel keeps it ------------------------------------------
+    @property
+    def X_body(self) -> pin.SE3:
+        return _pose(self.S, BODY_P)
+
+    @X_body.setter
+    def X_body(self, X: pin.SE3) -> None:
+        _set_pose(self.S, BODY_P, X)
+
+    @property
+    def X_anchor(self) -> pin.SE3:
+        return _pose(self.S, ANCHOR_P)
+
+    @X_anchor.setter
+    def X_anchor(self, X: pin.SE3) -> None:
+        _set_pose(self.S, ANCHOR_P, X)
+
+    @property
+    def V(self) -> np.ndarray:
+        return self.S[VEL : VEL + 6]
+
+    @property
+    def stretch(self) -> np.ndarray:
+        """Anchor ⊖ body, world axes."""
+        return self.S[STRETCH : STRETCH + 6]
+
+    @property
+    def offset(self) -> np.ndarray:
+        """Anchor ⊖ reference: the stretch inherited at insertion, decaying."""
+        return self.S[OFFSET : OFFSET + 6]
+
+    @property
+    def spring_force(self) -> np.ndarray:
+        return self.S[FORCE : FORCE + 6]
 
     @property
     def saturated(self) -> bool:
-        return "saturated" in self._active_flags
+        return bool(self.S[SATURATED])
 
     # -- start where the robots are ------------------------------------------------
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
@@ -98,85 +148,31 @@ class Kbi(Module):
     def init(self, states: Mapping[str, PortState]) -> None:
         down, up = states["down"], states["up"]
         self.X_body = pin.SE3(down.x)
-        self.V = np.array(down.v, dtype=float)
+        self.V[:] = down.v
         self.X_anchor = pin.SE3(up.x)
-        self.stretch = _minus(self.X_anchor, self.X_body)
+        self.stretch[:] = _minus(self.X_anchor, self.X_body)
         ref = self.up.fwd.value
-        self.offset = _minus(self.X_anchor, ref.x) if ref is not None else np.zeros(6)
-        self.spring_force = np.array(up.f, dtype=float)
+        self.offset[:] = _minus(self.X_anchor, ref.x) if ref is not None else 0.0
+        self.spring_force[:] = up.f
         self.up.emit_state(up)
         self.down.emit_state(down)
-        self.down.fwd.value = Reference(pin.SE3(self.X_body), self.V.copy())
+        self.down.fwd.value = Reference(self.X_body, self.V.copy())
 
-    # -- one tick ------------------------------------------------------------------
     def update(self, t_s: float, dt_s: float) -> None:
-        up, down = self.up, self.down
-        h = 0.5 * dt_s
-        K, C = self._K, self._C
-        g = SQRT2 * down.W * down.a  # f_down = g − B V_mid
-        Bd = down.B
-        ref = up.fwd.value
-        if ref is not None:
-            self.offset *= max(0.0, 1.0 - self.constants.offset_decay_per_s * dt_s)
-            self.X_anchor = _plus(ref.x, self.offset)
-            self.stretch = _minus(self.X_anchor, self.X_body)
-            u0, ku = ref.v - self.constants.offset_decay_per_s * self.offset, 0.0
-        else:
-            u0, ku = SQRT2 * up.W_inv * up.a, 1.0 / up.B  # u = u0 − ku F
-        e = self.stretch
-        kc = K * h + C
-        F, Vm, u = self._solve(K * e, kc, u0, ku, g, Bd, h)
-        spring = K * (e + h * (u - Vm))
-        Fmax = self._Fmax
-        spring_sat = np.abs(spring) > Fmax
-        sat = spring_sat | (np.abs(F) > Fmax)
-        if sat.any():
-            # Past its limit the spring pushes with that limit; where the total would pass it too,
-            # the force is held at the limit (the damper reduced, never reversed): both passive.
-            limit = np.sign(spring) * Fmax
-            capped = np.abs(F) > Fmax
-            for _ in range(7):  # each pass caps at least one more of the 6 axes, or ends
-                P = np.where(capped, np.sign(F) * Fmax, np.where(spring_sat, limit, K * e))
-                c = np.where(capped, 0.0, np.where(spring_sat, C, kc))
-                F, Vm, u = self._solve(P, c, u0, ku, g, Bd, h)
-                over = ~capped & (np.abs(F) > Fmax)
-                if not over.any():
-                    break
-                capped |= over
-            spring = np.where(spring_sat, limit, K * (e + h * (u - Vm)))
-        self._flag(
-            "saturated",
-            bool(sat.any()),
-            EventKind.FORCE_SATURATED,
-            t_s,
-            f"spring force at its limit ({np.abs(spring[:3]).max():.1f} N, "
-            f"{np.abs(spring[3:]).max():.1f} N·m)",
-            float(np.abs(spring[:3]).max()),
+        from smart.kernels.kbi import update
+
+        self._run(update, t_s, dt_s)
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        self._events.append(
+            Event(
+                EventKind.FORCE_SATURATED,
+                self.name,
+                t_s,
+                f"spring force at its limit ({v1:.1f} N, {v2:.1f} N·m)",
+                v1,
+            )
         )
-        V_new = 2.0 * Vm - self.V
-        self.stretch = self.stretch + dt_s * (u - Vm)
-        if ref is None:
-            self.X_anchor = _plus(self.X_anchor, dt_s * u)
-        self.X_body = _plus(self.X_body, dt_s * Vm)
-        self.V = V_new
-        self.spring_force = spring
-        up.b[:] = up.a - SQRT2 * up.W_inv * F
-        down.b[:] = SQRT2 * down.W * Vm - down.a
-        down.fwd.value = Reference(self.X_body, Vm)
-
-    def _solve(self, P, c, u0, ku, g, Bd, h):
-        """Midpoint step of ``F = P + c (u − Vm)``, ``u = u0 − ku F``, ``M (Vm − V) = h (F + g − Bd Vm)``.
-
-        ``(P, c)`` is ``(K e, K h + C)`` for a linear spring or ``(±F_max, C)`` for a saturated one.
-        Returns the force on the body, its mid-step velocity and the anchor's velocity.
-        """
-        den = 1.0 + c * ku
-        F0 = (P + c * u0) / den
-        kv = c / den
-        hM = h / self._M
-        Vm = (self.V + hM * (F0 + g)) / (1.0 + hM * (Bd + kv))
-        F = F0 - kv * Vm
-        return F, Vm, u0 - ku * F
 
     def stored_energy(self) -> float:
         """Kinetic plus spring energy (J), for passivity checks."""
@@ -188,11 +184,30 @@ class Kbi(Module):
         return float(0.5 * np.sum(self._M * self.V * self.V) + np.sum(U))
 
 
+def _pose(S: np.ndarray, at: int) -> pin.SE3:
+    return pin.SE3(S[at + 3 : at + 12].reshape(3, 3), S[at : at + 3])
+
+
+def _set_pose(S: np.ndarray, at: int, X: pin.SE3) -> None:
+    S[at : at + 3] = X.translation
+    S[at + 3 : at + 12] = X.rotation.reshape(9)
+
+
 def _plus(X: pin.SE3, d: np.ndarray) -> pin.SE3:
     """``X`` displaced by the world-axes twist ``d`` (translation, rotation vector)."""
-    return pin.SE3(pin.exp3(d[3:]) @ X.rotation, X.translation + d[:3])
+    from smart.kernels.kmath import plus
+
+    p, R = np.empty(3), np.empty((3, 3))
+    plus(X.translation, np.ascontiguousarray(X.rotation), np.asarray(d, dtype=float), p, R)
+    return pin.SE3(R, p)
 
 
 def _minus(X: pin.SE3, Y: pin.SE3) -> np.ndarray:
     """The world-axes displacement that carries ``Y`` onto ``X``."""
-    return np.concatenate([X.translation - Y.translation, pin.log3(X.rotation @ Y.rotation.T)])
+    from smart.kernels.kmath import minus
+
+    out = np.empty(6)
+    minus(
+        X.translation, np.ascontiguousarray(X.rotation), Y.translation, np.ascontiguousarray(Y.rotation), out
+    )
+    return out

@@ -19,11 +19,12 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.events import EventKind
+from smart.events import Event, EventKind
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.modules.obstacle import Obstacle
 from smart.port import PortSpec, PortState, Role, Space
-from smart.waves import SQRT2, task_impedance
+from smart.waves import task_impedance
 
 _SURFACE = np.array([p for p in product((-1.0, 0.0, 1.0), repeat=3) if any(p)])  # × half sizes
 
@@ -45,25 +46,61 @@ class KeepOutConstants:
             raise ConstantsError("KEEP-OUT: clearance must be ≥ 0 and the part's half sizes > 0")
 
 
+# Where `smart.kernels.keep_out` finds its constants: the part's pose in the commanded frame
+# (position, rotation), its corners, edge and face centres in its own frame (26 × 3), the
+# obstacle's centre pose and half sizes, the clearance, the watch distance, √B of the ports;
+# and its state: the gap, and whether it is blocking.
+PART, CORNERS, N_CORNERS = 0, 12, len(_SURFACE)
+OBSTACLE = CORNERS + 3 * N_CORNERS
+CLEARANCE, WATCH, W_PORT = OBSTACLE + 15, OBSTACLE + 16, OBSTACLE + 17
+P_SIZE = W_PORT + 6
+GAP, BLOCKING = 0, 1
+KEEP_OUT_KEY = 0
+
+
 class KeepOut(Module):
-    """``up`` (UP, from the head) and ``down`` (DOWN, to the robots), world axes."""
+    """``up`` (UP, from the head) and ``down`` (DOWN, to the robots), world axes
+    (`smart.kernels.keep_out`)."""
 
     KIND = "KEEP-OUT"
+    KERNEL = Kernel.KEEP_OUT
 
     def __init__(self, name: str, constants: KeepOutConstants) -> None:
         super().__init__(name)
         B = task_impedance(constants.B_t, constants.B_r)
         self.up = self._declare(PortSpec("up", 6, Role.UP, Space.TASK, "from the head, world axes"), B)
         self.down = self._declare(PortSpec("down", 6, Role.DOWN, Space.TASK, "to the robots, world axes"), B)
-        self.gap_m = np.inf
-        self.blocking = False
+        self.P = np.zeros(P_SIZE)
+        self.S = np.array([np.inf, 0.0])
         self.set_constants(constants)
 
     def set_constants(self, constants: KeepOutConstants) -> None:
-        self.constants = constants
-        B = task_impedance(constants.B_t, constants.B_r)
+        self.constants = c = constants
+        B = task_impedance(c.B_t, c.B_r)
         self.up.set_impedance(B)
         self.down.set_impedance(B)
+        o = c.obstacle
+        self.P[:] = np.concatenate(
+            [
+                c.X_cmd_part.translation,
+                c.X_cmd_part.rotation.reshape(9),
+                (_SURFACE * np.array(c.part_half_m)).reshape(-1),
+                o.X_W.translation,
+                o.X_W.rotation.reshape(9),
+                o.half_m,
+                [c.clearance_m, c.watch_m],
+                self.up.W,
+            ]
+        )
+
+    @property
+    def gap_m(self) -> float:
+        """The held part's gap to the obstacle, at the last update."""
+        return float(self.S[GAP])
+
+    @property
+    def blocking(self) -> bool:
+        return bool(self.S[BLOCKING])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         st = known["down"]
@@ -73,39 +110,11 @@ class KeepOut(Module):
         super().init(states)
         self.down.fwd.value = self.up.fwd.value
 
-    def _nearest(self, X_W_cmd: pin.SE3) -> tuple[float, np.ndarray]:
-        """The part's gap to the obstacle and the obstacle's outward normal there."""
-        c = self.constants
-        X = X_W_cmd * c.X_cmd_part
-        points = X.translation + (_SURFACE * np.array(c.part_half_m)) @ X.rotation.T
-        o = c.obstacle
-        local, off = o.offsets(points)
-        d = np.linalg.norm(off, axis=1)
-        k = int(np.argmin(d))
-        if d[k] < 1e-9:  # touching or inside: push out along the axis of least penetration
-            depth = np.array(o.half_m) - np.abs(local[k])
-            axis = int(np.argmin(depth))
-            n_local = np.zeros(3)
-            n_local[axis] = 1.0 if local[k][axis] >= 0 else -1.0
-            return 0.0, o.X_W.rotation @ n_local
-        return float(d[k]), o.X_W.rotation @ (off[k] / d[k])
-
     def update(self, t_s: float, dt_s: float) -> None:
-        up, down = self.up, self.down
-        down.b[:] = up.a
-        up.b[:] = down.a
-        ref = up.fwd.value
-        self.blocking = False
-        if ref is not None:
-            c = self.constants
-            self.gap_m, n = self._nearest(ref.x)
-            v_n = float(n @ (up.W_inv[:3] * (up.a[:3] + up.b[:3]))) / SQRT2
-            rho = min(1.0, max(0.0, (self.gap_m - c.clearance_m) / c.watch_m))
-            if v_n < 0.0 and rho < 1.0:
-                a_up, a_down = float(n @ up.a[:3]), float(n @ down.a[:3])
-                up.b[:3] += n * (rho * a_down - (1.0 - rho) * a_up - a_down)
-                down.b[:3] += n * (rho * a_up - (1.0 - rho) * a_down - a_up)
-                self.blocking = rho == 0.0
-            down.fwd.value = ref
-        msg = f"a held part kept {self.gap_m:.3f} m off {self.constants.obstacle.name}"
-        self._flag("keep_out", self.blocking, EventKind.CONTACT, t_s, msg, self.gap_m)
+        from smart.kernels.keep_out import update
+
+        self._run(update, t_s, dt_s)
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        msg = f"a held part kept {v1:.3f} m off {self.constants.obstacle.name}"
+        self._events.append(Event(EventKind.CONTACT, self.name, t_s, msg, v1))

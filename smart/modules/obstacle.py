@@ -23,6 +23,10 @@ class Obstacle:
 
     def offsets(self, points_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Each point in the box's frame, and its offset from the box there (zero inside)."""
-        local = (points_W - self.X_W.translation) @ self.X_W.rotation
-        half = np.array(self.half_m)
-        return local, local - np.clip(local, -half, half)
+        from smart.kernels.obstacle import box_offsets
+
+        points = np.ascontiguousarray(points_W, dtype=float).reshape(-1, 3)
+        local, off = np.empty_like(points), np.empty_like(points)
+        R = np.ascontiguousarray(self.X_W.rotation)
+        box_offsets(points, self.X_W.translation, R, np.array(self.half_m), local, off)
+        return local, off

@@ -8,14 +8,18 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from smart.events import EventKind
+from smart.events import Event, EventKind
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.trajectory import JointTrajectory, OffsetTrajectory, PoseTrajectory, StopTrajectory, Timing
-from smart.waves import SQRT2
 
 PAUSE_RAMP_S = 0.3  # a pause (or resume) eases the path's speed over this long
 STOP_S = 0.25  # Timing.STOP brings a motion under way to rest over this long
+TASK_TRAJECTORY = 33  # floats of the largest task-space trajectory (`smart.kernels.trajectory`)
+# Where `smart.kernels.path` keeps the state: the rate the trajectory's time runs at, the rate
+# it eases to, the time lost to pauses, the start time, done or not.
+RATE, RATE_TARGET, LOST, START, DONE = range(5)
 MOVING = (0.01, 0.02)  # m/s, rad/s: slower than this, a stop is a plain hold at the target
 
 
@@ -39,6 +43,7 @@ class Path(Module):
     """
 
     KIND = "PATH"
+    KERNEL = Kernel.PATH
     PASSIVE = False
 
     def __init__(
@@ -58,36 +63,45 @@ class Path(Module):
         if target is not None and not (duration_s and duration_s > 0):
             raise ValueError(f"PATH {name}: a target needs a positive duration_s")
         self.trajectory = trajectory
-        self.start_s = start_s
         self.target = target
         self.duration_s = duration_s
         self.timing = timing
-        self.rate = 1.0  # how fast the trajectory's time runs (eases to 0 on a pause)
-        self.rate_target = 1.0
-        self._lost_s = 0.0  # trajectory time not run because of pauses
         joint = isinstance(trajectory, JointTrajectory) or isinstance(target, np.ndarray)
         space = Space.JOINT if joint else Space.TASK
+        n = len(constants.B)
         self.out = self._declare(
-            PortSpec("out", len(constants.B), Role.DOWN, space, "commanded motion"),
-            np.array(constants.B),
+            PortSpec("out", n, Role.DOWN, space, "commanded motion"), np.array(constants.B)
         )
+        self.P = np.zeros(1 + n + (4 + 2 * n if joint else TASK_TRAJECTORY))
+        self.S = np.array([1.0, 1.0, 0.0, start_s, 0.0])  # rate, its target, time lost, start, done
         self.set_constants(constants)
 
     def set_constants(self, constants: PathConstants) -> None:
         self.constants = constants
         self.out.set_impedance(np.array(constants.B))
+        self.P[0] = PAUSE_RAMP_S
+        self.P[1 : 1 + self.out.dim] = self.out.W
+
+    @property
+    def start_s(self) -> float:
+        return float(self.S[START])
+
+    @property
+    def rate(self) -> float:
+        """How fast the trajectory's time runs (eases to 0 on a pause)."""
+        return float(self.S[RATE])
 
     def pause(self, paused: bool) -> None:
         """Ease the motion to a stop (or back to speed) over PAUSE_RAMP_S, along the same path."""
-        self.rate_target = 0.0 if paused else 1.0
+        self.S[RATE_TARGET] = 0.0 if paused else 1.0
 
     def halt(self) -> None:
         """Stop commanding motion at once, where the path is now (a robot it drives failed)."""
-        self.rate = self.rate_target = 0.0
+        self.S[RATE] = self.S[RATE_TARGET] = 0.0
 
     @property
     def done(self) -> bool:
-        return "done" in self._active_flags
+        return bool(self.S[DONE])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         return dict(known)
@@ -95,7 +109,7 @@ class Path(Module):
     def init(self, states: Mapping[str, PortState]) -> None:
         st = states["out"]
         if self.target is not None:
-            self.start_s = self.now_s
+            self.S[START] = self.now_s
             task = self.out.spec.space is Space.TASK
             timing = Timing.MIN_JERK if self.timing is Timing.STOP else self.timing  # at rest: hold
             if task and self.timing is Timing.STOP and _moving(st.v):
@@ -104,31 +118,20 @@ class Path(Module):
                 self.trajectory = PoseTrajectory(st.x, self.target, self.duration_s, timing)
             else:
                 self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s, timing)
+        T = self.trajectory.floats
+        self.P[1 + self.out.dim : 1 + self.out.dim + len(T)] = T
         x, v = self.trajectory.sample(self.now_s - self.start_s)
         self.out.fwd.value = Reference(x, v)
         self.out.emit_state(PortState(x, v, st.f))
 
     def update(self, t_s: float, dt_s: float) -> None:
+        from smart.kernels.path import update
+
         self.now_s = t_s
-        if self.rate != self.rate_target or self.rate < 1.0:
-            step = dt_s / PAUSE_RAMP_S
-            self.rate += min(step, max(-step, self.rate_target - self.rate))
-            self._lost_s += (1.0 - self.rate) * dt_s
-        tau = t_s - self.start_s - self._lost_s
-        x, v = self.trajectory.sample(tau)
-        if self.rate < 1.0:
-            v = self.rate * v
-        p = self.out
-        p.b[:] = SQRT2 * p.W * v - p.a
-        p.fwd.value = Reference(x, v)
-        self._flag(
-            "done",
-            tau >= self.trajectory.duration_s,
-            EventKind.MOTION_DONE,
-            t_s,
-            "trajectory finished",
-            tau,
-        )
+        self._run(update, t_s, dt_s)
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        self._events.append(Event(EventKind.MOTION_DONE, self.name, t_s, "trajectory finished", v1))
 
 
 def _moving(v: np.ndarray) -> bool:

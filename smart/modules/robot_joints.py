@@ -4,18 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from math import isfinite
 
 import numpy as np
 
 from smart.errors import ConstantsError
-from smart.events import EventKind
+from smart.events import Event, EventKind
 from smart.fastmath import clip
-from smart.handover import Handover
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
 from smart.robot import JointCommand, Robot
-from smart.waves import SQRT2
 
 
 @dataclass(frozen=True)
@@ -41,6 +39,90 @@ class RobotJointsConstants:
             raise ConstantsError("ROBOT-JOINTS: admittance gain, leak and bound must be ≥ 0")
 
 
+FAULT_KEY, LIMIT_KEY = 0, 1  # the events the kernel raises
+KEEP_CAPACITY = 48  # keep-off constraints at once (a clearance gives each robot 6 per other robot)
+
+
+def p_layout(n: int) -> tuple[int, ...]:
+    """Where `smart.kernels.robot_joints` finds each constant, for a robot of ``n`` joints: √B,
+    speed limits, the servo compliance each joint yields by (n each); the drift gain and bound,
+    the soft-limit gain, the limit event's margin, the hand-over time, the yield rate, leak and
+    bound, and whether the robot can sense a squeeze at all (one each).  Compiled there too."""
+    return (
+        0,
+        n,
+        2 * n,
+        3 * n,
+        3 * n + 1,
+        3 * n + 2,
+        3 * n + 3,
+        3 * n + 4,
+        3 * n + 5,
+        3 * n + 6,
+        3 * n + 7,
+        3 * n + 8,
+    )
+
+
+def p_size(n: int) -> int:
+    return 3 * n + 9
+
+
+def s_layout(n: int) -> tuple[int, ...]:
+    """Where it keeps its state: the joints and speeds measured (n each), the squeeze sensed (6)
+    and whether there is one, the Jacobian (6n), the limits in force (n, n), last tick's wave,
+    request and opposing drift (n each), the command and drift (n each), the servo goal sent
+    (n) and whether one was, the reference last seen (position, velocity: n each) and whether,
+    the hand-over (armed, fading, offset n), the yield offset and its rate (n each), the fault
+    and limit flags, the command left for the robot (speeds, goal: n each), then the keep-off
+    constraints in force: their count and each one's opening per joint velocity (n), room and
+    gain."""
+    m = 8 * n + 7  # after q, qd, w, has_w, J
+    b = m + 5 * n  # after q_min, q_max, a_prev, qd_w_prev, opposing
+    h = b + 5 * n + 2  # after qd_cmd, drift, the goal sent and whether, the last reference and whether
+    return (
+        0, n, 2 * n, 2 * n + 6, 2 * n + 7,
+        m, m + n, m + 2 * n, m + 3 * n, m + 4 * n,
+        b, b + n, b + 2 * n, b + 3 * n, b + 3 * n + 1, b + 4 * n + 1, b + 5 * n + 1,
+        h, h + n + 2, h + 2 * n + 2, h + 3 * n + 2, h + 3 * n + 3, h + 3 * n + 4, h + 4 * n + 4,
+        h + 5 * n + 4, h + 5 * n + 5,
+    )  # fmt: skip
+
+
+def s_size(n: int) -> int:
+    return s_layout(n)[-1] + KEEP_CAPACITY * (n + 2)
+
+
+(
+    _Q,
+    _QD,
+    _W,
+    _HAS_W,
+    _J,
+    _Q_MIN,
+    _Q_MAX,
+    _A_PREV,
+    _QDW_PREV,
+    _OPP,
+    _QD_CMD,
+    _DRIFT,
+    _QREF_SENT,
+    _HAS_SENT,
+    _LAST_X,
+    _LAST_V,
+    _HAS_LAST,
+    _H,
+    _Q_OFF,
+    _QD_OFF,
+    _FAULT,
+    _LIMIT,
+    _OUT_QD,
+    _OUT_QREF,
+    _KEEPS,
+    _KEEP,
+) = range(26)
+
+
 class RobotJoints(Module):
     """Asks the robot for the matched-termination velocity ``W⁻¹a/√2`` plus a bounded drift
     correction toward ``q_ref``, clipped at position (soft) and speed limits.
@@ -55,10 +137,13 @@ class RobotJoints(Module):
     tick, with the reported velocity clamped joint by joint between 0 and the
     wave's request: ``|b_i| ≤ |a_i|``, passive whatever the servo does.  A
     blocked joint reflects its part of the motion fully.  A non-finite input
-    never reaches the robot: it holds and raises a fault.
+    never reaches the robot: it holds and raises a fault.  The update is
+    `smart.kernels.robot_joints`; `prepare` measures the robot before it, and
+    `deliver` sends the robot the command it leaves.
     """
 
     KIND = "ROBOT-JOINTS"
+    KERNEL = Kernel.ROBOT_JOINTS
 
     def __init__(self, name: str, robot: Robot, constants: RobotJointsConstants) -> None:
         super().__init__(name)
@@ -73,21 +158,17 @@ class RobotJoints(Module):
             PortSpec("joint", n, Role.UP, Space.JOINT, "joint velocity request"),
             np.array(constants.B_joint),
         )
+        self._n = n
+        self._p = p_layout(n)
+        self._s = s_layout(n)
+        self.P = np.zeros(p_size(n))
+        self.S = np.zeros(s_size(n))
         m = robot.model
-        self._q_min, self._q_max, self._qd_max = m.q_min.copy(), m.q_max.copy(), m.qd_max
-        self._a_prev = np.zeros(n)
-        self._qd_w_prev = np.zeros(n)
-        self._opposing_prev = np.zeros(n)
-        self.qd_cmd = np.zeros(n)
-        self.drift = np.zeros(n)
+        self._state(_Q_MIN)[:] = m.q_min
+        self._state(_Q_MAX)[:] = m.q_max
+        self.P[self._p[1] : self._p[1] + n] = m.qd_max
         self.tau_ff: np.ndarray | None = None
         self._started = False  # init() ran: the port carries a reference of ours
-        self._handover = Handover()
-        self._last: tuple[np.ndarray, np.ndarray] | None = None
-        self.q_off = np.zeros(n)
-        self.qd_off = np.zeros(n)
-        self._keep: list[tuple[np.ndarray, float, float]] = []  # the keep_off constraints in force
-        self._q_ref_sent: np.ndarray | None = None
         K_d = getattr(robot, "servo_damping", None)
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
         self._sense = getattr(robot, "load_excess_B", None) if K_d is not None else None
@@ -95,11 +176,66 @@ class RobotJoints(Module):
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotJointsConstants) -> None:
-        self.constants = constants
-        self.joint.set_impedance(np.array(constants.B_joint))
+        self.constants = c = constants
+        self.joint.set_impedance(np.array(c.B_joint))
+        n, o = self._n, self._p
+        self.P[o[0] : o[0] + n] = self.joint.W
         # Each joint yields in proportion to its servo's compliance: every joint's force loop
         # then crosses over at admittance_rate_per_s.
-        self._Y = 1.0 / (constants.drift_gain_per_s * self._servo_K_d)
+        self.P[o[2] : o[2] + n] = 1.0 / (c.drift_gain_per_s * self._servo_K_d)
+        self.P[o[3] :] = [
+            c.drift_gain_per_s,
+            c.drift_max,
+            c.limit_gain_per_s,
+            c.limit_event_margin,
+            c.bumpless_time_s,
+            c.admittance_rate_per_s,
+            c.admittance_leak_per_s,
+            c.admittance_max,
+            float(self._sense is not None),
+        ]
+
+    def _state(self, field: int) -> np.ndarray:
+        """The state's ``field`` (as `s_layout` numbers them), a view of ``n`` floats."""
+        at = self._s[field]
+        return self.S[at : at + self._n]
+
+    @property
+    def qd_cmd(self) -> np.ndarray:
+        """The joint velocity asked of the robot this tick, before keep-offs."""
+        return self._state(_QD_CMD)
+
+    @property
+    def drift(self) -> np.ndarray:
+        return self._state(_DRIFT)
+
+    @property
+    def q_off(self) -> np.ndarray:
+        """How far the reference yields to the squeeze."""
+        return self._state(_Q_OFF)
+
+    @property
+    def qd_off(self) -> np.ndarray:
+        return self._state(_QD_OFF)
+
+    # -- around the compiled update ---------------------------------------------------
+    def prepare(self) -> None:
+        """The robot's joints and speeds as measured now, and the squeeze it senses."""
+        st = self.robot.measure()
+        S, o, n = self.S, self._s, self._n
+        S[o[_Q] : o[_Q] + n] = st.q
+        S[o[_QD] : o[_QD] + n] = st.qd
+        w = self._sense() if self._sense is not None and self.constants.admittance_rate_per_s > 0.0 else None
+        S[o[_HAS_W]] = w is not None
+        if w is not None:
+            S[o[_W] : o[_W] + 6] = w
+            S[o[_J] : o[_J] + 6 * n] = self.robot.model.jacobian(st.q).reshape(6 * n)
+
+    def deliver(self) -> None:
+        """The command the update left, to the robot."""
+        self.robot.command(
+            JointCommand(self._state(_OUT_QD).copy(), self._state(_OUT_QREF).copy(), self.tau_ff)
+        )
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         """Where the robot is commanded to be (its last reference, else where it is), how fast
@@ -108,147 +244,70 @@ class RobotJoints(Module):
         qd = np.array(st.qd, dtype=float)
         ref = self.joint.fwd.value
         started = ref is not None and self._started
-        q = clip(ref.x, self._q_min, self._q_max) if started else np.array(st.q)
+        q = clip(ref.x, self._state(_Q_MIN), self._state(_Q_MAX)) if started else np.array(st.q)
         return {"joint": PortState(q, qd, self.joint.B * qd)}
 
     def init(self, states: Mapping[str, PortState]) -> None:
         st = states["joint"]
         self.joint.emit_state(st)  # matched: b = 0
-        self._a_prev = self.joint.incoming_for(st)
-        self._qd_w_prev = np.array(st.v, dtype=float)
-        self._opposing_prev = np.zeros(self.joint.dim)
-        self.qd_cmd = np.array(st.v, dtype=float)
+        self._state(_A_PREV)[:] = self.joint.incoming_for(st)
+        self._state(_QDW_PREV)[:] = st.v
+        self._state(_OPP)[:] = 0.0
+        self._state(_QD_CMD)[:] = st.v
         self._started = True
 
     def update(self, t_s: float, dt_s: float) -> None:
-        port = self.joint
-        st = self.robot.measure()
-        q = st.q
-        # What the robot did answers last tick's request, clamped between 0 and that request.
-        w = self._qd_w_prev
-        used = np.minimum(np.maximum(st.qd - self._opposing_prev, np.minimum(w, 0.0)), np.maximum(w, 0.0))
-        port.b[:] = SQRT2 * port.W * used - self._a_prev
-        # The new request.
-        a = port.a
-        ref = port.fwd.value
-        if not (isfinite(a.sum()) and (ref is None or isfinite(ref.x.sum()))):
-            self._hold(t_s, "non-finite wave or reference")
-            return
-        if self._active_flags:
-            self._flag("fault", False, EventKind.FAULT, t_s, "", 0.0)
-        qd_w = port.W_inv * a / SQRT2
-        c = self.constants
-        if ref is not None:
-            q_ref = self._reference(ref, dt_s)
-            yielding = c.admittance_rate_per_s > 0.0 and self._sense is not None
-            if yielding:
-                q_ref = q_ref + self._admittance(q, dt_s)
-            q_ref = clip(q_ref, self._q_min, self._q_max)
-            drift = clip(c.drift_gain_per_s * (q_ref - q), -c.drift_max, c.drift_max)
-        else:
-            q_ref, drift = q, np.zeros_like(q)
-        k = c.limit_gain_per_s
-        raw = qd_w + drift
-        qd = clip(
-            raw,
-            np.maximum(-self._qd_max, k * (self._q_min - q)),
-            np.minimum(self._qd_max, k * (self._q_max - q)),
-        )
-        self._opposing_prev = drift * (drift * qd_w < 0.0)
-        self._a_prev = a.copy()
-        self._qd_w_prev = qd_w
-        self.qd_cmd = qd
-        self.drift = drift
-        if self._keep:
-            qd = clip(self._kept_off(qd), -self._qd_max, self._qd_max)
-            # The servo's position goal obeys too, judged by the room left where the goal is: it
-            # advances no faster than allowed there and stops at the margin (held, it stays where
-            # it was).  Judged where the robot is, it would ratchet on each time the robot swung
-            # back, and the servo's integral would pull the robot in after it.
-            before = self._q_ref_sent if self._q_ref_sent is not None else q
-            q_ref = before + self._kept_off(q_ref - before, dt_s, lead=before - q)
-        if (qd != raw).any() or "limit" in self._active_flags:
-            self._check_limits(t_s, q, qd_w)
-        self._q_ref_sent = q_ref
-        self.robot.command(JointCommand(qd, q_ref, self.tau_ff))
+        from smart.kernels.robot_joints import update
 
-    def _check_limits(self, t_s: float, q: np.ndarray, qd_w: np.ndarray) -> None:
-        """Raise JOINT_LIMIT when a joint at a position limit is asked to go on."""
-        m = self.constants.limit_event_margin
-        at_limit = ((self._q_max - q < m) & (qd_w > 0)) | ((q - self._q_min < m) & (qd_w < 0))
-        j = int(np.argmax(at_limit))
-        name = self.robot.model.joint_names[j]
-        self._flag(
-            "limit",
-            bool(at_limit.any()),
-            EventKind.JOINT_LIMIT,
-            t_s,
-            f"{self.robot.name} joint {name} at its limit (q = {q[j]:.4f})",
-            float(q[j]),
-        )
+        self.prepare()
+        self._run(update, t_s, dt_s)
+        self.deliver()
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        r = self.robot
+        if key == FAULT_KEY:
+            self._events.append(
+                Event(
+                    EventKind.FAULT, self.name, t_s, f"{r.name}: non-finite wave or reference; holding", 0.0
+                )
+            )
+        else:
+            joint = r.model.joint_names[int(v1)]
+            msg = f"{r.name} joint {joint} at its limit (q = {v2:.4f})"
+            self._events.append(Event(EventKind.JOINT_LIMIT, self.name, t_s, msg, v2))
 
     def keep_off(self, constraints: list[tuple[np.ndarray, float, float]]) -> None:
         """Until the next call, for each ``(g, room, gain)``: a gap whose opening per joint
         velocity is ``g`` (m per rad or m) and which has ``room`` (m) left to its stop may close
         no faster than ``gain · room`` (1/s), and not at all once the room is gone; what asks
         for more is reflected, as at a joint limit."""
-        self._keep = [(np.asarray(g, dtype=float), float(room), float(gain)) for g, room, gain in constraints]
-
-    def _kept_off(self, qd: np.ndarray, dt_s: float = 1.0, lead: np.ndarray | None = None) -> np.ndarray:
-        """``qd`` (or a step over ``dt_s``) slowed along its own direction until no keep_off
-        constraint is broken: the robot slows and stops on its path, it does not swerve.
-        ``lead`` is how far what moves (the servo's goal) is ahead of the measured joints: the
-        room is judged there."""
-        scale = 1.0
-        for g, room, gain in self._keep:
-            left = room if lead is None else room + float(g @ lead)
-            allowed, closing = -gain * max(left, 0.0) * dt_s, float(g @ qd)
-            if closing < allowed:
-                scale = min(scale, allowed / closing)
-        return qd * scale
+        if len(constraints) > KEEP_CAPACITY:
+            raise ConstantsError(
+                f"ROBOT-JOINTS {self.name}: {len(constraints)} keep-off constraints at once, "
+                f"more than the {KEEP_CAPACITY} it has room for"
+            )
+        n, at = self._n, self._s[_KEEP]
+        for i, (g, room, gain) in enumerate(constraints):
+            k = at + i * (n + 2)
+            self.S[k : k + n] = g
+            self.S[k + n], self.S[k + n + 1] = room, gain
+        self.S[self._s[_KEEPS]] = len(constraints)
 
     def restrict(self, joint: int, lower: float, upper: float) -> None:
         """Limits for this tick inside the robot's own (e.g. where another robot is): the soft
         limit and the passive clamp then hold the joint there, reflecting what pushes past."""
         m = self.robot.model
-        self._q_min[joint] = min(max(lower, m.q_min[joint]), m.q_max[joint])
-        self._q_max[joint] = max(min(upper, m.q_max[joint]), self._q_min[joint])
-
-    def _admittance(self, q: np.ndarray, dt_s: float) -> np.ndarray:
-        """The reference offset that yields to the sensed excess wrist load (zero without one)."""
-        c = self.constants
-        w = self._sense()
-        if w is None:  # nothing held: the offset fades out over the hand-over time
-            rate = -self.q_off / c.bumpless_time_s
-        else:
-            tau = self.robot.model.jacobian(q).T @ w
-            rate = c.admittance_rate_per_s * tau * self._Y - c.admittance_leak_per_s * self.q_off
-        q_off = clip(self.q_off + dt_s * rate, -c.admittance_max, c.admittance_max)
-        self.qd_off = (q_off - self.q_off) / dt_s
-        self.q_off = q_off
-        return q_off
+        lo = self._state(_Q_MIN)
+        hi = self._state(_Q_MAX)
+        lo[joint] = min(max(lower, m.q_min[joint]), m.q_max[joint])
+        hi[joint] = max(min(upper, m.q_max[joint]), lo[joint])
 
     def rewired(self) -> None:
         """Upstream changed: hand the reference over gently instead of jumping to the new one.
 
         The yield offset is folded into the old reference and so handed over too: the new
         network starts from where the robot really is, and the old squeeze is gone."""
-        if self._last is not None:
-            self._last = (self._last[0] + self.q_off, self._last[1])
-        self.q_off = np.zeros_like(self.q_off)
-        self._handover.arm()
-
-    def _reference(self, ref, dt_s: float) -> np.ndarray:
-        """The reference, plus the jump seen at a rewiring, fading out."""
-        expected = None if self._last is None else self._last[0] + dt_s * self._last[1]
-        x = self._handover.apply(np.asarray(ref.x), expected, dt_s, self.constants.bumpless_time_s)
-        self._last = (x, np.asarray(ref.v))
-        return x
-
-    def _hold(self, t_s: float, why: str) -> None:
-        st = self.robot.measure()
-        self._flag("fault", True, EventKind.FAULT, t_s, f"{self.robot.name}: {why}; holding", 0.0)
-        self._a_prev = np.zeros(self.joint.dim)
-        self._qd_w_prev = np.zeros(self.joint.dim)
-        self.qd_cmd = np.zeros(self.joint.dim)
-        self.robot.command(JointCommand(np.zeros(self.joint.dim), np.array(st.q), None))
+        if self.S[self._s[_HAS_LAST]]:
+            self._state(_LAST_X)[:] += self.q_off
+        self.q_off[:] = 0.0
+        self.S[self._s[_H]] = 1.0  # arm the hand-over

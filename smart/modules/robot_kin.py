@@ -7,11 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from numpy.linalg import _umath_linalg as _ul  # the solver without per-call checks
 
 from smart.errors import ConstantsError
-from smart.handover import Handover
-from smart.kinematics import RobotModel, pose_error
+from smart.kernels import Kernel
+from smart.kinematics import RobotModel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.robot import Robot
@@ -48,10 +47,14 @@ class RobotKin(Module):
     Port ``task`` (UP, tool point, base-frame axes) and ``joint`` (DOWN).
     What the arm cannot do (a singular direction, the missing axes of a
     4-axis robot) is reflected back, never amplified.  Forward, one
-    damped-least-squares step from the measured joints gives ``q_ref``.
+    damped-least-squares step from the measured joints gives ``q_ref``
+    (`smart.kernels.robot_kin`).  Each tick, before the network's compiled
+    modules run, `prepare` measures the joints and has Pinocchio compute the
+    tool pose and Jacobian there.
     """
 
     KIND = "ROBOT-KIN"
+    KERNEL = Kernel.ROBOT_KIN
 
     def __init__(self, name: str, robot: Robot, constants: RobotKinConstants) -> None:
         super().__init__(name)
@@ -72,20 +75,44 @@ class RobotKin(Module):
             np.array(constants.B_joint),
         )
         self._n = n
-        self._rhs = np.zeros((6, 2))
-        self.J = np.zeros((6, n))
-        self.X: pin.SE3 | None = None  # the tool pose (base frame) at the last update
-        self._handover = Handover()
-        self._a1_prev: np.ndarray | None = None
+        self.P = np.zeros(8 + 3 * n)
+        # joints, tool pose, Jacobian; the hand-over: last task wave, has one, armed, fading, offset
+        self.S = np.zeros(n + 12 + 6 * n + 6 + 1 + 2 + 6)
+        self._measured = False
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotKinConstants) -> None:
         self.constants = constants
         self.task.set_impedance(task_impedance(constants.B_t, constants.B_r))
         self.joint.set_impedance(np.array(constants.B_joint))
-        self._Wt = self.task.W[:, None]
-        self._Wj_inv = self.joint.W_inv[None, :]
-        self._lam2 = constants.ik_damping**2
+        n = self._n
+        self.P[: 6 + n] = np.concatenate([self.task.W, self.joint.W])
+        self.P[6 + n] = constants.ik_damping**2
+        self.P[7 + 3 * n] = constants.bumpless_time_s
+
+    # -- what the kernel works from ------------------------------------------------
+    def prepare(self) -> None:
+        """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
+        n, S, m = self._n, self.S, self.model
+        q = self.robot.measure().q
+        X, J = m.fk_jacobian(q)
+        S[:n] = q
+        S[n : n + 3] = X.translation
+        S[n + 3 : n + 12] = X.rotation.reshape(9)
+        S[n + 12 : n + 12 + 6 * n] = J.reshape(6 * n)
+        self.P[7 + n : 7 + 3 * n] = np.concatenate([m.q_min, m.q_max])  # software limits may narrow
+        self._measured = True
+
+    @property
+    def X(self) -> pin.SE3 | None:
+        """The tool pose (base frame) the last update worked from."""
+        n = self._n
+        return pin.SE3(self.S[n + 3 : n + 12].reshape(3, 3), self.S[n : n + 3]) if self._measured else None
+
+    @property
+    def J(self) -> np.ndarray:
+        n = self._n
+        return self.S[n + 12 : n + 12 + 6 * n].reshape(6, n)
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         js = known["joint"]
@@ -99,56 +126,11 @@ class RobotKin(Module):
         self.joint.fwd.value = Reference(np.array(js.x), np.array(js.v))
 
     def update(self, t_s: float, dt_s: float) -> None:
-        q = self.robot.measure().q
-        X, J = self.model.fk_jacobian(q)
-        self.X, self.J = X, J
-        Jn = self._Wt * J * self._Wj_inv
-        JnT = Jn.T
-        M = JnT @ Jn
-        M.flat[:: self._n + 1] += 1.0
-        a1, a2 = self._blended(self.task.a, dt_s), self.joint.a
-        # b₂ = (I + J̃ᵀJ̃)⁻¹(2J̃ᵀa₁ − (J̃ᵀJ̃ − I)a₂) = 2y − a₂ with y = (I + J̃ᵀJ̃)⁻¹(J̃ᵀa₁ + a₂)
-        y2 = 2.0 * _ul.solve1(M, JnT @ a1 + a2)
-        np.subtract(y2, a2, out=self.joint.b)
-        np.subtract(Jn @ y2, a1, out=self.task.b)
-        ref = self.task.fwd.value
-        if ref is not None:
-            rhs = self._rhs
-            rhs[:, 0] = pose_error(ref.x, X)
-            rhs[:, 1] = ref.v
-            step = self._dls(J, rhs)
-            q_ref = q + step[:, 0]
-            over = (q_ref > self.model.q_max) | (q_ref < self.model.q_min)
-            if over.any():
-                step = self._dls_clamped(J, rhs, q, q_ref, over)
-                q_ref = q + step[:, 0]
-            self.joint.fwd.value = Reference(q_ref, step[:, 1])
+        from smart.kernels.robot_kin import update
+
+        self.prepare()
+        self._run(update, t_s, dt_s)
 
     def rewired(self) -> None:
         """A new command side: hand the incoming wave over within ``bumpless_time_s``."""
-        self._handover.arm()
-
-    def _blended(self, a1: np.ndarray, dt_s: float) -> np.ndarray:
-        """The task wave, plus the jump seen at a rewiring, fading out (a bounded store)."""
-        a1 = self._handover.apply(a1, self._a1_prev, dt_s, self.constants.bumpless_time_s)
-        self._a1_prev = a1.copy()
-        return a1
-
-    def _dls(self, J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        JJt = J @ J.T
-        JJt.flat[::7] += self._lam2
-        return J.T @ _ul.solve(JJt, rhs)
-
-    def _dls_clamped(
-        self, J: np.ndarray, rhs: np.ndarray, q: np.ndarray, q_ref: np.ndarray, over: np.ndarray
-    ) -> np.ndarray:
-        """The step with the joints that would pass a limit held at it: the best pose the
-        robot can reach, so drift correction never pulls the free joints astray."""
-        m = self.model
-        limit = np.where(q_ref > m.q_max, m.q_max, m.q_min)
-        fixed = np.zeros_like(rhs)
-        fixed[:, 0] = np.where(over, limit - q, 0.0)
-        Jf = np.where(over[None, :], 0.0, J)
-        step = fixed + self._dls(Jf, rhs - J @ fixed)
-        step[over, 1] = 0.0
-        return step
+        self.S[self._n + 12 + 6 * self._n + 7] = 1.0

@@ -9,10 +9,11 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.events import EventKind
+from smart.events import Event, EventKind
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
-from smart.waves import SQRT2, task_impedance
+from smart.waves import task_impedance
 
 
 @dataclass(frozen=True)
@@ -52,9 +53,20 @@ class TeleopConstants:
             raise ConstantsError(f"TELEOP: deadband must be in [0, 1), got {self.deadband}")
 
 
+# Where `smart.kernels.teleop` finds its constants: √B of the port, the speed at full input, the
+# rate limit (6 each), the dead-band, the dead-man time, the feel's time constant, the push
+# thresholds (free and stall, then the same for turning); and its state: the operated pose
+# (position, rotation), the commanded twist, the felt wrench, the input (6 each), when the last
+# input came and whether any has, idle (the dead-man rule holds) or not.
+W_OUT, SCALE, ACCEL, DEADBAND, DEADMAN, FEEL, PUSH, P_SIZE = 0, 6, 12, 18, 19, 20, 21, 25
+POSE, V_CMD, FEEDBACK, INPUT, LAST_INPUT, HAS_INPUT, IDLE, S_SIZE = 0, 12, 18, 24, 30, 31, 32, 33
+DEADMAN_KEY = 0
+
+
 class Teleop(Module):
     """Port ``out`` (DOWN, world axes): the port moves at the operator's twist less what the
-    network's reaction takes off it; its pose, integrated from that motion, goes forward.
+    network's reaction takes off it; its pose, integrated from that motion, goes forward
+    (`smart.kernels.teleop`).
 
     Give the input with `set_input` once a tick; ``feedback_W`` is the wrench the operator
     feels (what a force-reflecting hand controller renders): the force of the network
@@ -62,6 +74,7 @@ class Teleop(Module):
     """
 
     KIND = "TELEOP"
+    KERNEL = Kernel.TELEOP
     PASSIVE = False  # the operator is a source of energy
 
     def __init__(self, name: str, constants: TeleopConstants = TeleopConstants()) -> None:
@@ -70,21 +83,52 @@ class Teleop(Module):
             PortSpec("out", 6, Role.DOWN, Space.TASK, "operated point, world axes"),
             task_impedance(constants.B_t, constants.B_r),
         )
+        self.P = np.zeros(P_SIZE)
+        self.S = np.zeros(S_SIZE)
         self.X = pin.SE3.Identity()
-        self.v_cmd = np.zeros(6)  # the commanded twist, after dead-band, scaling and rate limit
-        self.feedback_W = np.zeros(6)
-        self._input = np.zeros(6)
-        self._last_input_s: float | None = None
-        self.now_s = 0.0
         self.set_constants(constants)
 
     def set_constants(self, constants: TeleopConstants) -> None:
-        self.constants = constants
-        c = constants
+        self.constants = c = constants
         self.out.set_impedance(task_impedance(c.B_t, c.B_r))
-        self._scale = np.array([c.speed_m_per_s] * 3 + [c.turn_rad_per_s] * 3)
-        self._accel = np.array([c.accel_m_per_s2] * 3 + [c.turn_accel_rad_per_s2] * 3)
-        self._push = ((c.push_free_N, c.push_stall_N), (c.twist_free_Nm, c.twist_stall_Nm))
+        self.P[:] = [
+            *self.out.W,
+            *[c.speed_m_per_s] * 3,
+            *[c.turn_rad_per_s] * 3,
+            *[c.accel_m_per_s2] * 3,
+            *[c.turn_accel_rad_per_s2] * 3,
+            c.deadband,
+            c.deadman_s,
+            c.feel_s,
+            c.push_free_N,
+            c.push_stall_N,
+            c.twist_free_Nm,
+            c.twist_stall_Nm,
+        ]
+
+    @property
+    def X(self) -> pin.SE3:
+        """The operated point's pose (world)."""
+        return pin.SE3(self.S[POSE + 3 : POSE + 12].reshape(3, 3), self.S[POSE : POSE + 3])
+
+    @X.setter
+    def X(self, X: pin.SE3) -> None:
+        self.S[POSE : POSE + 3] = X.translation
+        self.S[POSE + 3 : POSE + 12] = X.rotation.reshape(9)
+
+    @property
+    def v_cmd(self) -> np.ndarray:
+        """The commanded twist, after dead-band, scaling and rate limit."""
+        return self.S[V_CMD : V_CMD + 6]
+
+    @property
+    def feedback_W(self) -> np.ndarray:
+        """The wrench the operator feels (world axes)."""
+        return self.S[FEEDBACK : FEEDBACK + 6]
+
+    @feedback_W.setter
+    def feedback_W(self, f: np.ndarray) -> None:
+        self.S[FEEDBACK : FEEDBACK + 6] = f
 
     def set_input(self, axes: np.ndarray, t_s: float) -> None:
         """The operator's input now: six axes in [-1, 1] (x y z, roll pitch yaw rates, world)."""
@@ -95,8 +139,8 @@ class Teleop(Module):
             )
             return
         self._flag("input", False, EventKind.FAULT, t_s, "", 0.0)
-        self._input = np.clip(axes, -1.0, 1.0)
-        self._last_input_s = t_s
+        self.S[INPUT : INPUT + 6] = np.clip(axes, -1.0, 1.0)
+        self.S[LAST_INPUT], self.S[HAS_INPUT] = t_s, 1.0
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         return dict(known)
@@ -104,41 +148,22 @@ class Teleop(Module):
     def init(self, states: Mapping[str, PortState]) -> None:
         st = states["out"]
         self.X = st.x
-        self.v_cmd = np.zeros(6)
+        self.v_cmd[:] = 0.0
         self.out.fwd.value = Reference(self.X, np.zeros(6))
         self.out.emit_state(PortState(self.X, np.zeros(6), st.f))
 
-    def _wanted(self, t_s: float) -> np.ndarray:
-        """The twist the operator asks for: dead-band, scale; zero once the dead-man time passed."""
-        idle = self._last_input_s is None or t_s - self._last_input_s > self.constants.deadman_s
-        self._flag("deadman", idle, EventKind.DEADMAN, t_s, "no operator input: holding", 0.0)
-        if idle:
-            return np.zeros(6)
-        u = self._input
-        d = self.constants.deadband
-        live = np.where(np.abs(u) > d, (np.abs(u) - d) / (1.0 - d) * np.sign(u), 0.0)
-        return live * self._scale
-
     def update(self, t_s: float, dt_s: float) -> None:
-        self.now_s = t_s
-        step = self._accel * dt_s
-        self.v_cmd = self.v_cmd + np.clip(self._wanted(t_s) - self.v_cmd, -step, step)
-        p = self.out
-        # What the network pushes back with: the incoming wave as a force, f + B·v = √2·W·a
-        # (zero while the chain follows freely), smoothed to what a hand can feel.
-        felt = SQRT2 * p.W * p.a
-        self.feedback_W += min(1.0, dt_s / self.constants.feel_s) * (felt - self.feedback_W)
-        v = np.concatenate([self._yield(self.v_cmd[:3], 0), self._yield(self.v_cmd[3:], 1)])
-        p.b[:] = SQRT2 * p.W * v - p.a  # the port moves at v, as a PATH does
-        R = pin.exp3(v[3:] * dt_s) @ self.X.rotation
-        self.X = pin.SE3(R, self.X.translation + v[:3] * dt_s)
-        p.fwd.value = Reference(self.X, v)
+        from smart.kernels.teleop import update
+
+        self._run(update, t_s, dt_s)
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        self._events.append(Event(EventKind.DEADMAN, self.name, t_s, "no operator input: holding", 0.0))
 
     def _yield(self, v: np.ndarray, part: int) -> np.ndarray:
         """The commanded twist (``part`` 0) or turn (1), slowed by the push felt against it."""
-        speed = float(np.linalg.norm(v))
-        if speed == 0.0:
-            return v
-        against = -float(self.feedback_W[3 * part : 3 * part + 3] @ v) / speed
-        free, stall = self._push[part]
-        return v * min(1.0, max(0.0, (stall - against) / (stall - free)))
+        from smart.kernels.teleop import slowed
+
+        out = np.empty(3)
+        slowed(self.P, 0, self.feedback_W, np.asarray(v, dtype=float), part, out)
+        return out

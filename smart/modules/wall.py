@@ -8,10 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from smart.errors import ConstantsError
-from smart.events import EventKind
+from smart.events import Event, EventKind
+from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
-from smart.waves import SQRT2, task_impedance
+from smart.waves import task_impedance
 
 
 @dataclass(frozen=True)
@@ -35,16 +36,20 @@ class WallConstants:
             raise ConstantsError("WALL: the normal must be a non-zero vector")
 
 
+CONTACT_KEY = 0  # the event its kernel raises
+
+
 class Wall(Module):
     """Port ``contact`` (UP): the point's position is integrated from its wave velocity and
     drawn slowly toward the forward-passed pose, so it agrees with where the robots go.
 
     In contact the wall pushes back along the normal with an implicit (backward
     Euler) spring and damper, which only dissipates: passive by construction.
-    Frictionless: no tangential force, no torque.
+    Frictionless: no tangential force, no torque (`smart.kernels.wall`).
     """
 
     KIND = "WALL"
+    KERNEL = Kernel.WALL
 
     def __init__(self, name: str, constants: WallConstants) -> None:
         super().__init__(name)
@@ -52,15 +57,32 @@ class Wall(Module):
             PortSpec("contact", 6, Role.UP, Space.TASK, "touching point, world axes"),
             task_impedance(constants.B_t, constants.B_r),
         )
-        self.x = np.zeros(3)
-        self.force_N = 0.0
+        self.P = np.zeros(15)
+        self.S = np.zeros(5)  # the touching point, the force, touching or not
         self.set_constants(constants)
 
     def set_constants(self, constants: WallConstants) -> None:
-        self.constants = constants
-        self.contact.set_impedance(task_impedance(constants.B_t, constants.B_r))
-        self._n = np.array(constants.normal, dtype=float) / np.linalg.norm(constants.normal)
-        self._p0 = np.array(constants.point_m, dtype=float)
+        self.constants = c = constants
+        self.contact.set_impedance(task_impedance(c.B_t, c.B_r))
+        self._n = np.array(c.normal, dtype=float) / np.linalg.norm(c.normal)
+        self._p0 = np.array(c.point_m, dtype=float)
+        self.P[:] = [
+            *self._n,
+            *self._p0,
+            c.stiffness_N_per_m,
+            c.damping_Ns_per_m,
+            c.drift_gain_per_s,
+            *self.contact.W,
+        ]
+
+    @property
+    def x(self) -> np.ndarray:
+        """Where the touching point is (world)."""
+        return self.S[:3]
+
+    @property
+    def force_N(self) -> float:
+        return float(self.S[3])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         ref = self.contact.fwd.value
@@ -70,32 +92,16 @@ class Wall(Module):
     def init(self, states: Mapping[str, PortState]) -> None:
         ref = self.contact.fwd.value
         if ref is not None:
-            self.x = np.array(ref.x.translation, dtype=float)
+            self.x[:] = ref.x.translation
         self.contact.b[:] = self.contact.a
 
     def penetration_m(self) -> float:
         return float(-self._n @ (self.x - self._p0))
 
     def update(self, t_s: float, dt_s: float) -> None:
-        port = self.contact
-        c = self.constants
-        alpha_vec = SQRT2 * port.W_inv * port.a  # velocity if no force
-        n = self._n
-        B = port.B[0]
-        delta = self.penetration_m()
-        kc = c.stiffness_N_per_m * dt_s + c.damping_Ns_per_m
-        # Force on the module along n: φ = −K δ⁺ + c u, with δ⁺ = δ − dt u and u = α − φ/B.
-        alpha = float(n @ alpha_vec[:3])
-        phi = (-c.stiffness_N_per_m * delta + kc * alpha) / (1.0 + kc / B)
-        if phi >= 0.0:
-            phi = 0.0
-        f = np.zeros(6)
-        f[:3] = phi * n
-        port.b[:] = port.a - SQRT2 * port.W_inv * f
-        v = alpha_vec[:3] - f[:3] / B
-        self.x = self.x + dt_s * v
-        ref = port.fwd.value
-        if ref is not None:
-            self.x += (c.drift_gain_per_s * dt_s) * (ref.x.translation - self.x)
-        self.force_N = -phi
-        self._flag("contact", phi < 0.0, EventKind.CONTACT, t_s, f"touching the wall ({-phi:.1f} N)", -phi)
+        from smart.kernels.wall import update
+
+        self._run(update, t_s, dt_s)
+
+    def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
+        self._events.append(Event(EventKind.CONTACT, self.name, t_s, f"touching the wall ({v1:.1f} N)", v1))

@@ -7,6 +7,7 @@ from scenes import beam_scene
 
 from smart.chains import arm_tail, autonomous
 from smart.events import EventKind
+from smart.kernels.layout import FAULT_NAN, FAULT_RAISE
 from smart.link_fault import LinkMode
 from smart.network import Network
 
@@ -41,11 +42,7 @@ def test_a_module_that_raises_is_a_fault_event_and_its_waves_fade_to_zero():
     net, arm, chain, _tail = _moving_arm()
     _run(net, arm, 300)
     kbi = next(m for m in chain.modules if m.KIND == "KBI")
-
-    def broken(t_s, dt_s):
-        raise ZeroDivisionError("in the test")
-
-    kbi.update = broken
+    net.inject(kbi.name, FAULT_RAISE, "ZeroDivisionError: in the test")
     before = kbi.down.b.copy()
     events = net.step()
     arm.robot.step(net.dt_s)
@@ -81,13 +78,7 @@ def test_the_first_module_to_write_nan_is_the_fault_and_nothing_downstream_keeps
     net, arm, chain, tail = _moving_arm()
     _run(net, arm, 200)
     kbi = next(m for m in chain.modules if m.KIND == "KBI")
-    update = kbi.update
-
-    def poisoned(t_s, dt_s):
-        update(t_s, dt_s)
-        kbi.down.b[:] = np.nan
-
-    kbi.update = poisoned
+    net.inject(kbi.name, FAULT_NAN)
     events = net.step()
     faults = {e.source: e.message for e in events if e.kind is EventKind.FAULT}
     assert "wrote a non-finite wave" in faults[kbi.name]
@@ -105,7 +96,7 @@ def test_a_failed_module_leaves_with_the_next_edit_and_the_new_one_starts_from_t
     net, arm, chain, tail = _moving_arm()
     _run(net, arm, 200)
     path = chain.modules[0]
-    path.update = lambda t, dt: (_ for _ in ()).throw(RuntimeError("x"))
+    net.inject(path.name, FAULT_RAISE, "RuntimeError: x")
     _run(net, arm, 1)
     with net.edit() as e:
         e.remove(*[m.name for m in chain.modules if m not in tail])

@@ -1,0 +1,90 @@
+"""DUAL-KIN's update: the paper's five steps, frame changes into the object's axes, the
+three-port rigid junction, frame changes back; poses go forward to both grasps.
+
+Parameters (`smart.modules.dual_kin` lays them out): the junction in object axes (18×18),
+the axes each port speaks in (3 rotations), the commanded point's offset inverted, the two
+grasp offsets, the inverses of the frames of ``n`` and ``t`` (each pose: position 3,
+rotation 9).  State: the object's orientation in the world.
+Ports: ``p`` (UP), ``n`` and ``t`` (DOWN).
+"""
+
+from __future__ import annotations
+
+from math import sqrt
+
+import numpy as np
+
+from smart.kernels.jit import kernel
+from smart.kernels.kmath import mat3, rotate, rotate_t
+from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
+from smart.modules.dual_kin import FRAMES, G_N, G_P_INV, G_T, JUNCTION, X_N_INV, X_T_INV
+
+SQRT2 = sqrt(2.0)
+
+
+@kernel
+def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+    p, s = r[P_OFF], r[S_OFF]
+    if R[r[PORTS + PORT_SLOT]] != 0.0:
+        forward(r, W, R, P, S, ev, t_s, dt_s)
+    R_obj = S[s : s + 9].reshape(3, 3)
+    S_obj = P[p + JUNCTION : p + JUNCTION + 324].reshape(18, 18)
+    Q = np.empty((3, 3, 3))  # port axes → object axes: R_objᵀ R_frame
+    tmp = np.empty((3, 3))
+    for k in range(3):
+        F = P[p + FRAMES + 9 * k : p + FRAMES + 9 * k + 9].reshape(3, 3)
+        for i in range(3):
+            for j in range(3):
+                tmp[i, j] = R_obj[0, i] * F[0, j] + R_obj[1, i] * F[1, j] + R_obj[2, i] * F[2, j]
+        Q[k] = tmp
+    a_obj = np.empty(18)
+    for k in range(3):
+        a = r[PORTS + PORT_WIDTH * k + PORT_A]
+        for half in (0, 3):
+            rotate(Q[k], W[a + half : a + half + 3], a_obj[6 * k + half : 6 * k + half + 3])
+    b_obj = np.zeros(18)
+    for i in range(18):
+        acc = 0.0
+        for j in range(18):
+            acc += S_obj[i, j] * a_obj[j]
+        b_obj[i] = acc
+    for k in range(3):
+        b = r[PORTS + PORT_WIDTH * k + PORT_B]
+        for half in (0, 3):
+            rotate_t(Q[k], b_obj[6 * k + half : 6 * k + half + 3], W[b + half : b + half + 3])
+
+
+@kernel
+def forward(r, W, R, P, S, ev, t_s, dt_s) -> None:
+    """From the commanded point's reference: the object's pose, and each grasp's pose and twist
+    in its port's frame."""
+    p, s = r[P_OFF], r[S_OFF]
+    ps = r[PORTS + PORT_SLOT]
+    xp = R[ps + 1 : ps + 4]
+    Rp = R[ps + 4 : ps + 13].reshape(3, 3)
+    v, w = R[ps + 13 : ps + 16], R[ps + 16 : ps + 19]
+    R_obj = S[s : s + 9].reshape(3, 3)
+    mat3(Rp, P[p + G_P_INV + 3 : p + G_P_INV + 12].reshape(3, 3), R_obj)
+    p_obj = np.empty(3)
+    rotate(Rp, P[p + G_P_INV : p + G_P_INV + 3], p_obj)
+    for i in range(3):
+        p_obj[i] += xp[i]
+    pw, Rw, vw, tmp = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3)
+    for k, g, X_inv in ((1, G_N, X_N_INV), (2, G_T, X_T_INV)):
+        out = r[PORTS + PORT_WIDTH * k + PORT_SLOT]
+        rotate(R_obj, P[p + g : p + g + 3], pw)
+        for i in range(3):
+            pw[i] += p_obj[i]
+            tmp[i] = pw[i] - xp[i]
+        mat3(R_obj, P[p + g + 3 : p + g + 12].reshape(3, 3), Rw)
+        vw[0] = v[0] + w[1] * tmp[2] - w[2] * tmp[1]
+        vw[1] = v[1] + w[2] * tmp[0] - w[0] * tmp[2]
+        vw[2] = v[2] + w[0] * tmp[1] - w[1] * tmp[0]
+        Ri = P[p + X_inv + 3 : p + X_inv + 12].reshape(3, 3)
+        rotate(Ri, pw, R[out + 1 : out + 4])
+        for i in range(3):
+            R[out + 1 + i] += P[p + X_inv + i]
+        mat3(Ri, Rw, R[out + 4 : out + 13].reshape(3, 3))
+        rotate(Ri, vw, R[out + 13 : out + 16])
+        rotate(Ri, w, R[out + 16 : out + 19])
+        R[out] = 1.0

@@ -1,0 +1,154 @@
+"""KBI's update: a virtual mass–spring–damper between its two ports, integrated by the
+implicit midpoint rule, the spring saturated passively.
+
+Parameters: mass and inertia (6), stiffness ``K`` (6), damping ``C`` (6), spring limits (6),
+the inherited stretch's decay rate, ``W`` of ``up`` (6) and of ``down`` (6).
+State: the body's pose (position 3, rotation 9), its velocity (6), the stretch (6), the
+inherited offset (6), the anchor's pose (3 + 9), the spring force (6), saturated or not.
+Ports: ``up`` (UP), ``down`` (DOWN).
+"""
+
+from __future__ import annotations
+
+from math import sqrt
+
+import numpy as np
+
+from smart.kernels.base import flag
+from smart.kernels.jit import kernel
+from smart.kernels.kmath import minus, plus
+from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
+from smart.modules.kbi import (
+    ANCHOR_P,
+    BODY_P,
+    DECAY,
+    FMAX,
+    FORCE,
+    OFFSET,
+    SATURATED,
+    STRETCH,
+    VEL,
+    W_DOWN,
+    W_UP,
+    C,
+    K,
+    M,
+)
+
+BODY_R, ANCHOR_R = BODY_P + 3, ANCHOR_P + 3
+SATURATED_KEY = 0
+SQRT2 = sqrt(2.0)
+_UP, _DOWN = PORTS, PORTS + PORT_WIDTH
+
+
+@kernel
+def _solve(Mv, Pv, c, u0, ku, g, Bd, h, V, F, Vm, u) -> None:
+    """Midpoint step of ``F = P + c (u − Vm)``, ``u = u0 − ku F``, ``M (Vm − V) = h (F + g − Bd Vm)``,
+    axis by axis, into ``F``, ``Vm``, ``u``."""
+    for i in range(6):
+        den = 1.0 + c[i] * ku[i]
+        F0 = (Pv[i] + c[i] * u0[i]) / den
+        kv = c[i] / den
+        hM = h / Mv[i]
+        Vm[i] = (V[i] + hM * (F0 + g[i])) / (1.0 + hM * (Bd[i] + kv))
+        F[i] = F0 - kv * Vm[i]
+        u[i] = u0[i] - ku[i] * F[i]
+
+
+@kernel
+def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+    p, s = r[P_OFF], r[S_OFF]
+    Mv, Kv, Cv, Fmax = (
+        P[p + M : p + M + 6],
+        P[p + K : p + K + 6],
+        P[p + C : p + C + 6],
+        P[p + FMAX : p + FMAX + 6],
+    )
+    Wu, Wd = P[p + W_UP : p + W_UP + 6], P[p + W_DOWN : p + W_DOWN + 6]
+    ua, ub, us = r[_UP + PORT_A], r[_UP + PORT_B], r[_UP + PORT_SLOT]
+    da, db, ds = r[_DOWN + PORT_A], r[_DOWN + PORT_B], r[_DOWN + PORT_SLOT]
+    body_p, body_R = S[s + BODY_P : s + BODY_P + 3], S[s + BODY_R : s + BODY_R + 9].reshape(3, 3)
+    anchor_p, anchor_R = S[s + ANCHOR_P : s + ANCHOR_P + 3], S[s + ANCHOR_R : s + ANCHOR_R + 9].reshape(3, 3)
+    V, e, offset = S[s + VEL : s + VEL + 6], S[s + STRETCH : s + STRETCH + 6], S[s + OFFSET : s + OFFSET + 6]
+    h = 0.5 * dt_s
+    g, Bd, u0, ku = np.empty(6), np.empty(6), np.empty(6), np.zeros(6)
+    for i in range(6):
+        g[i] = SQRT2 * Wd[i] * W[da + i]  # f_down = g − B V_mid
+        Bd[i] = Wd[i] * Wd[i]
+    decay = P[p + DECAY]
+    if R[us] != 0.0:  # the anchor is the reference, plus what is left of the inherited offset
+        keep = max(0.0, 1.0 - decay * dt_s)
+        for i in range(6):
+            offset[i] *= keep
+        plus(R[us + 1 : us + 4], R[us + 4 : us + 13].reshape(3, 3), offset, anchor_p, anchor_R)
+        minus(anchor_p, anchor_R, body_p, body_R, e)
+        for i in range(6):
+            u0[i] = R[us + 13 + i] - decay * offset[i]
+    else:  # the anchor moves with the upstream port
+        for i in range(6):
+            u0[i] = SQRT2 * W[ua + i] / Wu[i]
+            ku[i] = 1.0 / (Wu[i] * Wu[i])
+    kc, Pv = np.empty(6), np.empty(6)
+    for i in range(6):
+        kc[i] = Kv[i] * h + Cv[i]
+        Pv[i] = Kv[i] * e[i]
+    F, Vm, u = np.empty(6), np.empty(6), np.empty(6)
+    _solve(Mv, Pv, kc, u0, ku, g, Bd, h, V, F, Vm, u)
+    spring = np.empty(6)
+    saturated = False
+    spring_sat = np.zeros(6, dtype=np.bool_)
+    for i in range(6):
+        spring[i] = Kv[i] * (e[i] + h * (u[i] - Vm[i]))
+        spring_sat[i] = abs(spring[i]) > Fmax[i]
+        saturated = saturated or spring_sat[i] or abs(F[i]) > Fmax[i]
+    if saturated:
+        # Past its limit the spring pushes with that limit; where the total would pass it too,
+        # the force is held at the limit (the damper reduced, never reversed): both passive.
+        capped = np.zeros(6, dtype=np.bool_)
+        for i in range(6):
+            capped[i] = abs(F[i]) > Fmax[i]
+        c = np.empty(6)
+        for _ in range(7):  # each pass caps at least one more of the 6 axes, or ends
+            for i in range(6):
+                if capped[i]:
+                    Pv[i], c[i] = np.sign(F[i]) * Fmax[i], 0.0
+                elif spring_sat[i]:
+                    Pv[i], c[i] = np.sign(spring[i]) * Fmax[i], Cv[i]
+                else:
+                    Pv[i], c[i] = Kv[i] * e[i], kc[i]
+            _solve(Mv, Pv, c, u0, ku, g, Bd, h, V, F, Vm, u)
+            over = False
+            for i in range(6):
+                if not capped[i] and abs(F[i]) > Fmax[i]:
+                    capped[i] = True
+                    over = True
+            if not over:
+                break
+        for i in range(6):
+            if spring_sat[i]:
+                spring[i] = np.sign(spring[i]) * Fmax[i]
+            else:
+                spring[i] = Kv[i] * (e[i] + h * (u[i] - Vm[i]))
+    top_f = max(abs(spring[0]), abs(spring[1]), abs(spring[2]))
+    top_m = max(abs(spring[3]), abs(spring[4]), abs(spring[5]))
+    flag(S, s + SATURATED, saturated, ev, r, SATURATED_KEY, top_f, top_m)
+    step = np.empty(6)
+    for i in range(6):
+        e[i] += dt_s * (u[i] - Vm[i])
+    if R[us] == 0.0:
+        for i in range(6):
+            step[i] = dt_s * u[i]
+        plus(anchor_p, anchor_R, step, anchor_p, anchor_R)
+    for i in range(6):
+        step[i] = dt_s * Vm[i]
+    plus(body_p, body_R, step, body_p, body_R)
+    for i in range(6):
+        V[i] = 2.0 * Vm[i] - V[i]
+        S[s + FORCE + i] = spring[i]
+        W[ub + i] = W[ua + i] - SQRT2 * F[i] / Wu[i]
+        W[db + i] = SQRT2 * Wd[i] * Vm[i] - W[da + i]
+    for i in range(12):  # the body's pose and mid-step velocity go forward
+        R[ds + 1 + i] = S[s + BODY_P + i]
+    for i in range(6):
+        R[ds + 13 + i] = Vm[i]
+    R[ds] = 1.0

@@ -1,0 +1,103 @@
+"""ROBOT-KIN's update: the orthogonal task ↔ joint scattering at the measured joints, and one
+damped-least-squares step toward the forward pose (the joint reference).
+
+Parameters (`smart.modules.robot_kin` lays them out): √B of the task port (6) and of the
+joint port (n), the IK damping squared, the joint limits (n, n), the hand-over time.
+State: what the Python side measured this tick (joints n, tool pose 3 + 9, Jacobian 6×n),
+then the hand-over: the last task wave (6), whether there is one, armed or not, whether an
+offset is fading, the offset (6).  Ports: ``task`` (UP), ``joint`` (DOWN).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smart.kernels.handover import blend
+from smart.kernels.jit import kernel
+from smart.kernels.kmath import dls, minus, solve
+from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
+
+_TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
+
+
+@kernel
+def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+    p, s = r[P_OFF], r[S_OFF]
+    n = r[_JOINT + PORT_DIM]
+    Wt, Wj = P[p : p + 6], P[p + 6 : p + 6 + n]
+    lam2 = P[p + 6 + n]
+    q_min, q_max = P[p + 7 + n : p + 7 + 2 * n], P[p + 7 + 2 * n : p + 7 + 3 * n]
+    q = S[s : s + n]
+    X_p, X_R = S[s + n : s + n + 3], S[s + n + 3 : s + n + 12].reshape(3, 3)
+    J = S[s + n + 12 : s + n + 12 + 6 * n].reshape(6, n)
+    ta, tb, ts = r[_TASK + PORT_A], r[_TASK + PORT_B], r[_TASK + PORT_SLOT]
+    ja, jb, js = r[_JOINT + PORT_A], r[_JOINT + PORT_B], r[_JOINT + PORT_SLOT]
+    a1 = np.empty(6)
+    prev = S[s + n + 12 + 6 * n : s + n + 18 + 6 * n]
+    has_prev = S[s + n + 18 + 6 * n] != 0.0
+    blend(W[ta : ta + 6], prev, has_prev, S[s + n + 19 + 6 * n :], dt_s, P[p + 7 + 3 * n], a1)
+    prev[:] = a1
+    S[s + n + 18 + 6 * n] = 1.0
+    Jn = np.empty((6, n))
+    for i in range(6):
+        for j in range(n):
+            Jn[i, j] = Wt[i] * J[i, j] / Wj[j]
+    # b₂ = (I + J̃ᵀJ̃)⁻¹(2J̃ᵀa₁ − (J̃ᵀJ̃ − I)a₂) = 2y − a₂ with y = (I + J̃ᵀJ̃)⁻¹(J̃ᵀa₁ + a₂)
+    M = np.empty((n, n))
+    y = np.empty((n, 1))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for x in range(6):
+                acc += Jn[x, i] * Jn[x, j]
+            M[i, j] = acc
+        M[i, i] += 1.0
+        acc = W[ja + i]
+        for x in range(6):
+            acc += Jn[x, i] * a1[x]
+        y[i, 0] = acc
+    solve(M, y)
+    for i in range(n):
+        W[jb + i] = 2.0 * y[i, 0] - W[ja + i]
+    for i in range(6):
+        acc = 0.0
+        for j in range(n):
+            acc += Jn[i, j] * 2.0 * y[j, 0]
+        W[tb + i] = acc - a1[i]
+    if R[ts] == 0.0:
+        return
+    rhs = np.empty((6, 2))
+    err = np.empty(6)
+    minus(R[ts + 1 : ts + 4], R[ts + 4 : ts + 13].reshape(3, 3), X_p, X_R, err)
+    for i in range(6):
+        rhs[i, 0], rhs[i, 1] = err[i], R[ts + 13 + i]
+    step = np.empty((n, 2))
+    dls(J, rhs, lam2, step)
+    over = np.zeros(n, dtype=np.bool_)
+    clamp = False
+    for j in range(n):
+        qr = q[j] + step[j, 0]
+        over[j] = qr > q_max[j] or qr < q_min[j]
+        clamp = clamp or over[j]
+    if clamp:  # the joints that would pass a limit held at it: the best pose the robot can reach
+        fixed = np.zeros((n, 2))
+        Jf = J.copy()
+        for j in range(n):
+            if over[j]:
+                fixed[j, 0] = (q_max[j] if q[j] + step[j, 0] > q_max[j] else q_min[j]) - q[j]
+                for i in range(6):
+                    Jf[i, j] = 0.0
+        for i in range(6):
+            acc = 0.0
+            for j in range(n):
+                acc += J[i, j] * fixed[j, 0]
+            rhs[i, 0] -= acc
+        dls(Jf, rhs, lam2, step)
+        for j in range(n):
+            step[j, 0] += fixed[j, 0]
+            if over[j]:
+                step[j, 1] = 0.0
+    for j in range(n):
+        R[js + 1 + j] = q[j] + step[j, 0]
+        R[js + 1 + n + j] = step[j, 1]
+    R[js] = 1.0
