@@ -23,51 +23,69 @@ def grasp_matrix(points_W: np.ndarray, ref_W: np.ndarray) -> np.ndarray:
     return np.hstack(blocks)
 
 
-def _split(r: list[tuple[float, float, float]], F, M) -> np.ndarray:
-    """Minimum-norm wrenches (k×6) at points ``r`` (about their centroid) summing to ``(F, M)``.
+def split_into(points: np.ndarray, F: np.ndarray, M: np.ndarray, out: np.ndarray) -> None:
+    """Minimum-norm wrenches (k×6, into ``out``) at ``points`` summing to the force ``F`` and
+    the moment ``M`` about their centroid.
 
-    Plain floats: for two or three grasps this is ten times faster than numpy's small-array calls.
-    """
-    k = len(r)
-    rr = sum(x * x + y * y + z * z for x, y, z in r)
-    d = k + rr
-    a00 = d - sum(x * x for x, _, _ in r)
-    a11 = d - sum(y * y for _, y, _ in r)
-    a22 = d - sum(z * z for _, _, z in r)
-    a01 = -sum(x * y for x, y, _ in r)
-    a02 = -sum(x * z for x, _, z in r)
-    a12 = -sum(y * z for _, y, z in r)
+    Loops over floats, so that the same code runs as Python (a few calls, at check time) and
+    compiled (every tick: `smart.kernels.grasp`)."""
+    k = points.shape[0]
+    c0 = c1 = c2 = 0.0
+    for i in range(k):
+        c0, c1, c2 = c0 + points[i, 0] / k, c1 + points[i, 1] / k, c2 + points[i, 2] / k
+    rr = a00 = a11 = a22 = a01 = a02 = a12 = 0.0
+    for i in range(k):
+        x, y, z = points[i, 0] - c0, points[i, 1] - c1, points[i, 2] - c2
+        rr += x * x + y * y + z * z
+        a00, a11, a22 = a00 - x * x, a11 - y * y, a22 - z * z
+        a01, a02, a12 = a01 - x * y, a02 - x * z, a12 - y * z
+    a00, a11, a22 = a00 + k + rr, a11 + k + rr, a22 + k + rr
     c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
     c11, c12, c22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
     det = a00 * c00 + a01 * c01 + a02 * c02
-    m0, m1, m2 = M
-    y0 = (c00 * m0 + c01 * m1 + c02 * m2) / det
-    y1 = (c01 * m0 + c11 * m1 + c12 * m2) / det
-    y2 = (c02 * m0 + c12 * m1 + c22 * m2) / det
-    f0, f1, f2 = F[0] / k, F[1] / k, F[2] / k
-    return np.array(
-        [(f0 + y1 * z - y2 * y, f1 + y2 * x - y0 * z, f2 + y0 * y - y1 * x, y0, y1, y2) for x, y, z in r]
-    )
+    y0 = (c00 * M[0] + c01 * M[1] + c02 * M[2]) / det
+    y1 = (c01 * M[0] + c11 * M[1] + c12 * M[2]) / det
+    y2 = (c02 * M[0] + c12 * M[1] + c22 * M[2]) / det
+    for i in range(k):
+        x, y, z = points[i, 0] - c0, points[i, 1] - c1, points[i, 2] - c2
+        out[i, 0] = F[0] / k + y1 * z - y2 * y
+        out[i, 1] = F[1] / k + y2 * x - y0 * z
+        out[i, 2] = F[2] / k + y0 * y - y1 * x
+        out[i, 3], out[i, 4], out[i, 5] = y0, y1, y2
 
 
-def _centred(points_W) -> tuple[list[tuple[float, float, float]], tuple[float, float, float]]:
-    pts = [(float(p[0]), float(p[1]), float(p[2])) for p in points_W]
-    k = len(pts)
-    c = (sum(p[0] for p in pts) / k, sum(p[1] for p in pts) / k, sum(p[2] for p in pts) / k)
-    return [(x - c[0], y - c[1], z - c[2]) for x, y, z in pts], c
+def internal_into(points: np.ndarray, wrenches: np.ndarray, out: np.ndarray) -> None:
+    """The part (k×6, into ``out``) of the grasp wrenches in the null space of ``G``: it
+    squeezes, moves nothing.  Python and compiled alike, as `split_into`."""
+    k = points.shape[0]
+    c0 = c1 = c2 = 0.0
+    for i in range(k):
+        c0, c1, c2 = c0 + points[i, 0] / k, c1 + points[i, 1] / k, c2 + points[i, 2] / k
+    F = np.zeros(3)
+    M = np.zeros(3)
+    for i in range(k):
+        x, y, z = points[i, 0] - c0, points[i, 1] - c1, points[i, 2] - c2
+        w = wrenches[i]
+        F[0], F[1], F[2] = F[0] + w[0], F[1] + w[1], F[2] + w[2]
+        M[0] += w[3] + y * w[2] - z * w[1]
+        M[1] += w[4] + z * w[0] - x * w[2]
+        M[2] += w[5] + x * w[1] - y * w[0]
+    split_into(points, F, M, out)
+    for i in range(k):
+        for j in range(6):
+            out[i, j] = wrenches[i, j] - out[i, j]
 
 
 def load_shares(points_W: np.ndarray, ref_W: np.ndarray, wrench_W: np.ndarray) -> np.ndarray:
     """Minimum-norm split ``G⁺ w`` (k×6) of a wrench about ``ref_W``: no internal force."""
-    r, c = _centred(points_W)
-    F = [float(x) for x in wrench_W[:3]]
-    d = (ref_W[0] - c[0], ref_W[1] - c[1], ref_W[2] - c[2])
-    M = (
-        wrench_W[3] + d[1] * F[2] - d[2] * F[1],
-        wrench_W[4] + d[2] * F[0] - d[0] * F[2],
-        wrench_W[5] + d[0] * F[1] - d[1] * F[0],
-    )
-    return _split(r, F, M)
+    points = np.asarray(points_W, dtype=float)
+    w = np.asarray(wrench_W, dtype=float)
+    F = w[:3]
+    d = np.asarray(ref_W, dtype=float) - points.mean(axis=0)
+    M = w[3:] + np.array([d[1] * F[2] - d[2] * F[1], d[2] * F[0] - d[0] * F[2], d[0] * F[1] - d[1] * F[0]])
+    out = np.empty((len(points), 6))
+    split_into(points, F, M, out)
+    return out
 
 
 def payload_shares(points_W: np.ndarray, com_W: np.ndarray, mass_kg: float, g: float = 9.81) -> np.ndarray:
@@ -78,15 +96,9 @@ def payload_shares(points_W: np.ndarray, com_W: np.ndarray, mass_kg: float, g: f
 def internal_wrench(points_W: np.ndarray, wrenches_W: np.ndarray) -> np.ndarray:
     """The part (k×6) of the grasp wrenches in the null space of ``G``: it squeezes, moves nothing."""
     w = np.asarray(wrenches_W, dtype=float)
-    r, _ = _centred(points_W)
-    rows = w.tolist()
-    F = [sum(row[i] for row in rows) for i in range(3)]
-    M = [
-        sum(row[3] + y * row[2] - z * row[1] for row, (x, y, z) in zip(rows, r, strict=True)),
-        sum(row[4] + z * row[0] - x * row[2] for row, (x, y, z) in zip(rows, r, strict=True)),
-        sum(row[5] + x * row[1] - y * row[0] for row, (x, y, z) in zip(rows, r, strict=True)),
-    ]
-    return w - _split(r, F, M)
+    out = np.empty_like(w)
+    internal_into(np.asarray(points_W, dtype=float), w, out)
+    return out
 
 
 def internal_force_N(points_W: np.ndarray, wrenches_W: np.ndarray) -> float:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import isfinite, sqrt
 
 import numpy as np
 
@@ -20,34 +19,34 @@ class FtLimits:
 
 
 class FtGuard:
-    """Passes plausible readings; otherwise keeps the last plausible one and counts."""
+    """Passes plausible readings; otherwise keeps the last plausible one and counts
+    (`smart.kernels.ft_guard`)."""
 
     def __init__(self, first: np.ndarray, limits: FtLimits = FtLimits()) -> None:
         self.limits = limits
         self.good = np.where(np.isfinite(first), first, 0.0)
-        self._bad = 0
-        self.faulty = False  # raised its fault and not yet back to plausible readings
+        self._state = np.zeros(3)  # implausible in a row, fault raised, last jump
+
+    @property
+    def faulty(self) -> bool:
+        """Raised its fault and not yet back to plausible readings."""
+        return bool(self._state[1])
 
     def check(self, raw: np.ndarray) -> str:
         """Take one reading; return a fault message the tick a fault is found, else ''."""
-        d = raw[:3] - self.good[:3]
-        jump2 = float(d @ d) + 0.0 * float(raw[3:] @ raw[3:])  # NaN or Inf anywhere shows here
-        if not isfinite(jump2):
-            return self._implausible("is not finite", 1)
-        jump = sqrt(jump2)
-        if jump > self.limits.jump_N:
-            return self._implausible(f"jumped {jump:.0f} N in one tick", self.limits.persist_ticks)
-        self.good = raw
-        self._bad = 0
-        self.faulty = False
-        return ""
+        from smart.kernels.ft_guard import JUMPED, OK, check
 
-    def _implausible(self, what: str, after: int) -> str:
-        self._bad += 1
-        if self.faulty or self._bad < after:
+        found = check(
+            np.asarray(raw, dtype=float),
+            self.good,
+            self._state,
+            self.limits.jump_N,
+            self.limits.persist_ticks,
+        )
+        if found == OK:
             return ""
-        self.faulty = True
+        what = f"jumped {self._state[2]:.0f} N in one tick" if found == JUMPED else "is not finite"
         return (
-            f"wrist force/torque reading {what} ({self._bad} implausible in a row); "
+            f"wrist force/torque reading {what} ({int(self._state[0])} implausible in a row); "
             "using the last plausible one"
         )

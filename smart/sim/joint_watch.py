@@ -33,9 +33,7 @@ class JointWatch:
         n = len(joints)
         self._q_prev: np.ndarray | None = None
         self._still = np.zeros(n, dtype=int)
-        self._saturated = np.zeros(n, dtype=int)
-        self._error: np.ndarray | None = None  # last tick's velocity errors, while saturated
-        self._counting = False  # some count is above zero
+        self.drive_state = np.zeros(2 * n + 1)  # per joint: ticks saturated, last error; has errors
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
         """A message if an encoder has frozen, else ''.  ``q`` must be a fresh array (kept)."""
@@ -58,21 +56,22 @@ class JointWatch:
         )
 
     def drives(self, saturated: np.ndarray, tau: np.ndarray, qd_error: np.ndarray) -> str:
-        """A message if a drive has been at its torque limit, losing ground, too long, else ''."""
-        if not saturated.any():  # the usual case, kept cheap
-            if self._counting:
-                self._saturated[:] = 0
-                self._counting = False
-            self._error = None
-            return ""
-        error = np.abs(qd_error)
-        losing = saturated & (error >= self._error) if self._error is not None else saturated
-        self._error = error
-        self._saturated = np.where(losing, self._saturated + 1, 0)
-        self._counting = True
-        j = int(np.argmax(self._saturated))
-        if self._saturated[j] != self.limits.stall_ticks:
-            return ""
+        """A message if a drive has been at its torque limit, losing ground, too long, else ''
+        (the servo's compiled torque law runs the same watch: `smart.kernels.servo`)."""
+        from smart.kernels.servo import drives
+
+        n, st = len(self.joints), self.drive_state
+        j = drives(
+            np.asarray(saturated),
+            np.abs(qd_error),
+            st[:n],
+            st[n : 2 * n],
+            st[2 * n :],
+            self.limits.stall_ticks,
+        )
+        return self.stalled(j, tau) if j >= 0 else ""
+
+    def stalled(self, j: int, tau: np.ndarray) -> str:
         return (
             f"{self.robot}: joint {self.joints[j]} stalled: its drive has been at its torque "
             f"limit ({abs(tau[j]):.1f}) for {self.limits.stall_ticks} ticks"

@@ -60,9 +60,12 @@ class SimObject:
             pb.changeDynamics(self.body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
 
     def pose_W(self) -> pin.SE3:
+        return pin.SE3(*reversed(self.placement_W()))
+
+    def placement_W(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where it is now: its centre (3) and rotation (3×3), as pybullet has them."""
         pos, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
-        R = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        return pin.SE3(R, np.array(pos))
+        return np.array(pos), np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
 
     def grasp_W(self, grasp: str) -> pin.SE3:
         if grasp not in self.spec.grasps:

@@ -53,6 +53,9 @@ class SimRobot:
         n = model.dof
         self._integral = np.zeros(n)
         self._cmd = JointCommand(np.zeros(n), np.zeros(n), None)
+        self._tau_ff = _NONE
+        self._cap = np.zeros(n)
+        self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
         self.tau = np.zeros(n)
@@ -63,7 +66,6 @@ class SimRobot:
         self.effort_scale = np.ones(n)
         self.watch = JointWatch(name, list(model.joint_names))
         self._R_BW = X_W_B.rotation.T
-        self._R6_BW = np.kron(np.eye(2), self._R_BW)
         model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
         self.read()
         self.hold_here()
@@ -80,6 +82,7 @@ class SimRobot:
             self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
             return
         self._cmd = cmd
+        self._tau_ff = _NONE if ff is None else np.asarray(ff, dtype=float)
 
     def load_excess_B(self) -> np.ndarray | None:
         """The squeeze on this robot (base axes): the internal force in its wrist load, from the
@@ -105,20 +108,36 @@ class SimRobot:
             self.brake(why)
 
     def servo_torque(self, dt_s: float) -> np.ndarray:
-        """The torque for this step, clipped at the joints' effort limits."""
-        m, q, qd = self.model, self._state.q, self._state.qd
-        cmd = self._cmd
-        self._integral += dt_s * (np.minimum(np.maximum(cmd.q_ref, m.q_min), m.q_max) - q)
-        tau = pin.computeGeneralizedGravity(m.model, m.data, q)
-        tau += self._K_d * (cmd.qd - qd) + self._K_i * self._integral
-        if cmd.tau_ff is not None:
-            tau += cmd.tau_ff
-        if self._ff_active:
-            tau += m.jacobian(q).T @ (self._R6_BW @ self.wrench_ff_W)
-        cap = m.effort * self.effort_scale
-        self.tau = np.minimum(np.maximum(tau, -cap), cap)
-        if why := self.watch.drives(np.abs(tau) >= cap, self.tau, cmd.qd - qd):
-            self.brake(why)
+        """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):
+        Pinocchio's gravity (and Jacobian, for the payload share) at the measured joints."""
+        from smart.kernels.servo import torque
+
+        m, q, cmd = self.model, self._state.q, self._cmd
+        g = pin.computeGeneralizedGravity(m.model, m.data, q)
+        J = m.jacobian(q) if self._ff_active else _NO_J
+        np.multiply(m.effort, self.effort_scale, out=self._cap)
+        j = torque(
+            q,
+            self._state.qd,
+            cmd.qd,
+            cmd.q_ref,
+            self._tau_ff,
+            g,
+            J,
+            self._wrench_B,
+            self._K_d,
+            self._K_i,
+            self._integral,
+            m.q_min,
+            m.q_max,
+            self._cap,
+            dt_s,
+            self.tau,
+            self.watch.drive_state,
+            self.watch.limits.stall_ticks,
+        )
+        if j >= 0:
+            self.brake(self.watch.stalled(j, self.tau))
         return self.tau
 
     @property
@@ -129,6 +148,7 @@ class SimRobot:
     def wrench_ff_W(self, w: np.ndarray) -> None:
         self._wrench_ff_W = np.asarray(w, dtype=float)
         self._ff_active = bool(self._wrench_ff_W.any())
+        self._wrench_B = self._R6_BW @ self._wrench_ff_W if self._ff_active else _NONE
 
     def brake(self, why: str) -> None:
         """Engage the brakes (each holds up to the joint's rated torque) and stop servoing."""
@@ -170,6 +190,10 @@ class SimRobot:
         """Command a hold at the present joints and forget the servo's integral."""
         self._integral[:] = 0.0
         self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
+
+
+_NONE = np.zeros(0)  # no feedforward torque, no payload share
+_NO_J = np.zeros((6, 0))
 
 
 def _rotation(quat_xyzw) -> np.ndarray:

@@ -11,7 +11,7 @@ import pinocchio as pin
 
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
-from smart.grasp_matrix import internal_wrench, payload_shares
+from smart.grasp_matrix import payload_shares
 from smart.kinematics import RobotModel
 from smart.robots import CATALOG, to_urdf
 from smart.sim.cell import CellSpec, RobotPlacement
@@ -211,10 +211,13 @@ class World:
             if len(held) < 2:
                 self._internal = {g.robot.name: np.zeros(6) for g in held}
             else:
-                X = self.object(obj).pose_W()
-                points = np.array([(X * g.X_obj_tool).translation for g in held])
+                from smart.kernels.grasp import squeeze
+
+                p, R = self.object(obj).placement_W()
+                offsets = np.array([g.X_obj_tool.translation for g in held])
                 wrenches = np.array([g.wrench_on_object_W() for g in held])
-                parts = internal_wrench(points, wrenches)
+                parts, points = np.empty_like(wrenches), np.empty_like(offsets)
+                squeeze(p, R, offsets, wrenches, points, parts)
                 self._internal = {g.robot.name: w for g, w in zip(held, parts, strict=True)}
             self._internal_key = key
         return self._internal

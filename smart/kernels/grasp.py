@@ -1,0 +1,26 @@
+"""The grasp matrix's split and internal wrench, compiled from `smart.grasp_matrix` (the same
+functions: they run as Python at check time and as machine code every tick), and the squeeze
+on a held object from its holders' wrist sensors."""
+
+from __future__ import annotations
+
+from numba.extending import register_jitable
+
+from smart import grasp_matrix as _gm
+from smart.kernels.jit import kernel
+from smart.kernels.kmath import rotate
+
+register_jitable(_gm.split_into)  # what the compiled ones call
+split_into = kernel(_gm.split_into)
+internal_into = kernel(_gm.internal_into)
+
+
+@kernel
+def squeeze(obj_p, obj_R, offsets, wrenches, points, out) -> None:
+    """The internal part of each holder's wrench (rows of ``out``): holders at ``offsets``
+    (k×3, object frame) on the object at ``obj_p``, ``obj_R``, applying ``wrenches`` (k×6)."""
+    for i in range(offsets.shape[0]):
+        rotate(obj_R, offsets[i], points[i])
+        for j in range(3):
+            points[i, j] += obj_p[j]
+    internal_into(points, wrenches, out)

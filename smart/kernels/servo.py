@@ -1,0 +1,79 @@
+"""The robot side of a tick, compiled: the joint servo's torque law, with the watchdog of the
+drives (a drive at its torque limit, losing ground, too long is a stalled drive).
+
+Pinocchio's gravity and Jacobian and pybullet's calls stay in `smart.sim.sim_robot`, once per
+robot per tick; this is the arithmetic between them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smart.kernels.jit import kernel
+
+
+@kernel
+def drives(saturated, err, counts, err_prev, has_prev, stall_ticks: int) -> int:
+    """Count, per joint, the ticks its drive has been at its limit while its velocity error did
+    not shrink; the joint whose count reaches ``stall_ticks`` (-1: none).  ``has_prev[0]``:
+    whether ``err_prev`` holds last tick's errors."""
+    n = err.shape[0]
+    any_sat = False
+    for j in range(n):
+        any_sat = any_sat or saturated[j]
+    if not any_sat:  # the usual case
+        for j in range(n):
+            counts[j] = 0.0
+        has_prev[0] = 0.0
+        return -1
+    best, at = -1.0, -1
+    for j in range(n):
+        losing = saturated[j] and (has_prev[0] == 0.0 or err[j] >= err_prev[j])
+        counts[j] = counts[j] + 1.0 if losing else 0.0
+        err_prev[j] = err[j]
+        if counts[j] > best:
+            best, at = counts[j], j
+    has_prev[0] = 1.0
+    return at if best == stall_ticks else -1
+
+
+@kernel
+def torque(
+    q,
+    qd,
+    cmd_qd,
+    cmd_q_ref,
+    tau_ff,
+    g,
+    J,
+    wrench_B,
+    K_d,
+    K_i,
+    integral,
+    q_min,
+    q_max,
+    cap,
+    dt_s,
+    tau,
+    watch,
+    stall_ticks: int,
+) -> int:
+    """``τ = g(q) + K_d (q̇_cmd − q̇) + K_i ∫ (clip(q_ref) − q) + τ_ff + Jᵀ h``, clipped at each
+    joint's ``cap``, into ``tau``; the joint whose drive has stalled (-1: none).  ``tau_ff``
+    and ``wrench_B`` (``h``, base axes) are skipped when empty; ``watch`` holds the drives'
+    watchdog (counts n, last errors n, has errors 1)."""
+    n = q.shape[0]
+    saturated = np.empty(n, dtype=np.bool_)
+    err = np.empty(n)
+    for j in range(n):
+        integral[j] += dt_s * (min(max(cmd_q_ref[j], q_min[j]), q_max[j]) - q[j])
+        t = g[j] + K_d[j] * (cmd_qd[j] - qd[j]) + K_i[j] * integral[j]
+        if tau_ff.shape[0]:
+            t += tau_ff[j]
+        if wrench_B.shape[0]:
+            for i in range(6):
+                t += J[i, j] * wrench_B[i]
+        saturated[j] = abs(t) >= cap[j]
+        tau[j] = min(max(t, -cap[j]), cap[j])
+        err[j] = abs(cmd_qd[j] - qd[j])
+    return drives(saturated, err, watch[:n], watch[n : 2 * n], watch[2 * n : 2 * n + 1], stall_ticks)
