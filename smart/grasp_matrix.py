@@ -76,15 +76,29 @@ def internal_into(points: np.ndarray, wrenches: np.ndarray, out: np.ndarray) -> 
             out[i, j] = wrenches[i, j] - out[i, j]
 
 
+def load_into(points: np.ndarray, ref: np.ndarray, wrench: np.ndarray, out: np.ndarray) -> None:
+    """Minimum-norm split ``G⁺ w`` (k×6, into ``out``) of the wrench ``w`` about ``ref``: no
+    internal force.  Python and compiled alike, as `split_into`."""
+    k = points.shape[0]
+    d = np.zeros(3)
+    for i in range(k):
+        for j in range(3):
+            d[j] -= points[i, j] / k
+    for j in range(3):
+        d[j] += ref[j]
+    F = wrench[:3]
+    M = np.empty(3)
+    M[0] = wrench[3] + d[1] * F[2] - d[2] * F[1]
+    M[1] = wrench[4] + d[2] * F[0] - d[0] * F[2]
+    M[2] = wrench[5] + d[0] * F[1] - d[1] * F[0]
+    split_into(points, F, M, out)
+
+
 def load_shares(points_W: np.ndarray, ref_W: np.ndarray, wrench_W: np.ndarray) -> np.ndarray:
     """Minimum-norm split ``G⁺ w`` (k×6) of a wrench about ``ref_W``: no internal force."""
     points = np.asarray(points_W, dtype=float)
-    w = np.asarray(wrench_W, dtype=float)
-    F = w[:3]
-    d = np.asarray(ref_W, dtype=float) - points.mean(axis=0)
-    M = w[3:] + np.array([d[1] * F[2] - d[2] * F[1], d[2] * F[0] - d[0] * F[2], d[0] * F[1] - d[1] * F[0]])
     out = np.empty((len(points), 6))
-    split_into(points, F, M, out)
+    load_into(points, np.asarray(ref_W, dtype=float), np.asarray(wrench_W, dtype=float), out)
     return out
 
 

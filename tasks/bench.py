@@ -63,7 +63,8 @@ def network_ticks(ticks: int) -> list[Figure]:
     out = []
     for n in (1, 2, 3):
         label, samples = tick_samples_us(n, ticks)
-        out.append(_per_tick(f"network tick, {label}", samples, "ideal robots"))
+        goal = "; goal ≤ 20 µs" if n == 3 else ""
+        out.append(_per_tick(f"network tick, {label}", samples, f"ideal robots{goal}"))
     return out
 
 
@@ -93,14 +94,18 @@ def lift_ticks(seconds: float) -> list[Figure]:
     with Lift(LiftPlan(*TRIPLE)) as lift:
         lift.build()
         net, world = lift.network, lift.world
-        phys, whole = np.empty(ticks), np.empty(ticks)
-        for i in range(ticks):
+        bare, phys, whole = np.empty(ticks), np.empty(ticks), np.empty(ticks)
+        for i in range(ticks):  # World.step, its pybullet step timed alone
             t0 = clock()
             net.step()
             t1 = clock()
-            world.step()
+            world.servo()
             t2 = clock()
-            phys[i], whole[i] = t2 - t1, t2 - t0
+            world.physics()
+            t3 = clock()
+            world.sense()
+            t4 = clock()
+            bare[i], phys[i], whole[i] = t3 - t2, t4 - t1, t4 - t0
     with Lift(LiftPlan(*TRIPLE)) as lift:
         loop = PlainLoop(lift)
         plain = np.empty(ticks)
@@ -110,11 +115,15 @@ def lift_ticks(seconds: float) -> list[Figure]:
             plain[i] = clock() - t0
         off_mm = loop.tracking_mm()
     ratio = float(np.median(whole) / np.median(plain))
+    world_x, full_x = (float(np.median(x / bare)) for x in (phys, whole))
     return [
+        _per_tick("bare physics step, same scene", bare / 1e3, "pybullet's stepSimulation alone"),
         _per_tick("physics step (servos, grasps, pybullet)", phys / 1e3, "triple lift"),
+        Figure("physics step / bare physics", "×", world_x, world_x, world_x, "goal ≤ 1.25"),
         _per_tick("network + physics, one tick", whole / 1e3, "triple lift carry"),
+        Figure("full tick / bare physics", "×", full_x, full_x, full_x, "goal ≤ 1.5"),
         _per_tick("plain pybullet + Pinocchio loop, one tick", plain / 1e3, f"same carry ({off_mm:.1f} mm)"),
-        Figure("framework / plain loop", "×", ratio, ratio, ratio, "goal ≤ 1.5"),
+        Figure("framework / plain loop", "×", ratio, ratio, ratio, "goal ≤ 1.0"),
     ]
 
 
@@ -129,7 +138,7 @@ def task_runs(task: str, repeats: int, max_seconds: float, recorded: bool, tmp: 
         rtf.append(s.real_time_factor)
     how = "recorded" if recorded else "not recorded"
     name = task.removesuffix(".task").replace("_", " ")
-    goal = "; goal ≥ 5×" if recorded and task == "triple_lift.task" else ""
+    goal = "; goal ≥ 3×" if task in ("triple_lift.task", "paper_demo.task") else ""
     return [
         _over_runs(f"full tick, {name}, {how}", "µs", per_tick, f"{repeats} runs"),
         _over_runs(f"real-time factor, {name}, {how}", "×", rtf, f"{repeats} runs{goal}"),

@@ -11,8 +11,8 @@ from smart.kernels.jit import kernel
 from smart.kernels.kmath import rotate
 
 register_jitable(_gm.split_into)  # what the compiled ones call
-split_into = kernel(_gm.split_into)
 internal_into = kernel(_gm.internal_into)
+load_into = kernel(_gm.load_into)
 
 
 @kernel

@@ -11,7 +11,6 @@ import pinocchio as pin
 
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
-from smart.grasp_matrix import payload_shares
 from smart.kinematics import RobotModel
 from smart.robots import CATALOG, to_urdf
 from smart.sim.cell import CellSpec, RobotPlacement
@@ -22,6 +21,7 @@ from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
 REDISTRIBUTE_S = 0.3
+G = 9.81  # m/s², as pybullet's gravity is set
 
 
 class Mode(Enum):
@@ -59,7 +59,7 @@ class World:
             raise SimError(f"pybullet could not open a {mode.value} connection (no display for GUI?)")
         self._tmp = tempfile.TemporaryDirectory(prefix="smart-cell-")
         c = self.client
-        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        pb.setGravity(0.0, 0.0, -G, physicsClientId=c)
         pb.setPhysicsEngineParameter(
             fixedTimeStep=dt_s, numSolverIterations=50, deterministicOverlappingPairs=1, physicsClientId=c
         )
@@ -235,12 +235,25 @@ class World:
     def step(self) -> None:
         """One physics step.  Payload shares are refreshed and slips checked every
         ``check_every`` ticks (5 ms): the geometry moves slowly, a slip is seen within that."""
-        checking = self.tick % self.check_every == 0
-        if self.payload_feedforward and (checking or self._redistributing):
+        self.servo()
+        self.physics()
+        self.sense()
+
+    def servo(self) -> None:
+        """Before the physics step: payload shares, and every robot's servo torque."""
+        if self.payload_feedforward and (self.tick % self.check_every == 0 or self._redistributing):
             self._share_payloads()
         for r in self.robots.values():
             r.apply(self.dt_s)
+
+    def physics(self) -> None:
+        """pybullet's step alone."""
         pb.stepSimulation(physicsClientId=self.client)
+
+    def sense(self) -> None:
+        """After it: joints and wrist sensors read (and their watchdogs), grasps announced,
+        slips found; the clock moves on."""
+        checking = self.tick % self.check_every == 0
         for r in self.robots.values():
             r.read()
             for message in r.faults:
@@ -267,10 +280,14 @@ class World:
         by_object: dict[str, list[Grasp]] = {}
         for g in self.grasps.values():
             by_object.setdefault(g.obj.name, []).append(g)
+        from smart.kernels.grasp import load_into
+
         for name, held in by_object.items():
-            X = self.objects[name].pose_W()
-            points = np.array([(X * g.X_obj_tool).translation for g in held])
-            shares = payload_shares(points, X.translation, self.objects[name].spec.mass_kg)
+            p, R = self.objects[name].placement_W()
+            points = p + np.array([g.X_obj_tool.translation for g in held]) @ R.T
+            shares = np.empty((len(held), 6))
+            weight = np.array([0.0, 0.0, self.objects[name].spec.mass_kg * G, 0.0, 0.0, 0.0])
+            load_into(points, p, weight, shares)
             holders = tuple(g.robot.name for g in held)
             last = self._sharing.get(name)
             if last is None or last[0] != holders:
