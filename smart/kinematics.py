@@ -65,9 +65,9 @@ class RobotModel:
         joints every tick.  Treat both as read-only."""
         key = q.tobytes()
         if key != self._fk_key:
-            J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
-            pin.updateFramePlacement(self.model, self.data, self.tool_id)
-            self._fk_key, self._fk = key, (pin.SE3(self.data.oMf[self.tool_id]), J)
+            J = np.ascontiguousarray(pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA))
+            X = pin.updateFramePlacement(self.model, self.data, self.tool_id)  # a copy of data.oMf's
+            self._fk_key, self._fk = key, (X, J)
         return self._fk
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:

@@ -140,6 +140,9 @@ class Module(ABC):
         for _, key, v1, v2 in pending_events(ev):
             self.kernel_event(key, v1, v2, t_s)
 
+    def rebound(self) -> None:  # noqa: B027 - optional hook
+        """``P`` and ``S`` were laid out anew (views of a network's arrays); default: nothing."""
+
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         """An event the compiled update raised: ``key`` and two values it gave."""
         raise NotImplementedError(f"{self.KIND} raised kernel event {key} but does not describe it")

@@ -108,6 +108,8 @@ class Network:
         self._injected: dict[str, tuple[int, str]] = {}  # module → (fault mode, why it fails)
         self._prepare: list = []
         self._deliver: list = []
+        self._run_plan = None  # the compiled plan and bookkeeping, once a compiled module is laid out
+        self._compiled_settle = None
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -304,6 +306,10 @@ class Network:
         )
 
         compiled = [m for m in self._order if m.compiled]
+        if compiled and self._run_plan is None:  # the first compiled module: load the kernels
+            from smart.kernels.plan import run_plan, settle
+
+            self._run_plan, self._compiled_settle = run_plan, settle
         self._P = np.concatenate([m.P for m in compiled]) if compiled else np.zeros(0)
         self._S = np.concatenate([m.S for m in compiled]) if compiled else np.zeros(0)
         rows = np.zeros((len(self._order), ROW), dtype=np.int64)
@@ -317,6 +323,7 @@ class Network:
                 continue
             row[P_OFF], row[S_OFF] = p, s
             m.P, m.S = self._P[p : p + len(m.P)], self._S[s : s + len(m.S)]
+            m.rebound()
             p, s = p + len(m.P), s + len(m.S)
             for j, port in enumerate(m.ports.values()):
                 k = PORTS + PORT_WIDTH * j
@@ -447,9 +454,9 @@ class Network:
             prepare()
         for seg in self._segments:
             if seg.__class__ is np.ndarray:
-                from smart.kernels.plan import run_plan
-
-                run_plan(seg, self._rows, self._buf, self._refs, self._P, self._S, self._ev, t, dt, tick)
+                self._run_plan(
+                    seg, self._rows, self._buf, self._refs, self._P, self._S, self._ev, t, dt, tick
+                )
                 if self._ev[0]:
                     self._kernel_events(t)
                 continue
@@ -490,9 +497,8 @@ class Network:
 
     def _settle(self, dt: float) -> None:
         buf, nb = self._buf, self._nb
-        if self._rows.size:
-            from smart.kernels.plan import settle
-
+        if self._compiled_settle is not None:
+            settle = self._compiled_settle
             if not settle(buf, self._a_idx, self._offsets, self._E, nb, dt):
                 self._fail_nonfinite()
                 settle(buf, self._a_idx, self._offsets, self._E, nb, dt)

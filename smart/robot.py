@@ -6,6 +6,7 @@ only reads `measure()` and sends `command()`.
 
 from __future__ import annotations
 
+from math import isfinite
 from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
@@ -62,12 +63,15 @@ class IdealRobot:
         return self._state
 
     def command(self, cmd: JointCommand) -> None:
-        if not np.all(np.isfinite(cmd.qd)):
+        if not isfinite(cmd.qd.sum()):
             raise ValueError(f"robot {self.name}: non-finite velocity command {cmd.qd}")
         self._cmd = cmd.qd
 
     def step(self, dt_s: float) -> None:
-        q_new = clip(self.q + self._cmd * dt_s, self.model.q_min, self.model.q_max)
-        self.qd = (q_new - self.q) / dt_s
-        self.q = q_new
-        self._state = JointState(q_new, self.qd)
+        q_new = self._cmd * dt_s
+        q_new += self.q
+        np.minimum(np.maximum(q_new, self.model.q_min, out=q_new), self.model.q_max, out=q_new)
+        qd = q_new - self.q
+        qd /= dt_s
+        self.q, self.qd = q_new, qd
+        self._state = JointState(q_new, qd)

@@ -144,6 +144,9 @@ def run(
 
     ``progress(state, t_s, wall_s, note)`` is called every 100 ticks; the note says what the
     run waits for, or what the operator feels."""
+    from smart.kernels.warm import warm_up
+
+    warm_up()  # the compiled kernels loaded before the clock starts
     world = build_world(program, options.gui)
     recorder = (
         Recorder(

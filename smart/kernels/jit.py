@@ -1,4 +1,4 @@
-"""Compiled kernels: numba's ``njit``, cached on disk next to the source.
+"""Compiled kernels: numba's ``njit``, cached on disk (``~/.cache/smart-tasks/numba``).
 
 Every per-tick equation of the network and the cell is written once, as a kernel
 in plain Python over arrays; numba compiles it (once per install: the machine code
@@ -9,14 +9,46 @@ same bits, run to run.
 
 from __future__ import annotations
 
+import hashlib
 import os
+import shutil
 from collections.abc import Callable
+from pathlib import Path
 from typing import TypeVar
 
 from numba import njit
 from numba.core import config
 
 F = TypeVar("F", bound=Callable)
+_SMART = Path(__file__).resolve().parents[1]
+
+
+def _sources_digest() -> str:
+    """A digest of every file whose code or constants the kernels compile in."""
+    files = sorted([*_SMART.glob("kernels/*.py"), *_SMART.glob("modules/*.py"), _SMART / "grasp_matrix.py"])
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _cache_dir() -> Path:
+    """Where the machine code is kept: one folder per version of the kernels' sources (numba
+    checks only a function's own file, so a kernel changed under a cached caller would run
+    stale code); older versions' folders are removed."""
+    base = os.environ.get("NUMBA_CACHE_DIR") or Path(
+        os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    )
+    root = Path(base) / "smart-tasks" / "numba"
+    here = root / _sources_digest()
+    if not here.exists() and root.exists():
+        for old in root.iterdir():
+            shutil.rmtree(old, ignore_errors=True)
+    return here
+
+
+config.CACHE_DIR = str(_cache_dir())
 
 
 def kernel(fn: F) -> F:

@@ -3,7 +3,8 @@ damped-least-squares step toward the forward pose (the joint reference).
 
 Parameters (`smart.modules.robot_kin` lays them out): √B of the task port (6) and of the
 joint port (n), the IK damping squared, the joint limits (n, n), the hand-over time.
-State: what the Python side measured this tick (joints n, tool pose 3 + 9, Jacobian 6×n),
+State: what the Python side measured this tick (joints n, tool pose as the rows of [R | p],
+Jacobian 6×n),
 then the hand-over: the last task wave (6), whether there is one, armed or not, whether an
 offset is fading, the offset (6).  Ports: ``task`` (UP), ``joint`` (DOWN).
 """
@@ -28,7 +29,12 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     lam2 = P[p + 6 + n]
     q_min, q_max = P[p + 7 + n : p + 7 + 2 * n], P[p + 7 + 2 * n : p + 7 + 3 * n]
     q = S[s : s + n]
-    X_p, X_R = S[s + n : s + n + 3], S[s + n + 3 : s + n + 12].reshape(3, 3)
+    H = S[s + n : s + n + 12].reshape(3, 4)  # the tool pose, [R | p]
+    X_R, X_p = np.empty((3, 3)), np.empty(3)
+    for i in range(3):
+        X_p[i] = H[i, 3]
+        for j in range(3):
+            X_R[i, j] = H[i, j]
     J = S[s + n + 12 : s + n + 12 + 6 * n].reshape(6, n)
     ta, tb, ts = r[_TASK + PORT_A], r[_TASK + PORT_B], r[_TASK + PORT_SLOT]
     ja, jb, js = r[_JOINT + PORT_A], r[_JOINT + PORT_B], r[_JOINT + PORT_SLOT]

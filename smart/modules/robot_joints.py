@@ -163,6 +163,7 @@ class RobotJoints(Module):
         self._s = s_layout(n)
         self.P = np.zeros(p_size(n))
         self.S = np.zeros(s_size(n))
+        self.rebound()
         m = robot.model
         self._state(_Q_MIN)[:] = m.q_min
         self._state(_Q_MAX)[:] = m.q_max
@@ -219,23 +220,27 @@ class RobotJoints(Module):
         return self._state(_QD_OFF)
 
     # -- around the compiled update ---------------------------------------------------
+    def rebound(self) -> None:
+        n, o = self._n, self._s
+        self._q, self._qd = self._state(_Q), self._state(_QD)
+        self._w, self._J = self.S[o[_W] : o[_W] + 6], self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
+        self._out = (self._state(_OUT_QD), self._state(_OUT_QREF))
+
     def prepare(self) -> None:
         """The robot's joints and speeds as measured now, and the squeeze it senses."""
         st = self.robot.measure()
-        S, o, n = self.S, self._s, self._n
-        S[o[_Q] : o[_Q] + n] = st.q
-        S[o[_QD] : o[_QD] + n] = st.qd
+        self._q[:] = st.q
+        self._qd[:] = st.qd
         w = self._sense() if self._sense is not None and self.constants.admittance_rate_per_s > 0.0 else None
-        S[o[_HAS_W]] = w is not None
+        self.S[self._s[_HAS_W]] = w is not None
         if w is not None:
-            S[o[_W] : o[_W] + 6] = w
-            S[o[_J] : o[_J] + 6 * n] = self.robot.model.jacobian(st.q).reshape(6 * n)
+            self._w[:] = w
+            self._J[:] = self.robot.model.jacobian(st.q)
 
     def deliver(self) -> None:
         """The command the update left, to the robot."""
-        self.robot.command(
-            JointCommand(self._state(_OUT_QD).copy(), self._state(_OUT_QREF).copy(), self.tau_ff)
-        )
+        qd, q_ref = self._out
+        self.robot.command(JointCommand(qd.copy(), q_ref.copy(), self.tau_ff))
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         """Where the robot is commanded to be (its last reference, else where it is), how fast

@@ -79,6 +79,7 @@ class RobotKin(Module):
         # joints, tool pose, Jacobian; the hand-over: last task wave, has one, armed, fading, offset
         self.S = np.zeros(n + 12 + 6 * n + 6 + 1 + 2 + 6)
         self._measured = False
+        self.rebound()
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotKinConstants) -> None:
@@ -88,31 +89,33 @@ class RobotKin(Module):
         n = self._n
         self.P[: 6 + n] = np.concatenate([self.task.W, self.joint.W])
         self.P[6 + n] = constants.ik_damping**2
+        self.P[7 + n : 7 + 3 * n] = np.concatenate([self.model.q_min, self.model.q_max])
         self.P[7 + 3 * n] = constants.bumpless_time_s
 
     # -- what the kernel works from ------------------------------------------------
+    def rebound(self) -> None:
+        n = self._n
+        self._q = self.S[:n]
+        self._H = self.S[n : n + 12].reshape(3, 4)  # the tool pose: [R | p]
+        self._J = self.S[n + 12 : n + 12 + 6 * n].reshape(6, n)
+
     def prepare(self) -> None:
         """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
-        n, S, m = self._n, self.S, self.model
         q = self.robot.measure().q
-        X, J = m.fk_jacobian(q)
-        S[:n] = q
-        S[n : n + 3] = X.translation
-        S[n + 3 : n + 12] = X.rotation.reshape(9)
-        S[n + 12 : n + 12 + 6 * n] = J.reshape(6 * n)
-        self.P[7 + n : 7 + 3 * n] = np.concatenate([m.q_min, m.q_max])  # software limits may narrow
+        X, J = self.model.fk_jacobian(q)
+        self._q[:] = q
+        self._H[:] = X.homogeneous[:3]
+        self._J[:] = J
         self._measured = True
 
     @property
     def X(self) -> pin.SE3 | None:
         """The tool pose (base frame) the last update worked from."""
-        n = self._n
-        return pin.SE3(self.S[n + 3 : n + 12].reshape(3, 3), self.S[n : n + 3]) if self._measured else None
+        return pin.SE3(self._H[:, :3], self._H[:, 3]) if self._measured else None
 
     @property
     def J(self) -> np.ndarray:
-        n = self._n
-        return self.S[n + 12 : n + 12 + 6 * n].reshape(6, n)
+        return self._J
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         js = known["joint"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from math import isfinite
 
 import numpy as np
 import pinocchio as pin
@@ -76,8 +77,8 @@ class SimRobot:
 
     def command(self, cmd: JointCommand) -> None:
         ff = cmd.tau_ff
-        finite = np.isfinite(cmd.qd).all() and np.isfinite(cmd.q_ref).all()
-        if not finite or (ff is not None and not np.isfinite(ff).all()):
+        finite = isfinite(cmd.qd.sum() + cmd.q_ref.sum())  # NaN or Inf anywhere shows in the sum
+        if not finite or (ff is not None and not isfinite(ff.sum())):
             self.faults.append(f"{self.name}: non-finite command refused; holding")
             self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
             return

@@ -1,0 +1,61 @@
+"""Load every kernel a run calls from Python before the run starts: from the disk cache in
+well under a second, or, the first time ever on a machine, by compiling them (tens of
+seconds; say so first).  Each is called once on empty data of the types a run gives it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from smart.kernels import dual_kin, frame, ft_guard, grasp, kmath, obstacle, plan, servo, trajectory
+from smart.kernels.jit import cached
+from smart.kernels.layout import ROW, events_buffer
+
+_ENTRIES = (
+    plan.run_plan,
+    plan.settle,
+    frame.forward,
+    dual_kin.forward,
+    trajectory.sample,
+    kmath.plus,
+    kmath.minus,
+    servo.torque,
+    servo.drives,
+    ft_guard.check,
+    grasp.squeeze,
+    grasp.load_into,
+    obstacle.box_offsets,
+)
+
+
+def compiled_already() -> bool:
+    """Whether every kernel has machine code on disk (else the first run compiles them)."""
+    return all(cached(k) for k in _ENTRIES)
+
+
+def warm_up(say: Callable[[str], None] | None = None) -> None:
+    """Load (or compile, saying so through ``say``) the kernels."""
+    if say is not None and not compiled_already():
+        say("compiling the network (first run only)...")
+    v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
+    ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
+    plan.run_plan(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0)
+    plan.settle(v, i, i, v, 0, 1e-3)
+    T = np.zeros(33)
+    T[1] = 1.0
+    trajectory.sample(T, 0.0, np.zeros(18))
+    R, p = np.eye(3), np.zeros(3)
+    kmath.plus(p, R, np.zeros(6), np.zeros(3), np.eye(3))
+    kmath.minus(p, R, p, R, np.zeros(6))
+    servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, v, v, v, 1e-3, v, np.zeros(1), 30)
+    servo.drives(np.zeros(0, dtype=np.bool_), v, v, v, np.zeros(1), 30)
+    ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)
+    points = np.zeros((2, 3))
+    grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
+    grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
+    obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
+    row = np.zeros(ROW, dtype=np.int64)
+    for fn in (frame.forward, dual_kin.forward):  # what modules run at insertion: no references yet
+        row[:] = 0
+        fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), ev, 0.0, 0.0)
