@@ -96,6 +96,7 @@ class Network:
         self._offsets = np.zeros(0, dtype=np.intp)
         self._E = np.zeros(0)
         self._link_base: dict[tuple[str, str], float] = {}  # ports' energies when each link was made
+        self._link_table = ([], np.zeros(0), np.zeros((0, 2), dtype=np.intp))  # names, bases, end ports
         self._impaired: dict[tuple[str, str], LinkImpairment] = {}
         self._fades: dict[str, _Fade] = {}  # a failed module's name → what runs in its place
         # Compiled modules: a row each (where its data is), their constants and states, and the
@@ -370,6 +371,14 @@ class Network:
             same = key in self._link_base and old_partner.get(pd) is pu
             base[key] = self._link_base[key] if same else E[pd] + E[pu]
         self._link_base = base
+        index = {p: i for i, p in enumerate(self._ports)}
+        self._link_table = (
+            [f"{down}->{up}" for down, up in base],
+            np.array(list(base.values())),
+            np.array([[index[self.port(d)], index[self.port(u)]] for d, u in base], dtype=np.intp).reshape(
+                -1, 2
+            ),
+        )
 
     def _fwd_delay(self, p: Port) -> int:
         spec = self._link_of(p)
@@ -553,11 +562,9 @@ class Network:
 
         Never below minus the waves it was primed with (a bounded initial store).
         """
-        e = {p: float(v) for p, v in zip(self._ports, self._E, strict=True)}
-        out = {}
-        for (down, up), base in self._link_base.items():
-            out[f"{down}->{up}"] = base - (e[self.port(down)] + e[self.port(up)])
-        return out
+        names, base, ends = self._link_table
+        held = base - self._E[ends].sum(axis=1)
+        return dict(zip(names, held.tolist(), strict=True))
 
 
 FADE_TICKS = 50  # a failed module's waves fade to zero over this many ticks

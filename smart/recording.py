@@ -83,21 +83,32 @@ def _us(times_s: np.ndarray) -> np.ndarray:
 
 
 class _Series:
-    """One entity's buffered rows and the indexes of their ticks in the batch."""
+    """One entity's rows of the batch under way, written in place, and the batch's indexes of
+    the ticks they belong to."""
 
-    __slots__ = ("at", "rows")
+    __slots__ = ("at", "n", "rows")
 
-    def __init__(self) -> None:
-        self.rows: list[float | np.ndarray] = []
-        self.at: list[int] = []
+    def __init__(self, width: int, capacity: int) -> None:
+        self.rows = np.empty((capacity, width))
+        self.at = np.empty(capacity, dtype=np.intp)
+        self.n = 0
+
+    def put(self, at: int, values) -> None:
+        if self.n == len(self.at):  # more rows than a batch has ticks: never, but grow
+            self.rows = np.concatenate([self.rows, np.empty_like(self.rows)])
+            self.at = np.concatenate([self.at, np.empty_like(self.at)])
+        self.rows[self.n] = values
+        self.at[self.n] = at
+        self.n += 1
 
 
 class Recorder:
     """Call `signal` (and `joints`, `pose`) for each entity every tick, then `end_tick`;
     `close` flushes everything.
 
-    Signals are sent every ``flush_ticks`` ticks (one `send_columns` per entity), so a run
-    costs a few list appends a tick; ``every`` keeps one tick in ``every`` for bulky signals.
+    Signals are copied into per-entity buffers as they come and sent every ``flush_ticks``
+    ticks (one `send_columns` per entity), so a run costs one small copy per signal a tick;
+    ``every`` keeps one tick in ``every`` for bulky signals.
     An entity may come and go (a link that exists in some states): it is sent at the ticks
     it was given.
     """
@@ -107,7 +118,7 @@ class Recorder:
         path: str | Path | None,
         *,
         recording_id: str = "run",
-        flush_ticks: int = 250,
+        flush_ticks: int = 1000,
         every: int = 1,
         spawn: bool = False,
         look_at_W: np.ndarray | None = None,
@@ -122,7 +133,6 @@ class Recorder:
         self._series: dict[str, _Series] = {}
         self._times: list[float] = []
         self._ticks: list[int] = []
-        self._pending: dict[str, float | np.ndarray] = {}
         self._closed = False
         self._robots: dict[str, list] = {}  # robot → its URDF joints, in the model's order
         self._grips: dict[str, dict[str, pin.SE3]] = {}
@@ -159,9 +169,10 @@ class Recorder:
         """This tick's joint values of a robot added with `robot` (plotted and animated)."""
         self.signal(f"joints/{robot}/q", q)
 
-    def pose(self, obj: str, X_W: pin.SE3) -> None:
-        """This tick's pose of an object added with `box` (animated with the robots)."""
-        self._pending[f"/tf/objects/{obj}"] = scene.pose_row(X_W)
+    def pose(self, obj: str, row: np.ndarray) -> None:
+        """This tick's pose of an object added with `box` (animated with the robots): its centre
+        and its rotation as a quaternion ``[x, y, z, qx, qy, qz, qw]``."""
+        self.signal(f"/tf/objects/{obj}", row)
 
     def holders(self, t_s: float, tick: int, obj: str, held_by: dict[str, str]) -> None:
         """Who holds which grasp point of ``obj`` from now on."""
@@ -175,9 +186,12 @@ class Recorder:
 
     # -- signals --------------------------------------------------------------------
     def signal(self, entity: str, values: float | np.ndarray) -> None:
-        """This tick's value(s) of ``entity``; the same number of values every time (copied:
-        a module's state array changes in place tick after tick)."""
-        self._pending[entity] = values if isinstance(values, float) else np.array(values, dtype=float)
+        """This tick's value(s) of ``entity`` (copied), the same number of values every time;
+        a tick that `keeps` nothing records nothing."""
+        s = self._series.get(entity)
+        if s is None:
+            s = self._series[entity] = _Series(np.size(values), self.flush_ticks)
+        s.put(len(self._ticks), values)
 
     def keeps(self, tick: int, slow: bool = False) -> bool:
         """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``
@@ -190,16 +204,8 @@ class Recorder:
 
     def end_tick(self, t_s: float, tick: int) -> None:
         if tick % self.every == 0:
-            i = len(self._ticks)
-            for entity, v in self._pending.items():
-                s = self._series.get(entity)
-                if s is None:
-                    s = self._series[entity] = _Series()
-                s.rows.append(v)
-                s.at.append(i)
             self._times.append(t_s)
             self._ticks.append(tick)
-        self._pending = {}
         if len(self._ticks) >= self.flush_ticks:
             self.flush()
 
@@ -208,9 +214,9 @@ class Recorder:
             return
         times, ticks = _us(np.array(self._times)), np.array(self._ticks)
         for entity, s in self._series.items():
-            if not s.rows:
+            if not s.n:
                 continue
-            at, values = np.array(s.at), np.array(s.rows, dtype=float).reshape(len(s.rows), -1)
+            at, values = s.at[: s.n], s.rows[: s.n]
             if entity.startswith("/tf/objects/"):
                 self._send_poses(entity, times[at], ticks[at], values)
                 continue
@@ -220,7 +226,7 @@ class Recorder:
             if robot in self._robots:
                 self._send_joints(robot, times[at], ticks[at], values)
         for s in self._series.values():
-            s.rows, s.at = [], []
+            s.n = 0
         self._times, self._ticks = [], []
 
     def _frames(self, times: np.ndarray, ticks: np.ndarray) -> tuple[np.ndarray, list]:

@@ -93,10 +93,6 @@ def pose_columns(name: str, poses: np.ndarray):
     )
 
 
-def pose_row(X_W: pin.SE3) -> np.ndarray:
-    return np.concatenate([X_W.translation, pin.Quaternion(X_W.rotation).coeffs()])
-
-
 def log_grips(rec: rr.RecordingStream, name: str, grips: dict[str, pin.SE3], held_by: dict[str, str]) -> None:
     """The object's grasp points, labelled with their holder (green when held)."""
     points = [X.translation for X in grips.values()]

@@ -91,14 +91,8 @@ class Tails:
 
     def tracking(self, robot: str) -> tuple[float, float] | None:
         """How far the robot's tool is from where its chain commands it (mm, degrees)."""
-        kin = self.pairs[robot][0]
-        ref = kin.task.fwd.value
-        if ref is None or kin.X is None:
-            return None
-        err = kin.X.actInv(ref.x)
-        return 1e3 * float(np.linalg.norm(err.translation)), float(
-            np.degrees(np.linalg.norm(pin.log3(err.rotation)))
-        )
+        gap = self.pairs[robot][0].tracking()
+        return None if gap is None else (1e3 * gap[0], float(np.degrees(gap[1])))
 
     def yield_rate(self, robot: str, rate: float) -> None:
         joints = self.pairs[robot][1]

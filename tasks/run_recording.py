@@ -73,7 +73,7 @@ class RunRecording:
         for name, r in world.robots.items():
             rec.joints(name, r.measure().q)
         for obj in self._moving:
-            rec.pose(obj, world.objects[obj].pose_W())
+            rec.pose(obj, world.objects[obj].pose_row())
             rec.signal(f"forces/internal/{obj}", world.internal_force_N(obj))
         for robot, g in world.grasps.items():
             entity = f"forces/grasps/{g.obj.name}/{robot}"

@@ -186,3 +186,11 @@ def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray) -> None:
             for x in range(m):
                 acc += J[x, i] * B[x, j]
             out[i, j] = acc
+
+
+@kernel
+def gap(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray) -> tuple[float, float]:
+    """How far pose ``b`` is from pose ``a``: the distance (m) and the angle (rad)."""
+    d = np.empty(6)
+    minus(pa, Ra, pb, Rb, d)
+    return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), sqrt(d[3] * d[3] + d[4] * d[4] + d[5] * d[5])

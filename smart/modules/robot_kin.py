@@ -117,6 +117,22 @@ class RobotKin(Module):
     def J(self) -> np.ndarray:
         return self._J
 
+    def tracking(self) -> tuple[float, float] | None:
+        """How far the tool is from where the chain commands it (m, rad), as last measured."""
+        from smart.kernels.kmath import gap
+
+        slot = self.task.fwd
+        b, o = slot.buf, slot.off
+        if not self._measured or b[o] == 0.0:
+            return None
+        H = self._H
+        return gap(
+            b[o + 1 : o + 4],
+            b[o + 4 : o + 13].reshape(3, 3),
+            np.ascontiguousarray(H[:, 3]),
+            np.ascontiguousarray(H[:, :3]),
+        )
+
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         js = known["joint"]
         X, J = self.model.fk_jacobian(js.x)

@@ -62,6 +62,11 @@ class SimObject:
     def pose_W(self) -> pin.SE3:
         return pin.SE3(*reversed(self.placement_W()))
 
+    def pose_row(self) -> np.ndarray:
+        """Where it is now as ``[x, y, z, qx, qy, qz, qw]`` (world), straight from pybullet."""
+        pos, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
+        return np.array(pos + quat)
+
     def placement_W(self) -> tuple[np.ndarray, np.ndarray]:
         """Where it is now: its centre (3) and rotation (3×3), as pybullet has them."""
         pos, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=self._client)

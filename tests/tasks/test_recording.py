@@ -159,12 +159,12 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("every", "MB_per_minute"), [(1, 52), (10, 10.4)])
+@pytest.mark.parametrize(("every", "MB_per_minute"), [(1, 40.4), (10, 9.1)])
 def test_record_every_keeps_one_tick_in_n_and_the_triple_lift_records_its_megabytes(
     tmp_path, every, MB_per_minute
 ):
     """Joints, poses and forces every N ticks, tool errors, waves and energies every 5 N, the 3D
-    cell every 10 N; the triple lift takes 52 MB a simulated minute, 10.4 MB one tick in ten."""
+    cell every 10 N; the triple lift takes 40 MB a simulated minute, 9.1 MB one tick in ten."""
     path = tmp_path / "lift.rrd"
     s = run(tasklang.load(EXAMPLES / "triple_lift.task"), RunOptions(rerun=str(path), record_every=every))
     assert s.outcome == "success"
