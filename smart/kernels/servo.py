@@ -39,30 +39,16 @@ def drives(saturated, err, counts, err_prev, has_prev, stall_ticks: int) -> int:
 
 @kernel
 def torque(
-    q,
-    qd,
-    cmd_qd,
-    cmd_q_ref,
-    tau_ff,
-    g,
-    J,
-    wrench_B,
-    K_d,
-    K_i,
-    integral,
-    q_min,
-    q_max,
-    cap,
-    dt_s,
-    tau,
-    watch,
-    stall_ticks: int,
+    q, qd, cmd_qd, cmd_q_ref, tau_ff, g, J, wrench_B, q_min, q_max, servo, dt_s, tau, stall_ticks: int
 ) -> int:
     """``τ = g(q) + K_d (q̇_cmd − q̇) + K_i ∫ (clip(q_ref) − q) + τ_ff + Jᵀ h``, clipped at each
-    joint's ``cap``, into ``tau``; the joint whose drive has stalled (-1: none).  ``tau_ff``
-    and ``wrench_B`` (``h``, base axes) are skipped when empty; ``watch`` holds the drives'
-    watchdog (counts n, last errors n, has errors 1)."""
+    joint's effort (times what a faulty drive keeps), into ``tau``; the joint whose drive has
+    stalled (-1: none).  ``tau_ff`` and ``wrench_B`` (``h``, base axes) are skipped when empty.
+    ``servo`` (`smart.sim.sim_robot` lays it out): ``K_d``, ``K_i``, the integral, the efforts,
+    what each drive keeps, then the drives' watchdog (ticks saturated, last errors, has errors)."""
     n = q.shape[0]
+    K_d, K_i, integral = servo[:n], servo[n : 2 * n], servo[2 * n : 3 * n]
+    effort, keeps = servo[3 * n : 4 * n], servo[4 * n : 5 * n]
     saturated = np.empty(n, dtype=np.bool_)
     err = np.empty(n)
     for j in range(n):
@@ -73,7 +59,10 @@ def torque(
         if wrench_B.shape[0]:
             for i in range(6):
                 t += J[i, j] * wrench_B[i]
-        saturated[j] = abs(t) >= cap[j]
-        tau[j] = min(max(t, -cap[j]), cap[j])
+        cap = effort[j] * keeps[j]
+        saturated[j] = abs(t) >= cap
+        tau[j] = min(max(t, -cap), cap)
         err[j] = abs(cmd_qd[j] - qd[j])
-    return drives(saturated, err, watch[:n], watch[n : 2 * n], watch[2 * n : 2 * n + 1], stall_ticks)
+    return drives(
+        saturated, err, servo[5 * n : 6 * n], servo[6 * n : 7 * n], servo[7 * n : 7 * n + 1], stall_ticks
+    )

@@ -22,7 +22,6 @@ _ENTRIES = (
     kmath.minus,
     kmath.gap,
     servo.torque,
-    servo.drives,
     ft_guard.check,
     grasp.squeeze,
     grasp.load_into,
@@ -50,8 +49,7 @@ def warm_up(say: Callable[[str], None] | None = None) -> None:
     kmath.plus(p, R, np.zeros(6), np.zeros(3), np.eye(3))
     kmath.minus(p, R, p, R, np.zeros(6))
     kmath.gap(p, R, p, R)
-    servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, v, v, v, 1e-3, v, np.zeros(1), 30)
-    servo.drives(np.zeros(0, dtype=np.bool_), v, v, v, np.zeros(1), 30)
+    servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, np.zeros(1), 1e-3, v, 30)
     ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)
     points = np.zeros((2, 3))
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))

@@ -33,7 +33,6 @@ class JointWatch:
         n = len(joints)
         self._q_prev: np.ndarray | None = None
         self._still = np.zeros(n, dtype=int)
-        self.drive_state = np.zeros(2 * n + 1)  # per joint: ticks saturated, last error; has errors
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
         """A message if an encoder has frozen, else ''.  ``q`` must be a fresh array (kept)."""
@@ -55,23 +54,9 @@ class JointWatch:
             f"{self.limits.frozen_ticks} ticks while asked to move at {qd_cmd[j]:.4f}/s"
         )
 
-    def drives(self, saturated: np.ndarray, tau: np.ndarray, qd_error: np.ndarray) -> str:
-        """A message if a drive has been at its torque limit, losing ground, too long, else ''
-        (the servo's compiled torque law runs the same watch: `smart.kernels.servo`)."""
-        from smart.kernels.servo import drives
-
-        n, st = len(self.joints), self.drive_state
-        j = drives(
-            np.asarray(saturated),
-            np.abs(qd_error),
-            st[:n],
-            st[n : 2 * n],
-            st[2 * n :],
-            self.limits.stall_ticks,
-        )
-        return self.stalled(j, tau) if j >= 0 else ""
-
     def stalled(self, j: int, tau: np.ndarray) -> str:
+        """The message for joint ``j``'s stalled drive (the servo's compiled torque law counts:
+        `smart.kernels.servo`)."""
         return (
             f"{self.robot}: joint {self.joints[j]} stalled: its drive has been at its torque "
             f"limit ({abs(tau[j]):.1f}) for {self.limits.stall_ticks} ticks"

@@ -48,14 +48,17 @@ class SimRobot:
         self.X_W_B = X_W_B
         self.gains = gains
         self._client = client
-        self._K_d = np.array(gains.K_d)
         self.servo_damping = gains.K_d
-        self._K_i = np.array(gains.K_i)
         n = model.dof
-        self._integral = np.zeros(n)
+        # The servo's constants and state, for `smart.kernels.servo.torque`: K_d, K_i, the
+        # integral, the efforts, what each drive keeps (a fault lowers it), the drives' watchdog.
+        self._servo = np.concatenate(
+            [gains.K_d, gains.K_i, np.zeros(n), model.effort, np.ones(n), np.zeros(2 * n + 1)]
+        )
+        self._integral = self._servo[2 * n : 3 * n]
+        self.effort_scale = self._servo[4 * n : 5 * n]
         self._cmd = JointCommand(np.zeros(n), np.zeros(n), None)
         self._tau_ff = _NONE
-        self._cap = np.zeros(n)
         self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
@@ -64,9 +67,9 @@ class SimRobot:
         self.braked = ""  # why the brakes are on ('' while servoing)
         self.measuring = True  # False once an encoder is found faulty
         self.frozen: dict[int, float] = {}
-        self.effort_scale = np.ones(n)
         self.watch = JointWatch(name, list(model.joint_names))
-        self._R_BW = X_W_B.rotation.T
+        self._R_BW = np.ascontiguousarray(X_W_B.rotation.T)
+        self._excess = np.zeros(6)  # the squeeze it senses, base axes (moments left out)
         model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
         self.read()
         self.hold_here()
@@ -93,8 +96,10 @@ class SimRobot:
         yielding to them would let the held object's orientation wander."""
         if self.wrist is None:
             return None
-        d = -self.wrist()
-        return np.concatenate([self._R_BW @ d[:3], np.zeros(3)])
+        out = self._excess
+        np.dot(self._R_BW, self.wrist()[:3], out=out[:3])
+        out[:3] *= -1.0
+        return out
 
     # -- the simulator side ------------------------------------------------------
     def read(self) -> None:
@@ -116,7 +121,6 @@ class SimRobot:
         m, q, cmd = self.model, self._state.q, self._cmd
         g = pin.computeGeneralizedGravity(m.model, m.data, q)
         J = m.jacobian(q) if self._ff_active else _NO_J
-        np.multiply(m.effort, self.effort_scale, out=self._cap)
         j = torque(
             q,
             self._state.qd,
@@ -126,15 +130,11 @@ class SimRobot:
             g,
             J,
             self._wrench_B,
-            self._K_d,
-            self._K_i,
-            self._integral,
             m.q_min,
             m.q_max,
-            self._cap,
+            self._servo,
             dt_s,
             self.tau,
-            self.watch.drive_state,
             self.watch.limits.stall_ticks,
         )
         if j >= 0:

@@ -70,6 +70,7 @@ class World:
         self.objects: dict[str, SimObject] = {}
         self.grasps: dict[str, Grasp] = {}
         self._internal_key: tuple[str, int] | None = None
+        self._holding: dict[str, tuple] = {}  # object → its grasps, their offsets, buffers
         self._internal: dict[str, np.ndarray] = {}
         self._sharing: dict[str, tuple[tuple[str, ...], float, list[np.ndarray]]] = {}
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
@@ -175,6 +176,7 @@ class World:
         g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client, self.t_s)
         self.grasps[robot] = g
         self._internal_key = None
+        self._holding.clear()
         g.robot.wrist = lambda: self.internal_wrench_W(robot)
         settle = REDISTRIBUTE_S if joining else 0.0
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
@@ -186,6 +188,7 @@ class World:
             return
         g.release()
         self._internal_key = None
+        self._holding.clear()
         r = g.robot
         for link in range(-1, pb.getNumJoints(r.body, physicsClientId=self.client)):
             if link not in (r.joint_ids[-1], r.tool_link):  # the arm touches the part again
@@ -208,18 +211,26 @@ class World:
         """
         key = (obj, self.tick)
         if self._internal_key != key:
-            held = self.holders(obj)
-            if len(held) < 2:
-                self._internal = {g.robot.name: np.zeros(6) for g in held}
+            held = self._holding.get(obj)
+            if held is None:  # who holds it, and where, changes only at a grasp or a release
+                grasps = self.holders(obj)
+                offsets = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
+                held = self._holding[obj] = (
+                    grasps,
+                    offsets,
+                    np.empty((len(grasps), 6)),
+                    np.empty_like(offsets),
+                )
+            grasps, offsets, parts, points = held
+            if len(grasps) < 2:
+                parts[:] = 0.0
             else:
                 from smart.kernels.grasp import squeeze
 
                 p, R = self.object(obj).placement_W()
-                offsets = np.array([g.X_obj_tool.translation for g in held])
-                wrenches = np.array([g.wrench_on_object_W() for g in held])
-                parts, points = np.empty_like(wrenches), np.empty_like(offsets)
+                wrenches = np.array([g.wrench_on_object_W() for g in grasps])
                 squeeze(p, R, offsets, wrenches, points, parts)
-                self._internal = {g.robot.name: w for g, w in zip(held, parts, strict=True)}
+            self._internal = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
             self._internal_key = key
         return self._internal
 
