@@ -18,15 +18,17 @@ from smart.scattering import (
 )
 from smart.waves import task_impedance
 
-VECTORS = Path(__file__).resolve().parents[3] / "shared" / "vectors" / "scattering.json"
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "vectors" / "scattering.json"
+VECTORS = Path(__file__).resolve().parent / "vectors" / "scattering.json"  # a copy of SHARED
 
 
 def _vectors() -> dict:
-    """The shared reference vectors: a checkout without them fails here rather than skip the check."""
-    assert VECTORS.exists(), (
-        f"reference vectors not found at {VECTORS} (the shared/ folder beside the checkout)"
-    )
-    return json.loads(VECTORS.read_text())
+    """The reference vectors, from the copy kept with the tests (so the check always runs,
+    never skips); where the shared folder is beside the checkout, the copy must equal it."""
+    vectors = json.loads(VECTORS.read_text())
+    if SHARED.exists():
+        assert json.loads(SHARED.read_text()) == vectors, f"{VECTORS} differs from {SHARED}: copy it again"
+    return vectors
 
 
 def test_dual_kin_matches_reference_vectors():
