@@ -101,32 +101,18 @@ class Module(ABC):
     def _run(self, fn, t_s: float = 0.0, dt_s: float = 0.0) -> None:
         """Run the kernel ``fn`` over this module's own ports, references and state (at a
         switch, or in a test): what a network does for every compiled module each tick."""
-        from smart.kernels.layout import (
-            DIV,
-            INDEX,
-            KIND,
-            PORT_A,
-            PORT_B,
-            PORT_DIM,
-            PORT_SLOT,
-            PORT_WIDTH,
-            PORTS,
-            ROW,
-            events_buffer,
-            pending_events,
-        )
+        from smart.kernels.layout import ROW, events_buffer, fill_row, pending_events
 
         ports = list(self.ports.values())
         W = np.concatenate([np.concatenate([p.b, p.a]) for p in ports])
         R = np.concatenate([p.fwd.buf[p.fwd.off : p.fwd.off + _slot_len(p)] for p in ports])
-        row = np.zeros(ROW, dtype=np.int64)
-        row[KIND], row[INDEX], row[DIV] = int(self.KERNEL), 0, 1
-        w = r = 0
-        for i, p in enumerate(ports):
-            k = PORTS + PORT_WIDTH * i
-            row[k + PORT_B], row[k + PORT_A], row[k + PORT_SLOT], row[k + PORT_DIM] = w, w + p.dim, r, p.dim
+        places, w, r = [], 0, 0
+        for p in ports:
+            places.append((w, w + p.dim, r, p.dim))
             w += 2 * p.dim
             r += _slot_len(p)
+        row = np.zeros(ROW, dtype=np.int64)
+        fill_row(row, int(self.KERNEL), 0, 1, 0, 0, 0, places)
         ev = events_buffer()
         fn(row, W, R, self.P, self.S, ev, t_s, dt_s)
         w = r = 0

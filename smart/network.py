@@ -289,22 +289,7 @@ class Network:
     def _lay_out_compiled(self) -> None:
         """One row per module (used by the compiled ones), their floats in two arrays (the
         modules keep views of them), and the plan cut into calls."""
-        from smart.kernels.layout import (
-            DIV,
-            FAULT,
-            INDEX,
-            KIND,
-            P_OFF,
-            PORT_A,
-            PORT_B,
-            PORT_DIM,
-            PORT_SLOT,
-            PORT_WIDTH,
-            PORTS,
-            ROW,
-            S_OFF,
-            events_buffer,
-        )
+        from smart.kernels.layout import ROW, events_buffer, fill_row
 
         compiled = [m for m in self._order if m.compiled]
         if compiled and self._run_plan is None:  # the first compiled module: load the kernels
@@ -317,21 +302,15 @@ class Network:
         b_off = dict(zip(self._ports, self._offsets.tolist(), strict=True))
         p = s = 0
         for i, m in enumerate(self._order):
-            row = rows[i]
-            row[KIND], row[INDEX], row[DIV] = int(m.KERNEL), i, m.rate_divisor
-            row[FAULT] = self._injected.get(m.name, (0, ""))[0]
+            fault = self._injected.get(m.name, (0, ""))[0]
             if not m.compiled:
+                fill_row(rows[i], int(m.KERNEL), i, m.rate_divisor, fault, 0, 0, [])
                 continue
-            row[P_OFF], row[S_OFF] = p, s
+            ports = [(b_off[q], self._a_idx[b_off[q]], q.fwd.off, q.dim) for q in m.ports.values()]
+            fill_row(rows[i], int(m.KERNEL), i, m.rate_divisor, fault, p, s, ports)
             m.P, m.S = self._P[p : p + len(m.P)], self._S[s : s + len(m.S)]
             m.rebound()
             p, s = p + len(m.P), s + len(m.S)
-            for j, port in enumerate(m.ports.values()):
-                k = PORTS + PORT_WIDTH * j
-                row[k + PORT_B] = b_off[port]
-                row[k + PORT_A] = self._a_idx[b_off[port]]
-                row[k + PORT_SLOT] = port.fwd.off
-                row[k + PORT_DIM] = port.dim
         self._rows = rows
         self._ev = events_buffer()
         self._segments = self._cut(self._plan)

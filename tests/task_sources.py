@@ -83,3 +83,20 @@ state close {{
     when fault -> {on_fault}
 }}
 """
+
+
+OPERATED = (
+    'task operated "the operator moves the beam the two PUMAs hold"\n'
+    + gripping_the_beam("operate", "failed")
+    + """\
+state operate {
+    coordinate puma_a, puma_b holding beam
+    teleop beam
+    when event placed -> finished
+    when slip or internal_force(beam) > 80 N -> failed
+    after 40 s -> failed
+}
+final success state finished { all hold }
+final failure state failed { all hold }
+"""
+)

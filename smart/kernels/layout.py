@@ -36,3 +36,20 @@ def pending_events(ev: np.ndarray) -> list[tuple[int, int, float, float]]:
         out.append((int(m), int(key), float(v1), float(v2)))
     ev[0] = 0.0
     return out
+
+
+def fill_row(
+    row: np.ndarray, kind: int, index: int, divisor: int, fault: int, p_off: int, s_off: int, ports
+) -> None:
+    """Lay out one module's row: its head, then ``(b, a, slot, dim)`` for each of its ports."""
+    row[KIND], row[INDEX], row[DIV], row[FAULT], row[P_OFF], row[S_OFF] = (
+        kind,
+        index,
+        divisor,
+        fault,
+        p_off,
+        s_off,
+    )
+    for j, port in enumerate(ports):
+        k = PORTS + PORT_WIDTH * j
+        row[k + PORT_B], row[k + PORT_A], row[k + PORT_SLOT], row[k + PORT_DIM] = port

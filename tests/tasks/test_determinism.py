@@ -10,24 +10,11 @@ from pathlib import Path
 
 import pytest
 from rrd import read_rrd
-from task_sources import BASE, gripping_the_beam
+from task_sources import BASE, OPERATED
 
 ROOT = Path(__file__).resolve().parents[2]
 
-TELEOP = (
-    'use input "op.input"\n'
-    + gripping_the_beam("operate", "failed")
-    + """\
-state operate {
-    coordinate puma_a, puma_b holding beam
-    teleop beam
-    when event placed -> finished
-    after 10 s -> failed
-}
-final success state finished { all hold }
-final failure state failed { all hold }
-"""
-)
+TELEOP = OPERATED.replace("use cell sandia", 'use cell sandia\nuse input "op.input"', 1)
 INPUT = """\
 0.0  0 0 0 0 0 0
 2.2  0 0.3 1 0 0 0.5

@@ -6,33 +6,17 @@ import numpy as np
 import pytest
 from figures import readme
 from rrd import column, read_rrd
-from task_sources import gripping_the_beam
+from task_sources import OPERATED
 
 import tasklang
 from tasks.runner import RunOptions, run
-
-GRIPPED = (
-    'task operated "the operator moves the beam the two PUMAs hold"\n'
-    + gripping_the_beam("operate", "failed")
-    + """\
-state operate {
-    coordinate puma_a, puma_b holding beam
-    teleop beam
-    when event placed -> finished
-    when slip or internal_force(beam) > 80 N -> failed
-    after 40 s -> failed
-}
-final success state finished { all hold }
-final failure state failed { all hold }
-"""
-)
 
 
 def _teleop_run(tmp_path: Path, recorded: str, clearance: bool = False):
     (tmp_path / "op.input").write_text(recorded)
     task = tmp_path / "op.task"
     header = 'use cell sandia\nuse input "op.input"' + ("\nclearance 0.1 m" if clearance else "")
-    task.write_text(GRIPPED.replace("use cell sandia", header))
+    task.write_text(OPERATED.replace("use cell sandia", header))
     rrd = tmp_path / "op.rrd"
     summary = run(tasklang.load(task), RunOptions(rerun=str(rrd)))
     entities = read_rrd(rrd)
@@ -144,7 +128,7 @@ def test_pause_stops_the_motion_and_the_clock_and_resume_goes_on():
 
 
 def test_abort_during_a_coordinated_move_holds_every_robot_without_a_slip(tmp_path):
-    task = GRIPPED.replace("    teleop beam\n", "    carry beam to (1.3, 0.4, 1.1) in 3 s\n").replace(
+    task = OPERATED.replace("    teleop beam\n", "    carry beam to (1.3, 0.4, 1.1) in 3 s\n").replace(
         "when event placed -> finished", "when done -> finished"
     )
     s = run(tasklang.check(tasklang.parse(task, "abort.task")), RunOptions(events=(("abort", 3.5),)))
