@@ -66,3 +66,32 @@ def torque(
     return drives(
         saturated, err, servo[5 * n : 6 * n], servo[6 * n : 7 * n], servo[7 * n : 7 * n + 1], stall_ticks
     )
+
+
+@kernel
+def encoders(q, prev, still, qd_cmd, moving_rad_s: float, frozen_ticks: int) -> int:
+    """Count, per joint, the ticks its reading has not changed by a single bit while it is
+    asked to move; the joint whose count reaches ``frozen_ticks`` (-1: none).  ``prev``: last
+    tick's readings, then this tick's; ``prev[n]`` whether there were any."""
+    n = q.shape[0]
+    first = prev[n] == 0.0
+    at, best = -1, 0.0
+    for j in range(n):
+        same = not first and q[j] == prev[j]
+        still[j] = still[j] + 1.0 if same and abs(qd_cmd[j]) > moving_rad_s else 0.0
+        if still[j] > best:
+            at, best = j, still[j]
+        prev[j] = q[j]
+    prev[n] = 1.0
+    return at if best == frozen_ticks else -1
+
+
+@kernel
+def finite(a, b) -> bool:
+    """Whether every value of ``a`` and ``b`` is finite."""
+    ok = True
+    for x in a:
+        ok = ok and np.isfinite(x)
+    for x in b:
+        ok = ok and np.isfinite(x)
+    return ok

@@ -22,6 +22,8 @@ _ENTRIES = (
     kmath.minus,
     kmath.gap,
     servo.torque,
+    servo.encoders,
+    servo.finite,
     ft_guard.check,
     grasp.squeeze,
     grasp.load_into,
@@ -51,6 +53,8 @@ def warm_up(say: Callable[[str], None] | None = None) -> None:
     kmath.gap(p, R, p, R)
     servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, np.zeros(1), 1e-3, v, 30)
     ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)
+    servo.encoders(v, np.zeros(1), v, v, 1e-3, 3)
+    servo.finite(v, v)
     points = np.zeros((2, 3))
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))

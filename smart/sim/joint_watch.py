@@ -31,27 +31,20 @@ class JointWatch:
         self.joints = joints
         self.limits = limits
         n = len(joints)
-        self._q_prev: np.ndarray | None = None
-        self._still = np.zeros(n, dtype=int)
+        self._prev = np.zeros(n + 1)  # last readings, and whether there were any
+        self._still = np.zeros(n)
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
-        """A message if an encoder has frozen, else ''.  ``q`` must be a fresh array (kept)."""
-        prev, self._q_prev = self._q_prev, q
-        if prev is None:
-            return ""
-        same = q == prev
-        if not same.any():  # the usual case, kept cheap: every reading changed
-            if self._still.any():
-                self._still[:] = 0
-            return ""
-        stuck = same & (np.abs(qd_cmd) > self.limits.moving_rad_s)
-        self._still = np.where(stuck, self._still + 1, 0)
-        j = int(np.argmax(self._still))
-        if self._still[j] != self.limits.frozen_ticks:
+        """A message if an encoder has frozen, else '' (`smart.kernels.servo.encoders`)."""
+        from smart.kernels.servo import encoders
+
+        lim = self.limits
+        j = encoders(q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
+        if j < 0:
             return ""
         return (
             f"{self.robot}: encoder of joint {self.joints[j]} frozen at {q[j]:.4f} for "
-            f"{self.limits.frozen_ticks} ticks while asked to move at {qd_cmd[j]:.4f}/s"
+            f"{lim.frozen_ticks} ticks while asked to move at {qd_cmd[j]:.4f}/s"
         )
 
     def stalled(self, j: int, tau: np.ndarray) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from math import isfinite
 
 import numpy as np
 import pinocchio as pin
@@ -79,9 +78,10 @@ class SimRobot:
         return self._state
 
     def command(self, cmd: JointCommand) -> None:
+        from smart.kernels.servo import finite
+
         ff = cmd.tau_ff
-        finite = isfinite(cmd.qd.sum() + cmd.q_ref.sum())  # NaN or Inf anywhere shows in the sum
-        if not finite or (ff is not None and not isfinite(ff.sum())):
+        if not finite(cmd.qd, cmd.q_ref) or (ff is not None and not finite(ff, ff)):
             self.faults.append(f"{self.name}: non-finite command refused; holding")
             self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
             return
