@@ -30,13 +30,11 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     R_obj = S[s : s + 9].reshape(3, 3)
     S_obj = P[p + JUNCTION : p + JUNCTION + 324].reshape(18, 18)
     Q = np.empty((3, 3, 3))  # port axes → object axes: R_objᵀ R_frame
-    tmp = np.empty((3, 3))
     for k in range(3):
-        F = P[p + FRAMES + 9 * k : p + FRAMES + 9 * k + 9].reshape(3, 3)
+        f = p + FRAMES + 9 * k
         for i in range(3):
             for j in range(3):
-                tmp[i, j] = R_obj[0, i] * F[0, j] + R_obj[1, i] * F[1, j] + R_obj[2, i] * F[2, j]
-        Q[k] = tmp
+                Q[k, i, j] = R_obj[0, i] * P[f + j] + R_obj[1, i] * P[f + 3 + j] + R_obj[2, i] * P[f + 6 + j]
     a_obj = np.empty(18)
     for k in range(3):
         a = r[PORTS + PORT_WIDTH * k + PORT_A]

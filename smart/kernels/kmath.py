@@ -149,7 +149,7 @@ def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: 
     exp3(d[3:6], E)
     tmp = np.empty((3, 3))
     mat3(E, R, tmp)
-    R_out[:, :] = tmp
+    copy3(tmp, R_out)
     for i in range(3):
         p_out[i] = p[i] + d[i]
 
@@ -194,3 +194,11 @@ def gap(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray) -> tuple
     d = np.empty(6)
     minus(pa, Ra, pb, Rb, d)
     return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), sqrt(d[3] * d[3] + d[4] * d[4] + d[5] * d[5])
+
+
+@kernel
+def copy3(A: np.ndarray, out: np.ndarray) -> None:
+    """``out = A`` (3×3), element by element (a slice assignment costs seconds to compile)."""
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = A[i, j]

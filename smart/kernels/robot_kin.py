@@ -42,7 +42,8 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     prev = S[s + n + 12 + 6 * n : s + n + 18 + 6 * n]
     has_prev = S[s + n + 18 + 6 * n] != 0.0
     blend(W[ta : ta + 6], prev, has_prev, S[s + n + 19 + 6 * n :], dt_s, P[p + 7 + 3 * n], a1)
-    prev[:] = a1
+    for i in range(6):
+        prev[i] = a1[i]
     S[s + n + 18 + 6 * n] = 1.0
     Jn = np.empty((6, n))
     for i in range(6):

@@ -12,7 +12,7 @@ import numpy as np
 
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import exp3, mat3
+from smart.kernels.kmath import copy3, exp3, mat3
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORTS, S_OFF
 from smart.modules.teleop import (
     ACCEL,
@@ -82,7 +82,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
         X_p[i] += v[i] * dt_s
     exp3(w, E)
     mat3(E, X_R, tmp)
-    X_R[:, :] = tmp
+    copy3(tmp, X_R)
     for i in range(12):
         R[slot + 1 + i] = S[s + POSE + i]
     for i in range(6):

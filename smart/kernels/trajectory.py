@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import exp3, mat3, rotate
+from smart.kernels.kmath import copy3, exp3, mat3, rotate
 
 POSE, STOP, OFFSET, JOINT = 0, 1, 2, 3
 MIN_JERK, TRAPEZOIDAL = 0, 1
@@ -77,7 +77,7 @@ def sample(T: np.ndarray, t_s: float, out: np.ndarray) -> None:
         out[15 + i] = rate * T[18 + i]
         w[i] = s * T[18 + i]
     if s == 0.0:
-        R[:, :] = R0
+        copy3(R0, R)
     else:
         exp3(w, tmp)
         mat3(tmp, R0, R)
@@ -85,7 +85,7 @@ def sample(T: np.ndarray, t_s: float, out: np.ndarray) -> None:
         r = np.empty(3)
         rotate(R, T[21:24], r)
         mat3(R, T[24:33].reshape(3, 3), tmp)
-        R[:, :] = tmp
+        copy3(tmp, R)
         om = out[15:18]
         out[12] += om[1] * r[2] - om[2] * r[1]
         out[13] += om[2] * r[0] - om[0] * r[2]

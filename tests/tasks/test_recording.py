@@ -54,7 +54,9 @@ def test_the_recording_holds_states_events_network_and_signals(tmp_path):
         assert _states(entities[f"/task/{lane}"]) == rows
     assert _rows(entities["/joints/puma_a/q"]) == round(s.sim_s / 1e-3) + 1
     changes = {round(v.entered_s / 1e-3) for v in s.visits}
-    assert sorted(c["tick"][0] for c in entities["/network"]) == sorted(changes), "a graph at each change"
+    assert sorted(t for c in entities["/network"] for t in c["tick"]) == sorted(changes), (
+        "a graph at each change"
+    )
     assert all("log_time" not in c for chunks in entities.values() for c in chunks), "no wall-clock timeline"
     # The cell in 3D: each robot's URDF, its joints animated (one frame every ANIMATE_EVERY ticks).
     assert any(e.startswith("/cell_puma_a/") for e in entities) and any(
