@@ -1,0 +1,39 @@
+"""The compiled kernels and the same code run as Python (``NUMBA_DISABLE_JIT=1``, for debugging)
+give the same run: a coordinated carry of two ideal robots, to the last bit."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPT = """
+import json, numpy as np, pinocchio as pin
+from smart import Network, coordinated
+from smart.demo_scene import beam_scene, rotz
+scene = beam_scene(2)
+target = pin.SE3(rotz(0.5), scene.X_W_obj.translation + [0, 0.3, 0.4])
+net = Network()
+with net.edit() as e:
+    coordinated("beam", scene.arms, scene.grasps, target_W=target, duration_s=0.5).add_to(e)
+for _ in range(600):
+    net.step()
+    scene.step_robots(net.dt_s)
+print(json.dumps({"q": [list(r.q) for r in scene.robots], "waves": list(net._buf), "energy": net.module_energy()}))
+"""
+
+
+def _run(disable_jit: bool) -> dict:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    if disable_jit:
+        env["NUMBA_DISABLE_JIT"] = "1"
+    r = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def test_the_kernels_compiled_and_run_as_python_give_the_same_run():
+    compiled, python = _run(False), _run(True)
+    assert compiled == python, "to the last bit: no fast-math, the same operations in the same order"
+    assert len(compiled["waves"]) > 50 and any(compiled["waves"]), "a network under way"
