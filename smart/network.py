@@ -109,8 +109,8 @@ class Network:
         self._injected: dict[str, tuple[int, str]] = {}  # module → (fault mode, why it fails)
         self._prepare: list = []
         self._deliver: list = []
-        self._run_plan = None  # the compiled plan and bookkeeping, once a compiled module is laid out
-        self._compiled_settle = None
+        self._run_plan = None  # the compiled plan and the tick's bookkeeping, loaded at the first edit
+        self._settle_kernel = None
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -292,10 +292,10 @@ class Network:
         from smart.kernels.layout import ROW, events_buffer, fill_row
 
         compiled = [m for m in self._order if m.compiled]
-        if compiled and self._run_plan is None:  # the first compiled module: load the kernels
+        if self._run_plan is None:  # the first edit: load the kernels
             from smart.kernels.plan import run_plan, settle
 
-            self._run_plan, self._compiled_settle = run_plan, settle
+            self._run_plan, self._settle_kernel = run_plan, settle
         self._P = np.concatenate([m.P for m in compiled]) if compiled else np.zeros(0)
         self._S = np.concatenate([m.S for m in compiled]) if compiled else np.zeros(0)
         rows = np.zeros((len(self._order), ROW), dtype=np.int64)
@@ -484,19 +484,12 @@ class Network:
                 m.kernel_event(key, v1, v2, t)
 
     def _settle(self, dt: float) -> None:
-        buf, nb = self._buf, self._nb
-        if self._compiled_settle is not None:
-            settle = self._compiled_settle
-            if not settle(buf, self._a_idx, self._offsets, self._E, nb, dt):
-                self._fail_nonfinite()
-                settle(buf, self._a_idx, self._offsets, self._E, nb, dt)
+        buf, nb, settle = self._buf, self._nb, self._settle_kernel
+        if settle is None:  # nothing laid out yet: an empty network
             return
-        b = buf[:nb]
-        if not np.isfinite(b).all():
+        if not settle(buf, self._a_idx, self._offsets, self._E, nb, dt):
             self._fail_nonfinite()
-        a = buf[self._a_idx]
-        self._E += (0.5 * dt) * np.add.reduceat(a * a - b * b, self._offsets)
-        buf[len(buf) - nb :] = b
+            settle(buf, self._a_idx, self._offsets, self._E, nb, dt)
 
     def inject(self, module: str, mode: int, why: str = "") -> None:
         """Make ``module`` fail from the next tick (testing fault handling): ``FAULT_RAISE`` (its
