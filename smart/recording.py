@@ -93,13 +93,10 @@ class _Series:
         self.at = np.empty(capacity, dtype=np.intp)
         self.n = 0
 
-    def put(self, at: int, values) -> None:
-        if self.n == len(self.at):  # more rows than a batch has ticks: never, but grow
-            self.rows = np.concatenate([self.rows, np.empty_like(self.rows)])
-            self.at = np.concatenate([self.at, np.empty_like(self.at)])
-        self.rows[self.n] = values
-        self.at[self.n] = at
-        self.n += 1
+    def grow(self) -> None:
+        """Room for as many rows again (more rows than a batch has ticks: not in a run)."""
+        self.rows = np.concatenate([self.rows, np.empty_like(self.rows)])
+        self.at = np.concatenate([self.at, np.empty_like(self.at)])
 
 
 class Recorder:
@@ -191,7 +188,12 @@ class Recorder:
         s = self._series.get(entity)
         if s is None:
             s = self._series[entity] = _Series(np.size(values), self.flush_ticks)
-        s.put(len(self._ticks), values)
+        n = s.n
+        if n == len(s.at):
+            s.grow()
+        s.rows[n] = values
+        s.at[n] = len(self._ticks)
+        s.n = n + 1
 
     def keeps(self, tick: int, slow: bool = False) -> bool:
         """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``

@@ -3,6 +3,8 @@ and the signals a user needs to see why the run went as it did."""
 
 from __future__ import annotations
 
+from math import sqrt
+
 import numpy as np
 
 from smart.modules import Path as PathModule
@@ -35,6 +37,11 @@ class RunRecording:
         for name, o in world.objects.items():
             rec.box(name, o.spec.size_m, o.spec.rgba, o.pose_W(), o.spec.grasps, fixed=o.spec.mass_kg == 0)
         self._moving = [n for n, o in world.objects.items() if o.spec.mass_kg > 0]
+        self._moving_entities = [(n, f"/tf/objects/{n}", f"forces/internal/{n}") for n in self._moving]
+        self._wrench_entity: dict[tuple[str, str], str] = {}  # (robot, object) → its grasp wrench plot
+        self._tail_entities = {
+            r: (f"errors/{r}", f"waves/{r}", f"joints/{r}/qd_cmd") for r in ctl.tails.pairs
+        }
         self._named: set[str] = set()
         for robot in ctl.tails.pairs:
             rec.names(f"errors/{robot}", [f"{robot} position (mm)", f"{robot} rotation (deg)"])
@@ -72,14 +79,14 @@ class RunRecording:
         rec, world = self.rec, self.world
         for name, r in world.robots.items():
             rec.joints(name, r.measure().q)
-        for obj in self._moving:
-            rec.pose(obj, world.objects[obj].pose_row())
-            rec.signal(f"forces/internal/{obj}", world.internal_force_N(obj))
+        for obj, pose, force in self._moving_entities:
+            rec.signal(pose, world.objects[obj].pose_row())  # what `Recorder.pose` animates
+            rec.signal(force, world.internal_force_N(obj))
         for robot, g in world.grasps.items():
-            entity = f"forces/grasps/{g.obj.name}/{robot}"
-            if entity not in self._named:
+            entity = self._wrench_entity.get((robot, g.obj.name))
+            if entity is None:
+                entity = self._wrench_entity[(robot, g.obj.name)] = f"forces/grasps/{g.obj.name}/{robot}"
                 rec.names(entity, [f"{robot} {n}" for n in WRENCH_NAMES])
-                self._named.add(entity)
             rec.signal(entity, g.wrench_on_object_W())
 
     def _operator(self) -> None:
@@ -97,11 +104,13 @@ class RunRecording:
         """Tool errors, reflected waves and link energies (at a slower rate: they are bulky)."""
         rec = self.rec
         for robot, (kin, joints) in self.ctl.tails.pairs.items():
+            errors, waves, qd_cmd = self._tail_entities[robot]
             tracking = self.ctl.tails.tracking(robot)
             if tracking is not None:
-                rec.signal(f"errors/{robot}", np.array(tracking))
-            rec.signal(f"waves/{robot}", float(np.linalg.norm(kin.task.b)))
-            rec.signal(f"joints/{robot}/qd_cmd", joints.qd_cmd)
+                rec.signal(errors, np.array(tracking))
+            b = kin.task.b
+            rec.signal(waves, sqrt(float(b @ b)))
+            rec.signal(qd_cmd, joints.qd_cmd)
         for link, e in self.net.link_energy().items():
             rec.signal(self._energy_entity[link], e)
         clearance = self.ctl.tails.clearance
