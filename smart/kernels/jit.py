@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
@@ -40,11 +41,18 @@ def _cache_dir() -> Path:
     base = os.environ.get("NUMBA_CACHE_DIR") or Path(
         os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
     )
-    root = Path(base) / "smart-tasks" / "numba"
-    here = root / _sources_digest()
-    if not here.exists() and root.exists():
-        for old in root.iterdir():
-            shutil.rmtree(old, ignore_errors=True)
+    digest = _sources_digest()
+    here = Path(base) / "smart-tasks" / "numba" / digest
+    for root in (here.parent, Path(tempfile.gettempdir()) / f"smart-tasks-{os.getuid()}"):
+        here = root / digest
+        try:
+            if not here.exists() and root.exists():
+                for old in root.iterdir():
+                    shutil.rmtree(old, ignore_errors=True)
+            here.mkdir(parents=True, exist_ok=True)
+        except OSError:  # not writable there (a read-only home): the next place
+            continue
+        return here
     return here
 
 
