@@ -35,7 +35,8 @@ def log_robot(rec: rr.RecordingStream, name: str, urdf: str, X_W_B: pin.SE3, joi
             frame_prefix=f"{name}/",
             static_transform_entity_path=f"/tf_static/{name}",
         )
-        tree.log_urdf_to_recording(rec)
+        log = getattr(tree, "log_to_recording", None) or tree.log_urdf_to_recording  # renamed in Rerun 0.45
+        log(rec)
     base = rr.Transform3D(
         translation=X_W_B.translation,
         mat3x3=X_W_B.rotation,
