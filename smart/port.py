@@ -7,7 +7,8 @@ from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-import pinocchio as pin
+
+from smart.kernels.layout import read_pose, write_pose
 
 if TYPE_CHECKING:
     from smart.module import Module
@@ -79,8 +80,7 @@ class Slot:
         if b[o] == 0.0:
             return None
         if self.space is Space.TASK:
-            x = pin.SE3(b[o + 4 : o + 13].reshape(3, 3), b[o + 1 : o + 4])
-            return Reference(x, b[o + 13 : o + 19].copy())
+            return Reference(read_pose(b, o + 1), b[o + 13 : o + 19].copy())
         n = self.dim
         return Reference(b[o + 1 : o + 1 + n].copy(), b[o + 1 + n : o + 1 + 2 * n].copy())
 
@@ -91,8 +91,7 @@ class Slot:
             b[o] = 0.0
             return
         if self.space is Space.TASK:
-            b[o + 1 : o + 4] = ref.x.translation
-            b[o + 4 : o + 13] = ref.x.rotation.reshape(9)
+            write_pose(b, o + 1, ref.x)
             b[o + 13 : o + 19] = ref.v
         else:
             n = self.dim

@@ -13,6 +13,8 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
+from smart.kernels.layout import pose_floats, read_pose
+
 
 class Timing(Enum):
     MIN_JERK = "min_jerk"
@@ -29,11 +31,7 @@ def _task_sample(T: np.ndarray, t_s: float) -> tuple[pin.SE3, np.ndarray]:
 
     out = np.empty(18)
     sample(T, float(t_s), out)
-    return pin.SE3(out[3:12].reshape(3, 3), out[:3]), out[12:18]
-
-
-def _pose(X: pin.SE3) -> list[float]:
-    return [*X.translation, *X.rotation.reshape(9)]
+    return read_pose(out, 0), out[12:18]
 
 
 @dataclass(frozen=True)
@@ -53,7 +51,7 @@ class PoseTrajectory:
     def floats(self) -> np.ndarray:
         p0, R0 = self.X0.translation, self.X0.rotation
         dp, w = self.X1.translation - p0, pin.log3(self.X1.rotation @ R0.T)
-        return np.array([_POSE, self.duration_s, _TIMING[self.timing], *_pose(self.X0), *dp, *w])
+        return np.array([_POSE, self.duration_s, _TIMING[self.timing], *pose_floats(self.X0), *dp, *w])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         """Pose and twist ``[v; ω]`` (world axes) at ``t_s`` after the start."""
@@ -72,7 +70,7 @@ class StopTrajectory:
 
     @cached_property
     def floats(self) -> np.ndarray:
-        return np.array([_STOP, self.duration_s, 0, *_pose(self.X0), *np.asarray(self.V0, dtype=float)])
+        return np.array([_STOP, self.duration_s, 0, *pose_floats(self.X0), *np.asarray(self.V0, dtype=float)])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         return _task_sample(self.floats, t_s)
@@ -125,7 +123,7 @@ class OffsetTrajectory:
     def floats(self) -> np.ndarray:
         T = self.base.floats.copy()
         T[0] = _OFFSET
-        return np.concatenate([T, _pose(self.offset)])
+        return np.concatenate([T, pose_floats(self.offset)])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         return _task_sample(self.floats, t_s)

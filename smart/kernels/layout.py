@@ -7,6 +7,7 @@ read them.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 KIND, INDEX, FAULT, P_OFF, S_OFF, DIV = range(6)  # a row's head
 PORTS = 6  # then per port, in declaration order: its b, its a, its reference slot, its size
@@ -17,9 +18,27 @@ ROW = PORTS + PORT_WIDTH * MAX_PORTS
 
 NO_FAULT, FAULT_RAISE, FAULT_NAN = 0, 1, 2  # injected: the update raises, or writes NaN waves
 
+POSE_SIZE = 12  # a pose as floats: its position (3), then its rotation row by row (9)
+
 EVENT_WIDTH = 4  # module index, key, two values
 EVENT_CAPACITY = 64
 RAISED = -1  # the key of the event a module raises when its update fails
+
+
+def pose_floats(X: pin.SE3) -> np.ndarray:
+    """``X`` as the kernels keep a pose (`POSE_SIZE` floats)."""
+    return np.concatenate([X.translation, X.rotation.reshape(9)])
+
+
+def read_pose(buf: np.ndarray, at: int) -> pin.SE3:
+    """The pose kept in ``buf`` from ``at`` on (a copy)."""
+    return pin.SE3(buf[at + 3 : at + 12].reshape(3, 3), buf[at : at + 3])
+
+
+def write_pose(buf: np.ndarray, at: int, X: pin.SE3) -> None:
+    """Keep ``X`` in ``buf`` from ``at`` on."""
+    buf[at : at + 3] = X.translation
+    buf[at + 3 : at + 12] = X.rotation.reshape(9)
 
 
 def events_buffer() -> np.ndarray:

@@ -10,6 +10,7 @@ import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.kernels import Kernel
+from smart.kernels.layout import pose_floats
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.scattering import rigid_junction, skew
@@ -85,7 +86,7 @@ class DualKin(Module):
         self._g_p_inv = c.g_p.inverse()
         frames = np.stack([np.eye(3), c.X_W_n.rotation, c.X_W_t.rotation]).reshape(27)
         poses = [self._g_p_inv, c.g_n, c.g_t, c.X_W_n.inverse(), c.X_W_t.inverse()]
-        self.P[:] = np.concatenate([self.S_obj.reshape(324), frames, *(_floats(X) for X in poses)])
+        self.P[:] = np.concatenate([self.S_obj.reshape(324), frames, *(pose_floats(X) for X in poses)])
 
     @property
     def R_W_obj(self) -> np.ndarray:
@@ -157,7 +158,3 @@ class DualKin(Module):
         from smart.kernels.dual_kin import update
 
         self._run(update, t_s, dt_s)
-
-
-def _floats(X: pin.SE3) -> np.ndarray:
-    return np.concatenate([X.translation, X.rotation.reshape(9)])

@@ -12,6 +12,7 @@ from smart.errors import ConstantsError
 from smart.events import Event, EventKind
 from smart.fastmath import clip
 from smart.kernels import Kernel
+from smart.kernels.layout import read_pose, write_pose
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.waves import task_impedance
@@ -102,19 +103,19 @@ class Kbi(Module):
     # -- the state, as the kernel keeps it ------------------------------------------
     @property
     def X_body(self) -> pin.SE3:
-        return _pose(self.S, BODY_P)
+        return read_pose(self.S, BODY_P)
 
     @X_body.setter
     def X_body(self, X: pin.SE3) -> None:
-        _set_pose(self.S, BODY_P, X)
+        write_pose(self.S, BODY_P, X)
 
     @property
     def X_anchor(self) -> pin.SE3:
-        return _pose(self.S, ANCHOR_P)
+        return read_pose(self.S, ANCHOR_P)
 
     @X_anchor.setter
     def X_anchor(self, X: pin.SE3) -> None:
-        _set_pose(self.S, ANCHOR_P, X)
+        write_pose(self.S, ANCHOR_P, X)
 
     @property
     def V(self) -> np.ndarray:
@@ -182,15 +183,6 @@ class Kbi(Module):
         lin = self._Fmax * (np.abs(e) - lim) + 0.5 * self._K * lim * lim
         U = np.where(np.abs(e) <= lim, quad, lin)
         return float(0.5 * np.sum(self._M * self.V * self.V) + np.sum(U))
-
-
-def _pose(S: np.ndarray, at: int) -> pin.SE3:
-    return pin.SE3(S[at + 3 : at + 12].reshape(3, 3), S[at : at + 3])
-
-
-def _set_pose(S: np.ndarray, at: int, X: pin.SE3) -> None:
-    S[at : at + 3] = X.translation
-    S[at + 3 : at + 12] = X.rotation.reshape(9)
 
 
 def _plus(X: pin.SE3, d: np.ndarray) -> pin.SE3:

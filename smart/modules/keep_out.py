@@ -21,6 +21,7 @@ import pinocchio as pin
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
 from smart.kernels import Kernel
+from smart.kernels.layout import pose_floats
 from smart.module import Module
 from smart.modules.obstacle import Obstacle
 from smart.port import PortSpec, PortState, Role, Space
@@ -82,11 +83,9 @@ class KeepOut(Module):
         o = c.obstacle
         self.P[:] = np.concatenate(
             [
-                c.X_cmd_part.translation,
-                c.X_cmd_part.rotation.reshape(9),
+                pose_floats(c.X_cmd_part),
                 (_SURFACE * np.array(c.part_half_m)).reshape(-1),
-                o.X_W.translation,
-                o.X_W.rotation.reshape(9),
+                pose_floats(o.X_W),
                 o.half_m,
                 [c.clearance_m, c.watch_m],
                 self.up.W,

@@ -11,6 +11,7 @@ import pinocchio as pin
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
 from smart.kernels import Kernel
+from smart.kernels.layout import read_pose, write_pose
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.waves import task_impedance
@@ -109,12 +110,11 @@ class Teleop(Module):
     @property
     def X(self) -> pin.SE3:
         """The operated point's pose (world)."""
-        return pin.SE3(self.S[POSE + 3 : POSE + 12].reshape(3, 3), self.S[POSE : POSE + 3])
+        return read_pose(self.S, POSE)
 
     @X.setter
     def X(self, X: pin.SE3) -> None:
-        self.S[POSE : POSE + 3] = X.translation
-        self.S[POSE + 3 : POSE + 12] = X.rotation.reshape(9)
+        write_pose(self.S, POSE, X)
 
     @property
     def v_cmd(self) -> np.ndarray:
