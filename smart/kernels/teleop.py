@@ -12,7 +12,7 @@ import numpy as np
 
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import copy3, exp3, mat3
+from smart.kernels.kmath import plus
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORTS, S_OFF
 from smart.modules.teleop import (
     ACCEL,
@@ -76,13 +76,10 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     for i in range(6):  # the port moves at v, as a PATH does
         W[b + i] = SQRT2 * P[p + W_OUT + i] * v[i] - W[a + i]
     X_p, X_R = S[s + POSE : s + POSE + 3], S[s + POSE + 3 : s + POSE + 12].reshape(3, 3)
-    E, tmp, w = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
-    for i in range(3):
-        w[i] = v[3 + i] * dt_s
-        X_p[i] += v[i] * dt_s
-    exp3(w, E)
-    mat3(E, X_R, tmp)
-    copy3(tmp, X_R)
+    move = np.empty(6)
+    for i in range(6):
+        move[i] = v[i] * dt_s
+    plus(X_p, X_R, move, X_p, X_R)
     for i in range(12):
         R[slot + 1 + i] = S[s + POSE + i]
     for i in range(6):
