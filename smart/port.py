@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from smart.kernels.layout import read_pose, write_pose
+from smart.waves import SQRT2
 
 if TYPE_CHECKING:
     from smart.module import Module
@@ -158,20 +159,20 @@ class Port:
 
     def velocity(self) -> np.ndarray:
         """Port velocity from the current waves."""
-        return self.W_inv * (self.a + self.b) / np.sqrt(2.0)
+        return self.W_inv * (self.a + self.b) / SQRT2
 
     def force(self) -> np.ndarray:
         """Force on the module at this port from the current waves."""
-        return self.W * (self.a - self.b) / np.sqrt(2.0)
+        return self.W * (self.a - self.b) / SQRT2
 
     def state_from_waves(self, x: Any, a: np.ndarray, b: np.ndarray) -> PortState:
         """The state (at pose ``x``) that the waves ``a`` in and ``b`` out carry."""
-        return PortState(x, self.W_inv * (a + b) / np.sqrt(2.0), self.W * (a - b) / np.sqrt(2.0))
+        return PortState(x, self.W_inv * (a + b) / SQRT2, self.W * (a - b) / SQRT2)
 
     def emit_state(self, state: PortState) -> None:
         """Write the outgoing wave that realises ``state`` (used to prime a new port)."""
-        self.b[:] = (self.W * state.v - self.W_inv * state.f) / np.sqrt(2.0)
+        self.b[:] = (self.W * state.v - self.W_inv * state.f) / SQRT2
 
     def incoming_for(self, state: PortState) -> np.ndarray:
         """The incoming wave this port sees when it is in ``state``."""
-        return (self.W_inv * state.f + self.W * state.v) / np.sqrt(2.0)
+        return (self.W_inv * state.f + self.W * state.v) / SQRT2

@@ -10,16 +10,12 @@ Ports: ``p`` (UP), ``n`` and ``t`` (DOWN).
 
 from __future__ import annotations
 
-from math import sqrt
-
 import numpy as np
 
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import mat3, rotate, rotate_t
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
 from smart.modules.dual_kin import FRAMES, G_N, G_P_INV, G_T, JUNCTION, X_N_INV, X_T_INV
-
-SQRT2 = sqrt(2.0)
 
 
 @kernel

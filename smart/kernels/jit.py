@@ -22,11 +22,14 @@ from numba.core import config
 
 F = TypeVar("F", bound=Callable)
 _SMART = Path(__file__).resolve().parents[1]
+_ALSO_COMPILED = ("grasp_matrix.py", "waves.py")  # outside kernels/ and modules/
 
 
 def _sources_digest() -> str:
     """A digest of every file whose code or constants the kernels compile in."""
-    files = sorted([*_SMART.glob("kernels/*.py"), *_SMART.glob("modules/*.py"), _SMART / "grasp_matrix.py"])
+    files = sorted(
+        [*_SMART.glob("kernels/*.py"), *_SMART.glob("modules/*.py"), *(_SMART / f for f in _ALSO_COMPILED)]
+    )
     h = hashlib.sha256()
     for f in files:
         h.update(f.name.encode())

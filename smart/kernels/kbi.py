@@ -10,8 +10,6 @@ Ports: ``up`` (UP), ``down`` (DOWN).
 
 from __future__ import annotations
 
-from math import sqrt
-
 import numpy as np
 
 from smart.kernels.base import flag
@@ -34,10 +32,10 @@ from smart.modules.kbi import (
     K,
     M,
 )
+from smart.waves import SQRT2
 
 BODY_R, ANCHOR_R = BODY_P + 3, ANCHOR_P + 3
 SATURATED_KEY = 0
-SQRT2 = sqrt(2.0)
 _UP, _DOWN = PORTS, PORTS + PORT_WIDTH
 
 

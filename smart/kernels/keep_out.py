@@ -29,8 +29,8 @@ from smart.modules.keep_out import (
     W_PORT,
     WATCH,
 )
+from smart.waves import SQRT2
 
-SQRT2 = sqrt(2.0)
 _UP, _DOWN = PORTS, PORTS + PORT_WIDTH
 
 

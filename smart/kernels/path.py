@@ -14,9 +14,9 @@ from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
 from smart.kernels.trajectory import JOINT, sample
 from smart.modules.path import DONE, LOST, RATE, RATE_TARGET, START
+from smart.waves import SQRT2
 
 DONE_KEY = 0
-SQRT2 = np.sqrt(2.0)
 
 
 @kernel

@@ -8,8 +8,6 @@ tick (`RobotJoints.prepare`) and sends the command it leaves after it (`deliver`
 
 from __future__ import annotations
 
-from math import sqrt
-
 import numpy as np
 
 from smart.kernels.base import flag
@@ -17,11 +15,10 @@ from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
 from smart.modules import robot_joints as _declared
+from smart.waves import SQRT2
 
 FAULT_KEY, LIMIT_KEY = _declared.FAULT_KEY, _declared.LIMIT_KEY
 p_layout, s_layout = kernel(_declared.p_layout), kernel(_declared.s_layout)
-
-SQRT2 = sqrt(2.0)
 
 
 @kernel

@@ -31,8 +31,7 @@ from smart.modules.teleop import (
     V_CMD,
     W_OUT,
 )
-
-SQRT2 = sqrt(2.0)
+from smart.waves import SQRT2
 
 
 @kernel

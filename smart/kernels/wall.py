@@ -8,16 +8,13 @@ touching or not.  Port: ``contact`` (UP).
 
 from __future__ import annotations
 
-from math import sqrt
-
 import numpy as np
 
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORTS, S_OFF
 from smart.modules.wall import CONTACT_KEY
-
-SQRT2 = sqrt(2.0)
+from smart.waves import SQRT2
 
 
 @kernel
