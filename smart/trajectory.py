@@ -22,8 +22,11 @@ class Timing(Enum):
     STOP = "stop"  # from the motion under way to rest (`StopTrajectory`); the target is ignored
 
 
-_TIMING = {Timing.MIN_JERK: 0, Timing.TRAPEZOIDAL: 1, Timing.STOP: 0}
-_POSE, _STOP, _OFFSET, _JOINT = 0, 1, 2, 3  # as `smart.kernels.trajectory` numbers them
+# How `floats` describe a trajectory to `smart.kernels.trajectory`: its kind first, its timing third.
+POSE, STOP, OFFSET, JOINT = range(4)
+MIN_JERK, TRAPEZOIDAL = range(2)
+TASK_SIZE = 33  # the floats of the largest task-space trajectory (OFFSET)
+_TIMING = {Timing.MIN_JERK: MIN_JERK, Timing.TRAPEZOIDAL: TRAPEZOIDAL, Timing.STOP: MIN_JERK}
 
 
 def _task_sample(T: np.ndarray, t_s: float) -> tuple[pin.SE3, np.ndarray]:
@@ -51,7 +54,7 @@ class PoseTrajectory:
     def floats(self) -> np.ndarray:
         p0, R0 = self.X0.translation, self.X0.rotation
         dp, w = self.X1.translation - p0, pin.log3(self.X1.rotation @ R0.T)
-        return np.array([_POSE, self.duration_s, _TIMING[self.timing], *pose_floats(self.X0), *dp, *w])
+        return np.array([POSE, self.duration_s, _TIMING[self.timing], *pose_floats(self.X0), *dp, *w])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         """Pose and twist ``[v; ω]`` (world axes) at ``t_s`` after the start."""
@@ -70,7 +73,8 @@ class StopTrajectory:
 
     @cached_property
     def floats(self) -> np.ndarray:
-        return np.array([_STOP, self.duration_s, 0, *pose_floats(self.X0), *np.asarray(self.V0, dtype=float)])
+        V0 = np.asarray(self.V0, dtype=float)
+        return np.array([STOP, self.duration_s, MIN_JERK, *pose_floats(self.X0), *V0])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
         return _task_sample(self.floats, t_s)
@@ -94,7 +98,7 @@ class JointTrajectory:
     @cached_property
     def floats(self) -> np.ndarray:
         n = len(self.q0)
-        return np.array([_JOINT, self.duration_s, _TIMING[self.timing], n, *self.q0, *self.q1], dtype=float)
+        return np.array([JOINT, self.duration_s, _TIMING[self.timing], n, *self.q0, *self.q1], dtype=float)
 
     def sample(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         from smart.kernels.trajectory import sample
@@ -122,7 +126,7 @@ class OffsetTrajectory:
     @cached_property
     def floats(self) -> np.ndarray:
         T = self.base.floats.copy()
-        T[0] = _OFFSET
+        T[0] = OFFSET
         return np.concatenate([T, pose_floats(self.offset)])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:

@@ -12,8 +12,9 @@ import numpy as np
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
-from smart.kernels.trajectory import JOINT, sample
+from smart.kernels.trajectory import sample
 from smart.modules.path import DONE, LOST, RATE, RATE_TARGET, START
+from smart.trajectory import JOINT
 from smart.waves import SQRT2
 
 DONE_KEY = 0

@@ -14,10 +14,7 @@ import numpy as np
 
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import copy3, exp3, mat3, rotate
-
-POSE, STOP, OFFSET, JOINT = 0, 1, 2, 3
-MIN_JERK, TRAPEZOIDAL = 0, 1
-TASK_SIZE = 33  # the largest task trajectory (OFFSET)
+from smart.trajectory import JOINT, MIN_JERK, OFFSET, STOP
 
 
 @kernel

@@ -11,6 +11,7 @@ import numpy as np
 from smart.kernels import dual_kin, frame, ft_guard, grasp, kmath, obstacle, plan, servo, trajectory
 from smart.kernels.jit import cached
 from smart.kernels.layout import ROW, events_buffer
+from smart.trajectory import TASK_SIZE
 
 _ENTRIES = (
     plan.run_plan,
@@ -44,7 +45,7 @@ def warm_up(say: Callable[[str], None] | None = None) -> None:
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
     plan.run_plan(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0)
     plan.settle(v, i, i, v, 0, 1e-3)
-    T = np.zeros(33)
+    T = np.zeros(TASK_SIZE)
     T[1] = 1.0
     trajectory.sample(T, 0.0, np.zeros(18))
     R, p = np.eye(3), np.zeros(3)

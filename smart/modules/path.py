@@ -12,11 +12,17 @@ from smart.events import Event, EventKind
 from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
-from smart.trajectory import JointTrajectory, OffsetTrajectory, PoseTrajectory, StopTrajectory, Timing
+from smart.trajectory import (
+    TASK_SIZE,
+    JointTrajectory,
+    OffsetTrajectory,
+    PoseTrajectory,
+    StopTrajectory,
+    Timing,
+)
 
 PAUSE_RAMP_S = 0.3  # a pause (or resume) eases the path's speed over this long
 STOP_S = 0.25  # Timing.STOP brings a motion under way to rest over this long
-TASK_TRAJECTORY = 33  # floats of the largest task-space trajectory (`smart.kernels.trajectory`)
 # Where `smart.kernels.path` keeps the state: the rate the trajectory's time runs at, the rate
 # it eases to, the time lost to pauses, the start time, done or not.
 RATE, RATE_TARGET, LOST, START, DONE = range(5)
@@ -72,7 +78,7 @@ class Path(Module):
         self.out = self._declare(
             PortSpec("out", n, Role.DOWN, space, "commanded motion"), np.array(constants.B)
         )
-        self.P = np.zeros(1 + n + (4 + 2 * n if joint else TASK_TRAJECTORY))
+        self.P = np.zeros(1 + n + (4 + 2 * n if joint else TASK_SIZE))
         self.S = np.array([1.0, 1.0, 0.0, start_s, 0.0])  # rate, its target, time lost, start, done
         self.set_constants(constants)
 
