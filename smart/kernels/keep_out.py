@@ -29,6 +29,7 @@ from smart.modules.keep_out import (
     W_PORT,
     WATCH,
 )
+from smart.port import TASK_SLOT
 from smart.waves import SQRT2
 
 _UP, _DOWN = PORTS, PORTS + PORT_WIDTH
@@ -99,6 +100,6 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
                 W[ub + i] += n[i] * (rho * a_down - (1.0 - rho) * a_up - a_down)
                 W[db + i] += n[i] * (rho * a_up - (1.0 - rho) * a_down - a_up)
             blocking = rho == 0.0
-        for i in range(19):
+        for i in range(TASK_SLOT):
             R[ds + i] = R[us + i]
     flag(S, s + BLOCKING, blocking, ev, r, KEEP_OUT_KEY, S[s + GAP], 0.0)

@@ -30,6 +30,7 @@ from smart.kernels.layout import (
     FAULT_NAN,
     FAULT_RAISE,
     KIND,
+    MAX_PORTS,
     PORT_B,
     PORT_DIM,
     PORT_WIDTH,
@@ -76,7 +77,7 @@ def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
         elif k == _KEEP_OUT:
             keep_out.update(r, W, R, P, S, ev, t_s, dt)
         if r[FAULT] == FAULT_NAN:
-            for j in range(3):
+            for j in range(MAX_PORTS):
                 o = PORTS + PORT_WIDTH * j
                 for x in range(r[o + PORT_DIM]):
                     W[r[o + PORT_B] + x] = np.nan
