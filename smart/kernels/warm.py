@@ -1,10 +1,9 @@
 """Load every kernel a run calls from Python before the run starts: from the disk cache in
 well under a second, or, the first time ever on a machine, by compiling them (tens of
-seconds; say so first).  Each is called once on empty data of the types a run gives it."""
+seconds: `compiled_already` tells a caller to say so first).  Each is called once on empty
+data of the types a run gives it."""
 
 from __future__ import annotations
-
-from collections.abc import Callable
 
 import numpy as np
 
@@ -37,10 +36,8 @@ def compiled_already() -> bool:
     return all(cached(k) for k in _ENTRIES)
 
 
-def warm_up(say: Callable[[str], None] | None = None) -> None:
-    """Load (or compile, saying so through ``say``) the kernels."""
-    if say is not None and not compiled_already():
-        say("compiling the network (first run only)...")
+def warm_up() -> None:
+    """Load (or compile) the kernels."""
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
     plan.run_plan(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0)

@@ -71,9 +71,10 @@ def cmd(args: argparse.Namespace) -> int:
         commands=sys.stdin if sys.stdin.isatty() else None,
         faults=tuple(args.fault),
     )
-    from smart.kernels.warm import warm_up
+    from smart.kernels.warm import compiled_already
 
-    warm_up(lambda what: print(f"smart run: {what}", file=sys.stderr, flush=True))
+    if not compiled_already():  # `run` compiles them before the clock starts
+        print("smart run: compiling the network (first run only)...", file=sys.stderr, flush=True)
     tty = sys.stderr.isatty()
     if options.commands is not None:
         print("type pause, resume, abort or confirm (or an event name) and Enter, any time", file=sys.stderr)
