@@ -6,6 +6,7 @@ import tempfile
 from enum import Enum
 from math import sqrt
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -23,6 +24,15 @@ from smart.sim.sim_robot import SimRobot
 
 REDISTRIBUTE_S = 0.3
 G = 9.81  # m/s², as pybullet's gravity is set
+
+
+class _Holding(NamedTuple):
+    """Who holds an object, where (object frame), and room for the squeeze on each."""
+
+    grasps: list[Grasp]
+    offsets_obj: np.ndarray  # k×3
+    parts_W: np.ndarray  # k×6, the squeezing part of each holder's wrench
+    points_W: np.ndarray  # k×3, scratch: the grasp points in the world
 
 
 class Mode(Enum):
@@ -70,7 +80,7 @@ class World:
         self.objects: dict[str, SimObject] = {}
         self.grasps: dict[str, Grasp] = {}
         self._internal_key: tuple[str, int] | None = None
-        self._holding: dict[str, tuple] = {}  # object → its grasps, their offsets, buffers
+        self._holding: dict[str, _Holding] = {}  # changes only at a grasp or a release
         self._internal: dict[str, np.ndarray] = {}
         self._sharing: dict[str, tuple[tuple[str, ...], float, list[np.ndarray]]] = {}
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
@@ -211,17 +221,7 @@ class World:
         """
         key = (obj, self.tick)
         if self._internal_key != key:
-            held = self._holding.get(obj)
-            if held is None:  # who holds it, and where, changes only at a grasp or a release
-                grasps = self.holders(obj)
-                offsets = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
-                held = self._holding[obj] = (
-                    grasps,
-                    offsets,
-                    np.empty((len(grasps), 6)),
-                    np.empty_like(offsets),
-                )
-            grasps, offsets, parts, points = held
+            grasps, offsets, parts, points = self._held(obj)
             if len(grasps) < 2:
                 parts[:] = 0.0
             else:
@@ -233,6 +233,17 @@ class World:
             self._internal = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
             self._internal_key = key
         return self._internal
+
+    def _held(self, obj: str) -> _Holding:
+        """Who holds ``obj`` and where, kept until the next grasp or release."""
+        held = self._holding.get(obj)
+        if held is None:
+            grasps = self.holders(obj)
+            offsets = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
+            held = self._holding[obj] = _Holding(
+                grasps, offsets, np.empty((len(grasps), 6)), np.empty_like(offsets)
+            )
+        return held
 
     def internal_wrench_W(self, robot: str) -> np.ndarray:
         g = self.grasps[robot]
@@ -289,14 +300,13 @@ class World:
         """Each holder's feedforward share of its object's weight.  When a robot joins others
         already holding, the split blends from the old to the new one over REDISTRIBUTE_S,
         so the weight moves over gently instead of in one tick."""
-        by_object: dict[str, list[Grasp]] = {}
-        for g in self.grasps.values():
-            by_object.setdefault(g.obj.name, []).append(g)
         from smart.kernels.grasp import load_into
 
-        for name, held in by_object.items():
+        held_objects = dict.fromkeys(g.obj.name for g in self.grasps.values())
+        for name in held_objects:
+            held, offsets, _, _ = self._held(name)
             p, R = self.objects[name].placement_W()
-            points = p + np.array([g.X_obj_tool.translation for g in held]) @ R.T
+            points = p + offsets @ R.T
             shares = np.empty((len(held), 6))
             weight = np.array([0.0, 0.0, self.objects[name].spec.mass_kg * G, 0.0, 0.0, 0.0])
             load_into(points, p, weight, shares)
@@ -313,7 +323,7 @@ class World:
             for g, h, h0 in zip(held, shares, start, strict=True):
                 g.robot.wrench_ff_W = h0 + ramp * (h - h0)
         for name in list(self._sharing):
-            if name not in by_object:
+            if name not in held_objects:
                 del self._sharing[name]
 
     @property
