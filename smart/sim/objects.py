@@ -60,7 +60,8 @@ class SimObject:
             pb.changeDynamics(self.body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
 
     def pose_W(self) -> pin.SE3:
-        return pin.SE3(*reversed(self.placement_W()))
+        p, R = self.placement_W()
+        return pin.SE3(R, p)
 
     def pose_row(self) -> np.ndarray:
         """Where it is now as ``[x, y, z, qx, qy, qz, qw]`` (world), straight from pybullet."""
