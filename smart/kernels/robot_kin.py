@@ -1,12 +1,8 @@
 """ROBOT-KIN's update: the orthogonal task ↔ joint scattering at the measured joints, and one
 damped-least-squares step toward the forward pose (the joint reference).
 
-Parameters (`smart.modules.robot_kin` lays them out): √B of the task port (6) and of the
-joint port (n), the IK damping squared, the joint limits (n, n), the hand-over time.
-State: what the Python side measured this tick (joints n, tool pose as the rows of [R | p],
-Jacobian 6×n),
-then the hand-over: the last task wave (6), whether there is one, armed or not, whether an
-offset is fading, the offset (6).  Ports: ``task`` (UP), ``joint`` (DOWN).
+Parameters and state are laid out by `smart.modules.robot_kin` (`p_layout`, `s_layout`).
+Ports: ``task`` (UP), ``joint`` (DOWN).
 """
 
 from __future__ import annotations
@@ -17,7 +13,9 @@ from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import dls, minus, solve
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
+from smart.modules import robot_kin as _declared
 
+p_layout, s_layout = kernel(_declared.p_layout), kernel(_declared.s_layout)
 _TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
 
 
@@ -25,26 +23,28 @@ _TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
 def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     n = r[_JOINT + PORT_DIM]
-    Wt, Wj = P[p : p + 6], P[p + 6 : p + 6 + n]
-    lam2 = P[p + 6 + n]
-    q_min, q_max = P[p + 7 + n : p + 7 + 2 * n], P[p + 7 + 2 * n : p + 7 + 3 * n]
-    q = S[s : s + n]
-    H = S[s + n : s + n + 12].reshape(3, 4)  # the tool pose, [R | p]
+    pW_TASK, pW_JOINT, pLAM2, pQ_MIN, pQ_MAX, pBUMPLESS, _ = p_layout(n)
+    sQ, sH, sJ, sPREV, sHAS_PREV, sHANDOVER, _ = s_layout(n)
+    Wt, Wj = P[p + pW_TASK : p + pW_TASK + 6], P[p + pW_JOINT : p + pW_JOINT + n]
+    lam2 = P[p + pLAM2]
+    q_min, q_max = P[p + pQ_MIN : p + pQ_MIN + n], P[p + pQ_MAX : p + pQ_MAX + n]
+    q = S[s + sQ : s + sQ + n]
+    H = S[s + sH : s + sH + 12].reshape(3, 4)  # the tool pose, [R | p]
     X_R, X_p = np.empty((3, 3)), np.empty(3)
     for i in range(3):
         X_p[i] = H[i, 3]
         for j in range(3):
             X_R[i, j] = H[i, j]
-    J = S[s + n + 12 : s + n + 12 + 6 * n].reshape(6, n)
+    J = S[s + sJ : s + sJ + 6 * n].reshape(6, n)
     ta, tb, ts = r[_TASK + PORT_A], r[_TASK + PORT_B], r[_TASK + PORT_SLOT]
     ja, jb, js = r[_JOINT + PORT_A], r[_JOINT + PORT_B], r[_JOINT + PORT_SLOT]
     a1 = np.empty(6)
-    prev = S[s + n + 12 + 6 * n : s + n + 18 + 6 * n]
-    has_prev = S[s + n + 18 + 6 * n] != 0.0
-    blend(W[ta : ta + 6], prev, has_prev, S[s + n + 19 + 6 * n :], dt_s, P[p + 7 + 3 * n], a1)
+    prev = S[s + sPREV : s + sPREV + 6]
+    has_prev = S[s + sHAS_PREV] != 0.0
+    blend(W[ta : ta + 6], prev, has_prev, S[s + sHANDOVER :], dt_s, P[p + pBUMPLESS], a1)
     for i in range(6):
         prev[i] = a1[i]
-    S[s + n + 18 + 6 * n] = 1.0
+    S[s + sHAS_PREV] = 1.0
     Jn = np.empty((6, n))
     for i in range(6):
         for j in range(n):

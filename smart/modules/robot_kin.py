@@ -41,6 +41,25 @@ def joint_impedance(
     return tuple(float(x) for x in np.maximum(np.einsum("ij,i,ij->j", J, B, J), floor))
 
 
+def p_layout(n: int) -> tuple[int, ...]:
+    """Where `smart.kernels.robot_kin` finds each constant, for a robot of ``n`` joints: √B of
+    the task port (6) and of the joint port (n), the IK damping squared, the joint limits (n,
+    n), the hand-over time; then the size.  Compiled there too."""
+    return 0, 6, 6 + n, 7 + n, 7 + 2 * n, 7 + 3 * n, 8 + 3 * n
+
+
+def s_layout(n: int) -> tuple[int, ...]:
+    """Where it keeps its state: what `RobotKin.prepare` measured (the joints n, the tool pose
+    as the rows of [R | p] 12, the Jacobian 6n), the last task wave (6) and whether there is
+    one, the hand-over (armed, fading, offset 6); then the size."""
+    j = 7 * n + 12
+    return 0, n, n + 12, j, j + 6, j + 7, j + 15
+
+
+_W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _P_SIZE = range(7)  # p_layout's fields
+_Q, _H, _J, _PREV, _HAS_PREV, _HANDOVER, _S_SIZE = range(7)  # s_layout's
+
+
 class RobotKin(Module):
     """``v_task = J(q) q̇``, ``τ = −Jᵀ f`` (forces on the module), as an orthogonal scattering.
 
@@ -75,9 +94,9 @@ class RobotKin(Module):
             np.array(constants.B_joint),
         )
         self._n = n
-        self.P = np.zeros(8 + 3 * n)
-        # joints, tool pose, Jacobian; the hand-over: last task wave, has one, armed, fading, offset
-        self.S = np.zeros(n + 12 + 6 * n + 6 + 1 + 2 + 6)
+        self._p, self._s = p_layout(n), s_layout(n)
+        self.P = np.zeros(self._p[_P_SIZE])
+        self.S = np.zeros(self._s[_S_SIZE])
         self._measured = False
         self.rebound()
         self.set_constants(constants)
@@ -86,18 +105,18 @@ class RobotKin(Module):
         self.constants = constants
         self.task.set_impedance(task_impedance(constants.B_t, constants.B_r))
         self.joint.set_impedance(np.array(constants.B_joint))
-        n = self._n
-        self.P[: 6 + n] = np.concatenate([self.task.W, self.joint.W])
-        self.P[6 + n] = constants.ik_damping**2
-        self.P[7 + n : 7 + 3 * n] = np.concatenate([self.model.q_min, self.model.q_max])
-        self.P[7 + 3 * n] = constants.bumpless_time_s
+        o = self._p
+        self.P[o[_W_TASK] : o[_LAM2]] = np.concatenate([self.task.W, self.joint.W])
+        self.P[o[_LAM2]] = constants.ik_damping**2
+        self.P[o[_Q_MIN] : o[_BUMPLESS]] = np.concatenate([self.model.q_min, self.model.q_max])
+        self.P[o[_BUMPLESS]] = constants.bumpless_time_s
 
     # -- what the kernel works from ------------------------------------------------
     def rebound(self) -> None:
-        n = self._n
-        self._q = self.S[:n]
-        self._H = self.S[n : n + 12].reshape(3, 4)  # the tool pose: [R | p]
-        self._J = self.S[n + 12 : n + 12 + 6 * n].reshape(6, n)
+        n, o = self._n, self._s
+        self._q = self.S[o[_Q] : o[_Q] + n]
+        self._H = self.S[o[_H] : o[_H] + 12].reshape(3, 4)  # the tool pose: [R | p]
+        self._J = self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
 
     def prepare(self) -> None:
         """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
@@ -152,4 +171,4 @@ class RobotKin(Module):
 
     def rewired(self) -> None:
         """A new command side: hand the incoming wave over within ``bumpless_time_s``."""
-        self.S[self._n + 12 + 6 * self._n + 7] = 1.0
+        self.S[self._s[_HANDOVER]] = 1.0  # arm it
