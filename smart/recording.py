@@ -133,6 +133,7 @@ class Recorder:
         self._closed = False
         self._robots: dict[str, list] = {}  # robot → its URDF joints, in the model's order
         self._grips: dict[str, dict[str, pin.SE3]] = {}
+        self._entity: dict[str, str] = {}  # a robot's or object's animated entity, named once
 
     def _open_sinks(self, spawn: bool, blueprint) -> None:
         sinks = []
@@ -156,20 +157,22 @@ class Recorder:
     def robot(self, name: str, urdf: str, X_W_B: pin.SE3, joint_names: list[str]) -> None:
         """A robot of the cell in 3D, from its URDF, on its base; animated by `joints`."""
         self._robots[name] = scene.log_robot(self.rec, name, urdf, X_W_B, joint_names)
+        self._entity[name] = f"joints/{name}/q"
 
     def box(self, name, size_m, rgba, X_W: pin.SE3, grips: dict[str, pin.SE3], fixed: bool = False) -> None:
         """An object of the cell: a ``fixed`` obstacle at ``X_W``, or a part placed by `pose`."""
         scene.log_box(self.rec, name, size_m, rgba, X_W, grips, fixed)
         self._grips[name] = grips
+        self._entity[name] = f"/tf/objects/{name}"
 
     def joints(self, robot: str, q) -> None:
         """This tick's joint values of a robot added with `robot` (plotted and animated)."""
-        self.signal(f"joints/{robot}/q", q)
+        self.signal(self._entity[robot], q)
 
     def pose(self, obj: str, row: np.ndarray) -> None:
         """This tick's pose of an object added with `box` (animated with the robots): its centre
         and its rotation as a quaternion ``[x, y, z, qx, qy, qz, qw]``."""
-        self.signal(f"/tf/objects/{obj}", row)
+        self.signal(self._entity[obj], row)
 
     def holders(self, t_s: float, tick: int, obj: str, held_by: dict[str, str]) -> None:
         """Who holds which grasp point of ``obj`` from now on."""

@@ -37,7 +37,7 @@ class RunRecording:
         for name, o in world.objects.items():
             rec.box(name, o.spec.size_m, o.spec.rgba, o.pose_W(), o.spec.grasps, fixed=o.spec.mass_kg == 0)
         self._moving = [n for n, o in world.objects.items() if o.spec.mass_kg > 0]
-        self._moving_entities = [(n, f"/tf/objects/{n}", f"forces/internal/{n}") for n in self._moving]
+        self._moving_entities = [(n, f"forces/internal/{n}") for n in self._moving]
         self._wrench_entity: dict[tuple[str, str], str] = {}  # (robot, object) → its grasp wrench plot
         self._tail_entities = {
             r: (f"errors/{r}", f"waves/{r}", f"joints/{r}/qd_cmd") for r in ctl.tails.pairs
@@ -79,8 +79,8 @@ class RunRecording:
         rec, world = self.rec, self.world
         for name, r in world.robots.items():
             rec.joints(name, r.measure().q)
-        for obj, pose, force in self._moving_entities:
-            rec.signal(pose, world.objects[obj].pose_row())  # what `Recorder.pose` animates
+        for obj, force in self._moving_entities:
+            rec.pose(obj, world.objects[obj].pose_row())
             rec.signal(force, world.internal_force_N(obj))
         for robot, g in world.grasps.items():
             entity = self._wrench_entity.get((robot, g.obj.name))
