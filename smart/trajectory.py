@@ -30,10 +30,10 @@ _TIMING = {Timing.MIN_JERK: MIN_JERK, Timing.TRAPEZOIDAL: TRAPEZOIDAL, Timing.ST
 
 
 def _task_sample(T: np.ndarray, t_s: float) -> tuple[pin.SE3, np.ndarray]:
-    from smart.kernels.trajectory import sample
+    from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
 
     out = np.empty(18)
-    sample(T, float(t_s), out)
+    sample(T, float(t_s), out, np.empty(SAMPLE_SCRATCH))
     return read_pose(out, 0), out[12:18]
 
 
@@ -101,11 +101,11 @@ class JointTrajectory:
         return np.array([JOINT, self.duration_s, _TIMING[self.timing], n, *self.q0, *self.q1], dtype=float)
 
     def sample(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
-        from smart.kernels.trajectory import sample
+        from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
 
         n = len(self.q0)
         out = np.empty(2 * n)
-        sample(self.floats, float(t_s), out)
+        sample(self.floats, float(t_s), out, np.empty(SAMPLE_SCRATCH))
         return out[:n], out[n:]
 
 

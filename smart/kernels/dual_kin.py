@@ -25,18 +25,18 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
         forward(r, W, R, P, S, ev, t_s, dt_s)
     R_obj = S[s : s + 9].reshape(3, 3)
     S_obj = P[p + JUNCTION : p + JUNCTION + 324].reshape(18, 18)
-    Q = np.empty((3, 3, 3))  # port axes → object axes: R_objᵀ R_frame
+    T = np.empty(63)  # the update's intermediate values, one allocation
+    Q = T[0:27].reshape(3, 3, 3)  # port axes → object axes: R_objᵀ R_frame
     for k in range(3):
         f = p + FRAMES + 9 * k
         for i in range(3):
             for j in range(3):
                 Q[k, i, j] = R_obj[0, i] * P[f + j] + R_obj[1, i] * P[f + 3 + j] + R_obj[2, i] * P[f + 6 + j]
-    a_obj = np.empty(18)
+    a_obj, b_obj = T[27:45], T[45:63]
     for k in range(3):
         a = r[PORTS + PORT_WIDTH * k + PORT_A]
         for half in (0, 3):
             rotate(Q[k], W[a + half : a + half + 3], a_obj[6 * k + half : 6 * k + half + 3])
-    b_obj = np.zeros(18)
     for i in range(18):
         acc = 0.0
         for j in range(18):
@@ -59,11 +59,12 @@ def forward(r, W, R, P, S, ev, t_s, dt_s) -> None:
     v, w = R[ps + 13 : ps + 16], R[ps + 16 : ps + 19]
     R_obj = S[s : s + 9].reshape(3, 3)
     mat3(Rp, P[p + G_P_INV + 3 : p + G_P_INV + 12].reshape(3, 3), R_obj)
-    p_obj = np.empty(3)
+    T = np.empty(21)  # its intermediate values, one allocation
+    p_obj = T[0:3]
     rotate(Rp, P[p + G_P_INV : p + G_P_INV + 3], p_obj)
     for i in range(3):
         p_obj[i] += xp[i]
-    pw, Rw, vw, tmp = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3)
+    pw, Rw, vw, tmp = T[3:6], T[6:15].reshape(3, 3), T[15:18], T[18:21]
     for k, g, X_inv in ((1, G_N, X_N_INV), (2, G_T, X_T_INV)):
         out = r[PORTS + PORT_WIDTH * k + PORT_SLOT]
         rotate(R_obj, P[p + g : p + g + 3], pw)

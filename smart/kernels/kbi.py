@@ -14,7 +14,7 @@ import numpy as np
 
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import minus, plus
+from smart.kernels.kmath import PLUS_SCRATCH, minus, plus
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
 from smart.modules.kbi import (
     ANCHOR_P,
@@ -36,6 +36,7 @@ from smart.waves import SQRT2
 
 BODY_R, ANCHOR_R = BODY_P + 3, ANCHOR_P + 3
 SATURATED_KEY = 0
+_SCRATCH = 72 + PLUS_SCRATCH
 _UP, _DOWN = PORTS, PORTS + PORT_WIDTH
 
 
@@ -69,8 +70,12 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     anchor_p, anchor_R = S[s + ANCHOR_P : s + ANCHOR_P + 3], S[s + ANCHOR_R : s + ANCHOR_R + 9].reshape(3, 3)
     V, e, offset = S[s + VEL : s + VEL + 6], S[s + STRETCH : s + STRETCH + 6], S[s + OFFSET : s + OFFSET + 6]
     h = 0.5 * dt_s
-    g, Bd, u0, ku = np.empty(6), np.empty(6), np.empty(6), np.zeros(6)
+    T = np.empty(_SCRATCH)  # the update's intermediate values, one allocation
+    g, Bd, u0, ku = T[0:6], T[6:12], T[12:18], T[18:24]
+    kc, Pv, F, Vm, u, spring, step = T[24:30], T[30:36], T[36:42], T[42:48], T[48:54], T[54:60], T[60:66]
+    c, scratch = T[66:72], T[72:]
     for i in range(6):
+        ku[i] = 0.0
         g[i] = SQRT2 * Wd[i] * W[da + i]  # f_down = g − B V_mid
         Bd[i] = Wd[i] * Wd[i]
     decay = P[p + DECAY]
@@ -78,34 +83,31 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
         keep = max(0.0, 1.0 - decay * dt_s)
         for i in range(6):
             offset[i] *= keep
-        plus(R[us + 1 : us + 4], R[us + 4 : us + 13].reshape(3, 3), offset, anchor_p, anchor_R)
-        minus(anchor_p, anchor_R, body_p, body_R, e)
+        plus(R[us + 1 : us + 4], R[us + 4 : us + 13].reshape(3, 3), offset, anchor_p, anchor_R, scratch)
+        minus(anchor_p, anchor_R, body_p, body_R, e, scratch)
         for i in range(6):
             u0[i] = R[us + 13 + i] - decay * offset[i]
     else:  # the anchor moves with the upstream port
         for i in range(6):
             u0[i] = SQRT2 * W[ua + i] / Wu[i]
             ku[i] = 1.0 / (Wu[i] * Wu[i])
-    kc, Pv = np.empty(6), np.empty(6)
     for i in range(6):
         kc[i] = Kv[i] * h + Cv[i]
         Pv[i] = Kv[i] * e[i]
-    F, Vm, u = np.empty(6), np.empty(6), np.empty(6)
     _solve(Mv, Pv, kc, u0, ku, g, Bd, h, V, F, Vm, u)
-    spring = np.empty(6)
     saturated = False
-    spring_sat = np.zeros(6, dtype=np.bool_)
     for i in range(6):
         spring[i] = Kv[i] * (e[i] + h * (u[i] - Vm[i]))
-        spring_sat[i] = abs(spring[i]) > Fmax[i]
-        saturated = saturated or spring_sat[i] or abs(F[i]) > Fmax[i]
+        saturated = saturated or abs(spring[i]) > Fmax[i] or abs(F[i]) > Fmax[i]
     if saturated:
+        spring_sat = np.zeros(6, dtype=np.bool_)
+        for i in range(6):
+            spring_sat[i] = abs(spring[i]) > Fmax[i]
         # Past its limit the spring pushes with that limit; where the total would pass it too,
         # the force is held at the limit (the damper reduced, never reversed): both passive.
         capped = np.zeros(6, dtype=np.bool_)
         for i in range(6):
             capped[i] = abs(F[i]) > Fmax[i]
-        c = np.empty(6)
         for _ in range(7):  # each pass caps at least one more of the 6 axes, or ends
             for i in range(6):
                 if capped[i]:
@@ -130,16 +132,15 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     top_f = max(abs(spring[0]), abs(spring[1]), abs(spring[2]))
     top_m = max(abs(spring[3]), abs(spring[4]), abs(spring[5]))
     flag(S, s + SATURATED, saturated, ev, r, SATURATED_KEY, top_f, top_m)
-    step = np.empty(6)
     for i in range(6):
         e[i] += dt_s * (u[i] - Vm[i])
     if R[us] == 0.0:
         for i in range(6):
             step[i] = dt_s * u[i]
-        plus(anchor_p, anchor_R, step, anchor_p, anchor_R)
+        plus(anchor_p, anchor_R, step, anchor_p, anchor_R, scratch)
     for i in range(6):
         step[i] = dt_s * Vm[i]
-    plus(body_p, body_R, step, body_p, body_R)
+    plus(body_p, body_R, step, body_p, body_R, scratch)
     for i in range(6):
         V[i] = 2.0 * Vm[i] - V[i]
         S[s + FORCE + i] = spring[i]

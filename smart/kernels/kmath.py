@@ -3,7 +3,8 @@
 Written as loops, so that they compile without a BLAS (numba's ``np.dot`` and
 ``np.linalg`` need scipy's) and cost nanoseconds on 3- to 7-vectors; the same
 functions run as Python under ``NUMBA_DISABLE_JIT=1``.  Rotations are 3×3 arrays,
-twists ``[v; ω]``.
+twists ``[v; ω]``.  What needs room for intermediate values takes it from a scratch
+array ``T`` its caller lends (an allocation costs more than the arithmetic here).
 """
 
 from __future__ import annotations
@@ -141,13 +142,16 @@ def solve(A: np.ndarray, B: np.ndarray) -> None:
             B[c, j] = s * inv
 
 
+PLUS_SCRATCH, MINUS_SCRATCH = 18, 9  # the room `plus` and `minus` need in ``T``
+
+
 @kernel
-def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: np.ndarray) -> None:
+def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: np.ndarray, T) -> None:
     """The pose ``(p, R)`` displaced by the world-axes twist ``d`` (translation, rotation
     vector): ``p + d_v``, ``exp(d_ω) R``.  The outputs may be the inputs."""
-    E = np.empty((3, 3))
+    E = T[0:9].reshape(3, 3)
     exp3(d[3:6], E)
-    tmp = np.empty((3, 3))
+    tmp = T[9:18].reshape(3, 3)
     mat3(E, R, tmp)
     copy3(tmp, R_out)
     for i in range(3):
@@ -155,9 +159,9 @@ def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: 
 
 
 @kernel
-def minus(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray, out: np.ndarray) -> None:
+def minus(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray, out: np.ndarray, T) -> None:
     """The world-axes displacement that carries pose ``b`` onto pose ``a``."""
-    tmp = np.empty((3, 3))
+    tmp = T[0:9].reshape(3, 3)
     rot_rel(Ra, Rb, tmp)
     log3(tmp, out[3:6])
     for i in range(3):
@@ -165,12 +169,12 @@ def minus(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray, out: n
 
 
 @kernel
-def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray) -> None:
+def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray, T) -> None:
     """Damped least squares: ``out = Jᵀ (J Jᵀ + λ² I)⁻¹ rhs`` (``J`` m×n, ``rhs`` m×k), well
-    defined at singularities."""
+    defined at singularities; ``T`` holds ``m·(m + k)`` floats."""
     m, n = J.shape
     k = rhs.shape[1]
-    A = np.empty((m, m))
+    A = T[0 : m * m].reshape(m, m)
     for i in range(m):
         for j in range(m):
             acc = 0.0
@@ -178,7 +182,10 @@ def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray) -> None:
                 acc += J[i, x] * J[j, x]
             A[i, j] = acc
         A[i, i] += lam2
-    B = rhs.copy()
+    B = T[m * m : m * (m + k)].reshape(m, k)
+    for i in range(m):
+        for j in range(k):
+            B[i, j] = rhs[i, j]
     solve(A, B)
     for i in range(n):
         for j in range(k):
@@ -191,8 +198,8 @@ def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray) -> None:
 @kernel
 def gap(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray) -> tuple[float, float]:
     """How far pose ``b`` is from pose ``a``: the distance (m) and the angle (rad)."""
-    d = np.empty(6)
-    minus(pa, Ra, pb, Rb, d)
+    d = np.empty(6 + MINUS_SCRATCH)
+    minus(pa, Ra, pb, Rb, d[:6], d[6:])
     return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), sqrt(d[3] * d[3] + d[4] * d[4] + d[5] * d[5])
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
-from smart.kernels.trajectory import sample
+from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
 from smart.modules.path import DONE, LOST, RATE, RATE_TARGET, START
 from smart.trajectory import JOINT
 from smart.waves import SQRT2
@@ -33,8 +33,10 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     tau = t_s - S[s + START] - S[s + LOST]
     T = P[p + 1 + n :]
     joint = int(T[0]) == JOINT
-    x = np.empty(2 * n if joint else 18)
-    sample(T, tau, x)
+    width = 2 * n if joint else 18
+    room = np.empty(width + SAMPLE_SCRATCH)
+    x = room[:width]
+    sample(T, tau, x, room[width:])
     v = x[n:] if joint else x[12:]
     if rate < 1.0:
         v *= rate

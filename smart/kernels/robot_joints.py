@@ -120,13 +120,13 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
             out_qref[j] = q[j]
         return
     flag(S, s + sFAULT, False, ev, r, FAULT_KEY, 0.0, 0.0)
-    qd_w = np.empty(n)
+    T = np.empty(8 * n)  # the update's intermediate values, one allocation
+    qd_w, q_ref, drift, expected = T[0:n], T[n : 2 * n], T[2 * n : 3 * n], T[3 * n : 4 * n]
+    qd, raw, step, lead = T[4 * n : 5 * n], T[5 * n : 6 * n], T[6 * n : 7 * n], T[7 * n : 8 * n]
     for j in range(n):
         qd_w[j] = W[ja + j] / Wj[j] / SQRT2
-    q_ref = np.empty(n)
-    drift = np.zeros(n)
+        drift[j] = 0.0
     if has_ref:
-        expected = np.empty(n)
         for j in range(n):
             expected[j] = S[s + sLAST_X + j] + dt_s * S[s + sLAST_V + j]
         blend(
@@ -170,8 +170,6 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
         for j in range(n):
             q_ref[j] = q[j]
     k = P[p + pLIMIT_GAIN]
-    qd = np.empty(n)
-    raw = np.empty(n)
     for j in range(n):
         raw[j] = qd_w[j] + drift[j]
         lo = max(-qd_max[j], k * (q_min[j] - q[j]))
@@ -191,9 +189,10 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
         # advances no faster than allowed there and stops at the margin (held, it stays where
         # it was).  Judged where the robot is, it would ratchet on each time the robot swung
         # back, and the servo's integral would pull the robot in after it.
-        before = S[s + sQREF_SENT : s + sQREF_SENT + n].copy() if S[s + sHAS_SENT] != 0.0 else q.copy()
-        step, lead = np.empty(n), np.empty(n)
+        before = expected  # free again: where the goal was sent last (else the joints)
+        sent = S[s + sHAS_SENT] != 0.0
         for j in range(n):
+            before[j] = S[s + sQREF_SENT + j] if sent else q[j]
             step[j] = q_ref[j] - before[j]
             lead[j] = before[j] - q[j]
         _kept_off(S, s + sKEEP, count, n, step, dt_s, lead, True, step)

@@ -11,11 +11,21 @@ import numpy as np
 
 from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import dls, minus, solve
+from smart.kernels.kmath import MINUS_SCRATCH, dls, minus, solve
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
 from smart.modules import robot_kin as _declared
 
 p_layout, s_layout = kernel(_declared.p_layout), kernel(_declared.s_layout)
+
+
+@kernel
+def scratch_size(n: int) -> int:
+    """The room the update needs for ``n`` joints: the pose and errors (24), J̃ (6n), the n×n
+    system and its right-hand side, the IK step's right-hand side (12) and result (2n), then
+    what `dls` (6·8) or `minus` need."""
+    return 24 + n * (n + 7) + 12 + 2 * n + max(48, MINUS_SCRATCH)
+
+
 _TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
 
 
@@ -30,7 +40,14 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     q_min, q_max = P[p + pQ_MIN : p + pQ_MIN + n], P[p + pQ_MAX : p + pQ_MAX + n]
     q = S[s + sQ : s + sQ + n]
     H = S[s + sH : s + sH + 12].reshape(3, 4)  # the tool pose, [R | p]
-    X_R, X_p = np.empty((3, 3)), np.empty(3)
+    T = np.empty(scratch_size(n))  # the update's intermediate values, one allocation
+    X_R, X_p, a1, err = T[0:9].reshape(3, 3), T[9:12], T[12:18], T[18:24]
+    m = 24 + 6 * n  # J̃ from 24, then the n×n system and its right-hand side
+    Jn, M = T[24:m].reshape(6, n), T[m : m + n * n].reshape(n, n)
+    y = T[m + n * n : m + n * n + n].reshape(n, 1)
+    k = m + n * n + n  # the IK step's right-hand side and result, then what `dls` needs
+    rhs, step = T[k : k + 12].reshape(6, 2), T[k + 12 : k + 12 + 2 * n].reshape(n, 2)
+    scratch = T[k + 12 + 2 * n :]
     for i in range(3):
         X_p[i] = H[i, 3]
         for j in range(3):
@@ -38,20 +55,16 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     J = S[s + sJ : s + sJ + 6 * n].reshape(6, n)
     ta, tb, ts = r[_TASK + PORT_A], r[_TASK + PORT_B], r[_TASK + PORT_SLOT]
     ja, jb, js = r[_JOINT + PORT_A], r[_JOINT + PORT_B], r[_JOINT + PORT_SLOT]
-    a1 = np.empty(6)
     prev = S[s + sPREV : s + sPREV + 6]
     has_prev = S[s + sHAS_PREV] != 0.0
     blend(W[ta : ta + 6], prev, has_prev, S[s + sHANDOVER :], dt_s, P[p + pBUMPLESS], a1)
     for i in range(6):
         prev[i] = a1[i]
     S[s + sHAS_PREV] = 1.0
-    Jn = np.empty((6, n))
     for i in range(6):
         for j in range(n):
             Jn[i, j] = Wt[i] * J[i, j] / Wj[j]
     # b₂ = (I + J̃ᵀJ̃)⁻¹(2J̃ᵀa₁ − (J̃ᵀJ̃ − I)a₂) = 2y − a₂ with y = (I + J̃ᵀJ̃)⁻¹(J̃ᵀa₁ + a₂)
-    M = np.empty((n, n))
-    y = np.empty((n, 1))
     for i in range(n):
         for j in range(n):
             acc = 0.0
@@ -73,20 +86,19 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
         W[tb + i] = acc - a1[i]
     if R[ts] == 0.0:
         return
-    rhs = np.empty((6, 2))
-    err = np.empty(6)
-    minus(R[ts + 1 : ts + 4], R[ts + 4 : ts + 13].reshape(3, 3), X_p, X_R, err)
+    minus(R[ts + 1 : ts + 4], R[ts + 4 : ts + 13].reshape(3, 3), X_p, X_R, err, scratch)
     for i in range(6):
         rhs[i, 0], rhs[i, 1] = err[i], R[ts + 13 + i]
-    step = np.empty((n, 2))
-    dls(J, rhs, lam2, step)
-    over = np.zeros(n, dtype=np.bool_)
+    dls(J, rhs, lam2, step, scratch)
     clamp = False
     for j in range(n):
         qr = q[j] + step[j, 0]
-        over[j] = qr > q_max[j] or qr < q_min[j]
-        clamp = clamp or over[j]
+        clamp = clamp or qr > q_max[j] or qr < q_min[j]
     if clamp:  # the joints that would pass a limit held at it: the best pose the robot can reach
+        over = np.zeros(n, dtype=np.bool_)
+        for j in range(n):
+            qr = q[j] + step[j, 0]
+            over[j] = qr > q_max[j] or qr < q_min[j]
         fixed = np.zeros((n, 2))
         Jf = J.copy()
         for j in range(n):
@@ -99,7 +111,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
             for j in range(n):
                 acc += J[i, j] * fixed[j, 0]
             rhs[i, 0] -= acc
-        dls(Jf, rhs, lam2, step)
+        dls(Jf, rhs, lam2, step, scratch)
         for j in range(n):
             step[j, 0] += fixed[j, 0]
             if over[j]:

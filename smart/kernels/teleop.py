@@ -12,7 +12,7 @@ import numpy as np
 
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import plus
+from smart.kernels.kmath import PLUS_SCRATCH, plus
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORTS, S_OFF
 from smart.modules.teleop import (
     ACCEL,
@@ -69,16 +69,17 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     k = min(1.0, dt_s / P[p + FEEL])
     for i in range(6):
         feedback[i] += k * (SQRT2 * P[p + W_OUT + i] * W[a + i] - feedback[i])
-    v = np.empty(6)
+    room = np.empty(12 + PLUS_SCRATCH)  # v, the move, then what `plus` needs
+    v = room[0:6]
     slowed(P, p, feedback, v_cmd[:3], 0, v[:3])
     slowed(P, p, feedback, v_cmd[3:], 1, v[3:])
     for i in range(6):  # the port moves at v, as a PATH does
         W[b + i] = SQRT2 * P[p + W_OUT + i] * v[i] - W[a + i]
     X_p, X_R = S[s + POSE : s + POSE + 3], S[s + POSE + 3 : s + POSE + 12].reshape(3, 3)
-    move = np.empty(6)
+    move = room[6:12]
     for i in range(6):
         move[i] = v[i] * dt_s
-    plus(X_p, X_R, move, X_p, X_R)
+    plus(X_p, X_R, move, X_p, X_R, room[12:])
     for i in range(12):
         R[slot + 1 + i] = S[s + POSE + i]
     for i in range(6):

@@ -36,9 +36,13 @@ def profile(timing: int, tau: float) -> tuple[float, float]:
     return 0.5 * acc * 0.0625 + acc * 0.25 * (tau - 0.25), acc * 0.25
 
 
+SAMPLE_SCRATCH = 15  # the room `sample` needs
+
+
 @kernel
-def sample(T: np.ndarray, t_s: float, out: np.ndarray) -> None:
-    """The trajectory ``T`` at ``t_s`` after its start, into ``out``."""
+def sample(T: np.ndarray, t_s: float, out: np.ndarray, scratch: np.ndarray) -> None:
+    """The trajectory ``T`` at ``t_s`` after its start, into ``out`` (``scratch``: room for
+    `SAMPLE_SCRATCH` floats)."""
     kind, duration, timing = int(T[0]), T[1], int(T[2])
     if kind == JOINT:
         n = int(T[3])
@@ -51,8 +55,8 @@ def sample(T: np.ndarray, t_s: float, out: np.ndarray) -> None:
         return
     R = out[3:12].reshape(3, 3)
     R0 = T[6:15].reshape(3, 3)
-    tmp = np.empty((3, 3))
-    w = np.empty(3)
+    tmp = scratch[0:9].reshape(3, 3)
+    w = scratch[9:12]
     if kind == STOP:
         tau = min(max(t_s / duration, 0.0), 1.0)
         s, _ = profile(MIN_JERK, tau)
@@ -79,7 +83,7 @@ def sample(T: np.ndarray, t_s: float, out: np.ndarray) -> None:
         exp3(w, tmp)
         mat3(tmp, R0, R)
     if kind == OFFSET:  # a point rigidly attached: X = X_base · offset, v = v_base + ω × r
-        r = np.empty(3)
+        r = scratch[12:15]
         rotate(R, T[21:24], r)
         mat3(R, T[24:33].reshape(3, 3), tmp)
         copy3(tmp, R)

@@ -44,10 +44,10 @@ def warm_up() -> None:
     plan.settle(v, i, i, v, 0, 1e-3)
     T = np.zeros(TASK_SIZE)
     T[1] = 1.0
-    trajectory.sample(T, 0.0, np.zeros(18))
+    trajectory.sample(T, 0.0, np.zeros(18), np.zeros(trajectory.SAMPLE_SCRATCH))
     R, p = np.eye(3), np.zeros(3)
-    kmath.plus(p, R, np.zeros(6), np.zeros(3), np.eye(3))
-    kmath.minus(p, R, p, R, np.zeros(6))
+    kmath.plus(p, R, np.zeros(6), np.zeros(3), np.eye(3), np.zeros(kmath.PLUS_SCRATCH))
+    kmath.minus(p, R, p, R, np.zeros(6), np.zeros(kmath.MINUS_SCRATCH))
     kmath.gap(p, R, p, R)
     servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, np.zeros(1), 1e-3, v, 30)
     ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)

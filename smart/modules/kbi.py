@@ -187,19 +187,18 @@ class Kbi(Module):
 
 def _plus(X: pin.SE3, d: np.ndarray) -> pin.SE3:
     """``X`` displaced by the world-axes twist ``d`` (translation, rotation vector)."""
-    from smart.kernels.kmath import plus
+    from smart.kernels.kmath import PLUS_SCRATCH, plus
 
-    p, R = np.empty(3), np.empty((3, 3))
-    plus(X.translation, np.ascontiguousarray(X.rotation), np.asarray(d, dtype=float), p, R)
+    p, R, d = np.empty(3), np.empty((3, 3)), np.asarray(d, dtype=float)
+    plus(X.translation, np.ascontiguousarray(X.rotation), d, p, R, np.empty(PLUS_SCRATCH))
     return pin.SE3(R, p)
 
 
 def _minus(X: pin.SE3, Y: pin.SE3) -> np.ndarray:
     """The world-axes displacement that carries ``Y`` onto ``X``."""
-    from smart.kernels.kmath import minus
+    from smart.kernels.kmath import MINUS_SCRATCH, minus
 
     out = np.empty(6)
-    minus(
-        X.translation, np.ascontiguousarray(X.rotation), Y.translation, np.ascontiguousarray(Y.rotation), out
-    )
+    Ra, Rb = np.ascontiguousarray(X.rotation), np.ascontiguousarray(Y.rotation)
+    minus(X.translation, Ra, Y.translation, Rb, out, np.empty(MINUS_SCRATCH))
     return out
