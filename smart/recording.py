@@ -1,21 +1,28 @@
 """A Rerun recording of a run, off the control path: per-tick signals buffered in numpy and
-sent in columns, events and state changes as they happen; timelines ``sim_time`` and ``tick``
-only (no wall clock), so the same run gives the same file contents."""
+sent in batches, events and state changes as they happen, all to the recording's own process
+(`smart.recording_process`), which does every Rerun call on the other core.  Timelines
+``sim_time`` and ``tick`` only (no wall clock): the same run gives the same file contents."""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import os
+import pickle
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import rerun as rr
 
-from smart import recording_scene as scene
 from smart.errors import SmartError
+from smart.recording_process import OPEN
 
-ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
-EYE_OFFSET_M = np.array([2.6, -2.6, 1.4])  # where the 3D view looks from, relative to what it looks at
 SLOW_EVERY = 5  # recorded ticks per sample of the diagnostic signals (errors, waves, energies)
+FLUSH_TICKS = 1000  # recorded ticks per batch sent
+PIPE_BYTES = 1 << 20  # room in the pipe for a batch: the loop seldom waits for the writer
 
 
 class RecordingError(SmartError):
@@ -24,9 +31,7 @@ class RecordingError(SmartError):
 
 def viewer_unavailable() -> str | None:
     """Why no Rerun viewer can be opened here (None: one can)."""
-    import os
     import shutil
-    import sys
 
     if shutil.which("rerun") is None and not (Path(sys.executable).parent / "rerun").exists():
         return "the 'rerun' viewer is not installed (pip install rerun-sdk)"
@@ -37,49 +42,9 @@ def viewer_unavailable() -> str | None:
     return None
 
 
-def _blueprint(look_at_W: np.ndarray | None):
-    """The cell, states and events on the left; signals and the network graph on the right."""
-    import rerun.blueprint as rrb
-
-    eye = None
-    if look_at_W is not None:
-        target = np.asarray(look_at_W, dtype=float)
-        eye = rrb.EyeControls3D(position=target + EYE_OFFSET_M, look_target=target, eye_up=[0.0, 0.0, 1.0])
-    plot = rrb.TimeSeriesView
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial3DView(origin="/", name="cell", eye_controls=eye),
-                rrb.StateTimelineView(origin="/task", name="states"),
-                rrb.TextLogView(origin="/events", name="events"),
-                row_shares=[3, 1, 2],
-            ),
-            rrb.Vertical(
-                rrb.Tabs(
-                    plot(origin="/forces/internal", name="internal force (N)"),
-                    plot(origin="/forces/grasps", name="grasp wrenches (N, N·m)"),
-                ),
-                rrb.Tabs(
-                    plot(origin="/errors", name="tool errors (mm, deg)"),
-                    plot(origin="/joints", name="joints (rad, m)"),
-                ),
-                rrb.Tabs(
-                    plot(origin="/operator", name="operator (N, N·m; m/s, rad/s)"),
-                    plot(origin="/clearance", name="clearance gaps (m)"),
-                    plot(origin="/waves", name="reflected wave (√W)"),
-                    plot(origin="/energy", name="link energy (J)"),
-                ),
-                rrb.GraphView(origin="/network", name="network"),
-            ),
-            column_shares=[3, 2],
-        ),
-        rrb.TimePanel(timeline="sim_time"),
-    )
-
-
-def _us(times_s: np.ndarray) -> np.ndarray:
-    """Simulated times to whole microseconds: exact in the file, however the seconds were summed."""
-    return np.round(times_s * 1e6).astype("timedelta64[us]")
+def time_us(t_s: float) -> int:
+    """A simulated time in whole microseconds: exact in the file, however the seconds were summed."""
+    return int(np.round(t_s * 1e6))
 
 
 class _Series:
@@ -101,13 +66,11 @@ class _Series:
 
 class Recorder:
     """Call `signal` (and `joints`, `pose`) for each entity every tick, then `end_tick`;
-    `close` flushes everything.
+    `close` sends everything and waits for the file to be finished.
 
     Signals are copied into per-entity buffers as they come and sent every ``flush_ticks``
-    ticks (one `send_columns` per entity), so a run costs one small copy per signal a tick;
-    ``every`` keeps one tick in ``every`` for bulky signals.
-    An entity may come and go (a link that exists in some states): it is sent at the ticks
-    it was given.
+    ticks; ``every`` keeps one tick in ``every`` for bulky signals.  An entity may come and
+    go (a link that exists in some states): it is sent at the ticks it was given.
     """
 
     def __init__(
@@ -115,55 +78,76 @@ class Recorder:
         path: str | Path | None,
         *,
         recording_id: str = "run",
-        flush_ticks: int = 1000,
+        flush_ticks: int = FLUSH_TICKS,
         every: int = 1,
         spawn: bool = False,
         look_at_W: np.ndarray | None = None,
     ):
         self.path = Path(path) if path is not None else None
-        # No start-time property (wall clock): the same run gives the same file contents.
-        self.rec = rr.RecordingStream("smart-tasks", recording_id=recording_id, send_properties=False)
-        self.rec.set_log_time_enabled(False)
-        self._open_sinks(spawn, _blueprint(look_at_W))
-        self.rec.send_recording_name(recording_id)
+        self._check_sinks(spawn)
         self.flush_ticks, self.every = flush_ticks, max(1, every)
         self._series: dict[str, _Series] = {}
         self._times: list[float] = []
         self._ticks: list[int] = []
         self._closed = False
-        self._robots: dict[str, list] = {}  # robot → its URDF joints, in the model's order
-        self._grips: dict[str, dict[str, pin.SE3]] = {}
         self._entity: dict[str, str] = {}  # a robot's or object's animated entity, named once
+        self._errors = tempfile.TemporaryFile()  # noqa: SIM115 - open while the child runs
+        self._child = subprocess.Popen(
+            [sys.executable, "-m", "smart.recording_process"],
+            stdin=subprocess.PIPE,
+            bufsize=0,  # each message on its way at once: a run that dies loses none it sent
+            stdout=subprocess.DEVNULL,
+            stderr=self._errors,
+            start_new_session=True,  # a Ctrl-C is for the run, which then closes the recording
+        )
+        with contextlib.suppress(OSError):  # a smaller pipe: the loop waits for the writer at times
+            fcntl.fcntl(self._child.stdin.fileno(), fcntl.F_SETPIPE_SZ, PIPE_BYTES)
+        path_text = None if self.path is None else str(self.path)
+        look = None if look_at_W is None else np.asarray(look_at_W, dtype=float)
+        args = {"path": path_text, "recording_id": recording_id, "every": self.every, "spawn": spawn}
+        self._send(OPEN, dict(args, look_at_W=look))
 
-    def _open_sinks(self, spawn: bool, blueprint) -> None:
-        sinks = []
+    def _check_sinks(self, spawn: bool) -> None:
         if self.path is not None:
             try:
                 self.path.parent.mkdir(parents=True, exist_ok=True)
                 self.path.touch()
             except OSError as err:
                 raise RecordingError(f"cannot write {self.path}: {err.strerror}") from err
-            sinks.append(rr.FileSink(str(self.path)))
-        if spawn:
-            if (why := viewer_unavailable()) is not None:
-                raise RecordingError(f"cannot open a Rerun viewer: {why}")
-            rr.spawn(connect=False, hide_welcome_screen=True)
-            sinks.append(rr.GrpcSink())
-        if not sinks:
+        if spawn and (why := viewer_unavailable()) is not None:
+            raise RecordingError(f"cannot open a Rerun viewer: {why}")
+        if self.path is None and not spawn:
             raise RecordingError("a recording needs a file, a viewer, or both")
-        self.rec.set_sinks(*sinks, default_blueprint=blueprint)
+
+    def _send(self, name: str, *args) -> None:
+        try:
+            pickle.dump((name, args[0] if name == OPEN else args), self._child.stdin, protocol=5)
+        except (BrokenPipeError, OSError):
+            self._closed = True
+            raise RecordingError(f"the recording stopped: {self._child_error()}") from None
+
+    def _child_error(self) -> str:
+        self._child.wait()
+        self._errors.seek(0)
+        text = self._errors.read().decode(errors="replace").strip()
+        return text.splitlines()[-1] if text else f"its process exited with status {self._child.returncode}"
 
     # -- the cell -------------------------------------------------------------------
     def robot(self, name: str, urdf: str, X_W_B: pin.SE3, joint_names: list[str]) -> None:
         """A robot of the cell in 3D, from its URDF, on its base; animated by `joints`."""
-        self._robots[name] = scene.log_robot(self.rec, name, urdf, X_W_B, joint_names)
-        self._entity[name] = f"joints/{name}/q"
+        entity = self._entity[name] = f"joints/{name}/q"
+        self._send("robot", name, urdf, X_W_B.homogeneous, list(joint_names), entity)
 
     def box(self, name, size_m, rgba, X_W: pin.SE3, grips: dict[str, pin.SE3], fixed: bool = False) -> None:
         """An object of the cell: a ``fixed`` obstacle at ``X_W``, or a part placed by `pose`."""
-        scene.log_box(self.rec, name, size_m, rgba, X_W, grips, fixed)
-        self._grips[name] = grips
         self._entity[name] = f"/tf/objects/{name}"
+        H_grips = {g: X.homogeneous for g, X in grips.items()}
+        self._send("box", name, tuple(size_m), tuple(rgba), X_W.homogeneous, H_grips, fixed)
+
+    def entity(self, name: str) -> str:
+        """The animated entity of a robot or an object added with `robot` or `box`: its joints,
+        or its pose, as `signal` takes them."""
+        return self._entity[name]
 
     def joints(self, robot: str, q) -> None:
         """This tick's joint values of a robot added with `robot` (plotted and animated)."""
@@ -176,13 +160,11 @@ class Recorder:
 
     def holders(self, t_s: float, tick: int, obj: str, held_by: dict[str, str]) -> None:
         """Who holds which grasp point of ``obj`` from now on."""
-        self._at(t_s, tick)
-        scene.log_grips(self.rec, obj, self._grips[obj], held_by)
+        self._send("holders", time_us(t_s), tick, obj, held_by)
 
     def plan(self, t_s: float, tick: int, key: str, points_W: np.ndarray | None) -> None:
         """The path ``key`` follows from now on (None: no path)."""
-        self._at(t_s, tick)
-        scene.log_plan(self.rec, key, points_W)
+        self._send("plan", time_us(t_s), tick, key, points_W)
 
     # -- signals --------------------------------------------------------------------
     def signal(self, entity: str, values: float | np.ndarray) -> None:
@@ -205,7 +187,7 @@ class Recorder:
 
     def names(self, entity: str, names: list[str]) -> None:
         """Name the series of a multi-valued signal (its plot's legend)."""
-        self.rec.log(entity, rr.SeriesLines(names=names), static=True)
+        self._send("names", entity, list(names))
 
     def end_tick(self, t_s: float, tick: int) -> None:
         if tick % self.every == 0:
@@ -215,85 +197,44 @@ class Recorder:
             self.flush()
 
     def flush(self) -> None:
+        """Send the batch under way."""
         if not self._ticks:
             return
-        times, ticks = _us(np.array(self._times)), np.array(self._ticks)
-        for entity, s in self._series.items():
-            if not s.n:
-                continue
-            at, values = s.at[: s.n], s.rows[: s.n]
-            if entity.startswith("/tf/objects/"):
-                self._send_poses(entity, times[at], ticks[at], values)
-                continue
-            index = [rr.TimeColumn("sim_time", duration=times[at]), rr.TimeColumn("tick", sequence=ticks[at])]
-            self.rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=values))
-            robot = entity.split("/")[1] if entity.startswith("joints/") and entity.endswith("/q") else None
-            if robot in self._robots:
-                self._send_joints(robot, times[at], ticks[at], values)
+        times = np.round(np.array(self._times) * 1e6).astype(np.int64)
+        series = [(e, s.at[: s.n], s.rows[: s.n]) for e, s in self._series.items() if s.n]
+        self._send("batch", times, np.array(self._ticks), series)
         for s in self._series.values():
             s.n = 0
         self._times, self._ticks = [], []
 
-    def _frames(self, times: np.ndarray, ticks: np.ndarray) -> tuple[np.ndarray, list]:
-        """The 3D cell moves at 1/ANIMATE_EVERY of the plots' rate, on ticks that are multiples."""
-        keep = np.flatnonzero(ticks % (ANIMATE_EVERY * self.every) == 0)
-        return keep, [
-            rr.TimeColumn("sim_time", duration=times[keep]),
-            rr.TimeColumn("tick", sequence=ticks[keep]),
-        ]
-
-    def _send_joints(self, robot: str, times, ticks, values) -> None:
-        keep, frames = self._frames(times, ticks)
-        if not len(keep):
-            return
-        for i, joint in enumerate(self._robots[robot]):
-            columns = joint.compute_transform_columns(values[keep, i].tolist(), clamp=False)
-            self.rec.send_columns(f"/tf/{robot}/{joint.name}", indexes=frames, columns=columns)
-
-    def _send_poses(self, entity: str, times, ticks, values) -> None:
-        keep, frames = self._frames(times, ticks)
-        if len(keep):
-            columns = scene.pose_columns(entity.rsplit("/", 1)[1], values[keep])
-            self.rec.send_columns(entity, indexes=frames, columns=columns)
-
     # -- what happens ---------------------------------------------------------------
-    def _at(self, t_s: float, tick: int) -> None:
-        self.rec.set_time("sim_time", duration=_us(np.array([t_s]))[0])
-        self.rec.set_time("tick", sequence=tick)
-
     def event(self, t_s: float, tick: int, text: str, warning: bool = False) -> None:
-        self._at(t_s, tick)
-        level = rr.TextLogLevel.WARN if warning else rr.TextLogLevel.INFO
-        self.rec.log("events", rr.TextLog(text, level=level))
+        self._send("event", time_us(t_s), tick, text, warning)
 
     def lane(self, lane: str, states: list[str], colors: list[int]) -> None:
         """A state timeline lane and how its states look (logged once, static)."""
-        self.rec.log(
-            f"task/{lane}",
-            rr.StateConfiguration(values=states, colors=np.array(colors, dtype=np.uint32)),
-            static=True,
-        )
+        self._send("lane", lane, list(states), list(colors))
 
     def state(self, t_s: float, tick: int, lane: str, state: str) -> None:
-        self._at(t_s, tick)
-        self.rec.log(f"task/{lane}", rr.StateChange(state=state))
+        self._send("state", time_us(t_s), tick, lane, state)
 
     def graph(
         self, t_s: float, tick: int, nodes: list[tuple[str, str]], edges: list[tuple[str, str]]
     ) -> None:
         """The network's modules (id, label) and links, as they are from this tick on."""
-        self._at(t_s, tick)
-        self.rec.log(
-            "network",
-            rr.GraphNodes(node_ids=[n for n, _ in nodes], labels=[label for _, label in nodes]),
-            rr.GraphEdges(edges=edges, graph_type="directed"),
-        )
+        self._send("graph", time_us(t_s), tick, nodes, edges)
 
     def close(self) -> None:
-        """Send what is buffered and finish the file (safe to call twice, and after a crash)."""
+        """Send what is buffered and wait for the file to be finished (safe to call twice, and
+        after a crash); a `RecordingError` if it could not be."""
         if self._closed:
             return
         self._closed = True
-        self.flush()
-        self.rec.flush()
-        self.rec.disconnect()
+        try:
+            self.flush()
+        finally:
+            with contextlib.suppress(OSError):
+                self._child.stdin.close()
+            status = self._child.wait()
+        if status != 0:
+            raise RecordingError(f"the recording could not be finished: {self._child_error()}")

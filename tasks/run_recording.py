@@ -10,6 +10,7 @@ import numpy as np
 from smart.modules import Path as PathModule
 from smart.network import Network
 from smart.recording import Recorder
+from smart.sim.grasp import Grasp
 from smart.sim.world import World
 from tasklang import program as prog
 from tasks.controller import TaskController
@@ -30,14 +31,20 @@ class RunRecording:
         self._visits = 0
         self._log = 0
         self._held: dict[str, tuple[str, str]] = {}  # robot → (object, grasp point)
+        self._grasp_revision = -1  # the world's, when `_held` was taken
+        self._grasps: list[tuple[str, Grasp]] = []  # each grasp's wrench plot, and the grasp
+        self._joints: list[tuple[str, np.ndarray]] = []  # each robot's joints plot, and its joints
         self._plans: set[str] = set()
         self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries
         for name, r in world.robots.items():
             rec.robot(name, r.model.urdf, r.X_W_B, r.model.joint_names)
+            self._joints.append((rec.entity(name), r.io))
         for name, o in world.objects.items():
             rec.box(name, o.spec.size_m, o.spec.rgba, o.pose_W(), o.spec.grasps, fixed=o.spec.mass_kg == 0)
         self._moving = [n for n, o in world.objects.items() if o.spec.mass_kg > 0]
-        self._moving_entities = [(n, f"forces/internal/{n}") for n in self._moving]
+        self._moving_entities = [
+            (n, rec.entity(n), world.objects[n], f"forces/internal/{n}") for n in self._moving
+        ]
         self._wrench_entity: dict[tuple[str, str], str] = {}  # (robot, object) → its grasp wrench plot
         self._tail_entities = {
             r: (f"errors/{r}", f"waves/{r}", f"joints/{r}/qd_cmd") for r in ctl.tails.pairs
@@ -59,35 +66,47 @@ class RunRecording:
         t, tick = self.world.t_s, self.world.tick
         if len(self.ctl.visits) > self._visits:
             self._changed(t, tick)
+        if self.world.grasp_revision != self._grasp_revision:
+            self._holders(t, tick)
         if self.rec.keeps(tick):
             self._signals()
             self._operator()
         if self.rec.keeps(tick, slow=True):
             self._diagnostics()
         self.rec.end_tick(t, tick)
+        if len(self.ctl.log) > self._log:
+            for line in self.ctl.log[self._log :]:
+                self.rec.event(t, tick, line, warning="fault" in line or "slip" in line)
+            self._log = len(self.ctl.log)
+
+    def _holders(self, t: float, tick: int) -> None:
+        """Who holds which grasp point, for each object whose holders changed; each grasp's
+        wrench plot."""
+        self._grasp_revision = self.world.grasp_revision
+        self._grasps = [(self._wrench_plot(r, g.obj.name), g) for r, g in self.world.grasps.items()]
         held = {r: (g.obj.name, g.grasp) for r, g in self.world.grasps.items()}
         if held != self._held:
             for obj in {o for o, _ in (*held.values(), *self._held.values())}:
                 self.rec.holders(t, tick, obj, {g: r for r, (o, g) in held.items() if o == obj})
             self._held = held
-        for line in self.ctl.log[self._log :]:
-            self.rec.event(t, tick, line, warning="fault" in line or "slip" in line)
-        self._log = len(self.ctl.log)
 
     def _signals(self) -> None:
         """Joints, object poses, internal forces and grasp wrenches."""
-        rec, world = self.rec, self.world
-        for name, r in world.robots.items():
-            rec.joints(name, r.measure().q)
-        for obj, force in self._moving_entities:
-            rec.pose(obj, world.objects[obj].pose_row())
-            rec.signal(force, world.internal_force_N(obj))
-        for robot, g in world.grasps.items():
-            entity = self._wrench_entity.get((robot, g.obj.name))
-            if entity is None:
-                entity = self._wrench_entity[(robot, g.obj.name)] = f"forces/grasps/{g.obj.name}/{robot}"
-                rec.names(entity, [f"{robot} {n}" for n in WRENCH_NAMES])
-            rec.signal(entity, g.wrench_on_object_W())
+        signal, world = self.rec.signal, self.world
+        for entity, io in self._joints:
+            signal(entity, io.q)
+        for name, pose, obj, force in self._moving_entities:
+            signal(pose, obj.pose_row())
+            signal(force, world.internal_force_N(name))
+        for entity, g in self._grasps:
+            signal(entity, g.wrench_on_object_W())
+
+    def _wrench_plot(self, robot: str, obj: str) -> str:
+        entity = self._wrench_entity.get((robot, obj))
+        if entity is None:
+            entity = self._wrench_entity[(robot, obj)] = f"forces/grasps/{obj}/{robot}"
+            self.rec.names(entity, [f"{robot} {n}" for n in WRENCH_NAMES])
+        return entity
 
     def _operator(self) -> None:
         """Each operated head's command and the wrench fed back to the operator."""
