@@ -47,7 +47,9 @@ class RobotModel:
         self.effort = self.model.effortLimit.copy()
         self.joint_names = list(self.model.names[1:])
         self._fk_key = b""
-        self._fk: tuple[pin.SE3, np.ndarray] = (pin.SE3.Identity(), np.zeros((6, self.dof)))
+        self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))
+        tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
+        self._tool_R, self._tool_p = tool.rotation, tool.translation
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> RobotModel:
@@ -58,17 +60,26 @@ class RobotModel:
         pin.framesForwardKinematics(self.model, self.data, q)
         return pin.SE3(self.data.oMf[self.tool_id])
 
-    def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
-        """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass.
+    def pose_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tool pose as the rows of ``[R | p]`` (3×4) and its 6×n Jacobian (base axes), from one
+        kinematics pass.
 
         The last result is kept: ROBOT-KIN, ROBOT-JOINTS and the servo all ask at the same
         joints every tick.  Treat both as read-only."""
         key = q.tobytes()
         if key != self._fk_key:
+            # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
             J = np.ascontiguousarray(pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA))
-            X = pin.updateFramePlacement(self.model, self.data, self.tool_id)  # a copy of data.oMf's
-            self._fk_key, self._fk = key, (X, J)
+            H = np.empty((3, 4))
+            H[:, :3] = self._tool_R
+            H[:, 3] = self._tool_p
+            self._fk_key, self._fk = key, (H, J)
         return self._fk
+
+    def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
+        """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass (`pose_jacobian`)."""
+        H, J = self.pose_jacobian(q)
+        return pin.SE3(H[:, :3], H[:, 3]), J
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         return self.fk_jacobian(q)[1]

@@ -129,6 +129,15 @@ class Module(ABC):
     def rebound(self) -> None:  # noqa: B027 - optional hook
         """``P`` and ``S`` were laid out anew (views of a network's arrays); default: nothing."""
 
+    def attach(self) -> None:  # noqa: B027 - optional hook
+        """It runs in a network from now on (laid out, not failed): connect to what it drives
+        outside the network; default: nothing."""
+
+    def measurement(self):
+        """What must run before each tick's compiled update (measuring outside the network),
+        or None; default: the module's ``prepare``, if it has one."""
+        return getattr(self, "prepare", None)
+
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         """An event the compiled update raised: ``key`` and two values it gave."""
         raise NotImplementedError(f"{self.KIND} raised kernel event {key} but does not describe it")

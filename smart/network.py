@@ -320,7 +320,9 @@ class Network:
         """What the compiled modules need from outside each tick (measurements), and give back
         (commands); a failed module gives nothing."""
         running = [m for m in self._order if m.compiled and m.name not in self._fades]
-        self._prepare = [m.prepare for m in running if hasattr(m, "prepare")]
+        for m in running:
+            m.attach()
+        self._prepare = [f for m in running if (f := m.measurement()) is not None]
         self._deliver = [m.deliver for m in running if hasattr(m, "deliver")]
 
     def _cut(self, plan: list) -> list:

@@ -1,7 +1,9 @@
 """The robot interface the network drives, and an ideal kinematic robot for tests.
 
-A simulator or a real controller plugs in by implementing `Robot`: the network
-only reads `measure()` and sends `command()`.
+A simulator or a real controller plugs in by implementing `Robot`: its joint
+signals live in a `JointIO` (measured joints and speeds, commanded speeds, goal
+and feedforward torque), which the network's compiled tick reads and writes in
+place; ``measure()`` and ``command()`` are the same signals for everyone else.
 """
 
 from __future__ import annotations
@@ -35,10 +37,50 @@ class JointCommand(NamedTuple):
     tau_ff: np.ndarray | None = None
 
 
+class JointIO:
+    """A robot's joint signals, as arrays written in place: ``q``, ``qd`` (measured, the robot
+    writes them after each step) and ``qd_cmd``, ``q_ref``, ``tau_ff`` (commanded, read by the
+    robot's servo).
+
+    The robot's ROBOT-JOINTS module binds them (`bind`) to its own state in the network's
+    arrays, so that its compiled update reads the measurement and leaves the command where the
+    robot finds them, with no copies between; until then they are the robot's own.
+    """
+
+    __slots__ = ("q", "q_ref", "qd", "qd_cmd", "tau_ff")
+
+    def __init__(self, q0: np.ndarray) -> None:
+        n = len(q0)
+        self.q, self.qd = np.array(q0, dtype=float), np.zeros(n)
+        self.qd_cmd, self.q_ref, self.tau_ff = np.zeros(n), np.array(q0, dtype=float), np.zeros(n)
+
+    def bind(self, q, qd, qd_cmd, q_ref, tau_ff) -> None:
+        """Use these arrays from now on (each ``n`` floats), with the values held now."""
+        for new, old in ((q, self.q), (qd, self.qd), (qd_cmd, self.qd_cmd), (q_ref, self.q_ref)):
+            new[:] = old
+        tau_ff[:] = self.tau_ff
+        self.q, self.qd, self.qd_cmd, self.q_ref, self.tau_ff = q, qd, qd_cmd, q_ref, tau_ff
+
+    def hold(self) -> None:
+        """Command a hold where the joints are (no speed, no feedforward)."""
+        self.qd_cmd[:] = 0.0
+        self.q_ref[:] = self.q
+        self.tau_ff[:] = 0.0
+
+    def set(self, cmd: JointCommand) -> None:
+        self.qd_cmd[:] = cmd.qd
+        self.q_ref[:] = cmd.q_ref
+        self.tau_ff[:] = 0.0 if cmd.tau_ff is None else cmd.tau_ff
+
+
 @runtime_checkable
 class Robot(Protocol):
+    """``measure()`` gives views of ``io``'s measurement (valid until the robot's next step);
+    ``command()`` sets ``io``'s command (a non-finite one is refused: the robot holds)."""
+
     name: str
     model: RobotModel
+    io: JointIO
 
     def measure(self) -> JointState: ...
 
@@ -54,24 +96,33 @@ class IdealRobot:
         q = np.zeros(model.dof) if q0 is None else np.array(q0, dtype=float)
         if q.shape != (model.dof,):
             raise ValueError(f"robot {name}: q0 needs {model.dof} values, got {q.shape}")
-        self.q = clip(q, model.q_min, model.q_max)
-        self.qd = np.zeros(model.dof)
-        self._cmd = np.zeros(model.dof)
-        self._state = JointState(self.q.copy(), self.qd.copy())
+        self.io = JointIO(clip(q, model.q_min, model.q_max))
+        from smart.kernels.ideal_robot import integrate
+
+        self._integrate = integrate
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.io.q
+
+    @q.setter
+    def q(self, q: np.ndarray) -> None:
+        """Place the robot at ``q`` (setting up a test)."""
+        self.io.q[:] = q
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.io.qd
 
     def measure(self) -> JointState:
-        return self._state
+        return JointState(self.io.q, self.io.qd)
 
     def command(self, cmd: JointCommand) -> None:
         if not isfinite(cmd.qd.sum()):
             raise ValueError(f"robot {self.name}: non-finite velocity command {cmd.qd}")
-        self._cmd = cmd.qd
+        self.io.set(cmd)
 
     def step(self, dt_s: float) -> None:
-        q_new = self._cmd * dt_s
-        q_new += self.q
-        np.minimum(np.maximum(q_new, self.model.q_min, out=q_new), self.model.q_max, out=q_new)
-        qd = q_new - self.q
-        qd /= dt_s
-        self.q, self.qd = q_new, qd
-        self._state = JointState(q_new, qd)
+        io, m = self.io, self.model
+        if not self._integrate(io.q, io.qd, io.qd_cmd, m.q_min, m.q_max, dt_s):
+            raise ValueError(f"robot {self.name}: non-finite velocity command {io.qd_cmd}")

@@ -37,25 +37,29 @@ def drives(saturated, err, counts, err_prev, has_prev, stall_ticks: int) -> int:
     return at if best == stall_ticks else -1
 
 
+NOT_FINITE = -2  # what `torque` returns for a command it refuses
+
+
 @kernel
 def torque(
     q, qd, cmd_qd, cmd_q_ref, tau_ff, g, J, wrench_B, q_min, q_max, servo, dt_s, tau, stall_ticks: int
 ) -> int:
     """``τ = g(q) + K_d (q̇_cmd − q̇) + K_i ∫ (clip(q_ref) − q) + τ_ff + Jᵀ h``, clipped at each
     joint's effort (times what a faulty drive keeps), into ``tau``; the joint whose drive has
-    stalled (-1: none).  ``tau_ff`` and ``wrench_B`` (``h``, base axes) are skipped when empty.
-    ``servo`` (`smart.sim.sim_robot` lays it out): ``K_d``, ``K_i``, the integral, the efforts,
-    what each drive keeps, then the drives' watchdog (ticks saturated, last errors, has errors)."""
+    stalled (-1: none), or `NOT_FINITE` (nothing changed) for a command with a value that is
+    not finite.  ``wrench_B`` (``h``, base axes) is skipped when empty.  ``servo``
+    (`smart.sim.sim_robot` lays it out): ``K_d``, ``K_i``, the integral, the efforts, what each
+    drive keeps, then the drives' watchdog (ticks saturated, last errors, has errors)."""
     n = q.shape[0]
+    if not finite(cmd_qd, cmd_q_ref) or not finite(tau_ff, tau_ff):
+        return NOT_FINITE
     K_d, K_i, integral = servo[:n], servo[n : 2 * n], servo[2 * n : 3 * n]
     effort, keeps = servo[3 * n : 4 * n], servo[4 * n : 5 * n]
     saturated = np.empty(n, dtype=np.bool_)
     err = np.empty(n)
     for j in range(n):
         integral[j] += dt_s * (min(max(cmd_q_ref[j], q_min[j]), q_max[j]) - q[j])
-        t = g[j] + K_d[j] * (cmd_qd[j] - qd[j]) + K_i[j] * integral[j]
-        if tau_ff.shape[0]:
-            t += tau_ff[j]
+        t = g[j] + K_d[j] * (cmd_qd[j] - qd[j]) + K_i[j] * integral[j] + tau_ff[j]
         if wrench_B.shape[0]:
             for i in range(6):
                 t += J[i, j] * wrench_B[i]

@@ -13,7 +13,7 @@ from smart.fastmath import clip
 from smart.kernels import Kernel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
-from smart.robot import JointCommand, Robot
+from smart.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -138,8 +138,9 @@ class RobotJoints(Module):
     wave's request: ``|b_i| ≤ |a_i|``, passive whatever the servo does.  A
     blocked joint reflects its part of the motion fully.  A non-finite input
     never reaches the robot: it holds and raises a fault.  The update is
-    `smart.kernels.robot_joints`; `prepare` measures the robot before it, and
-    `deliver` sends the robot the command it leaves.
+    `smart.kernels.robot_joints`.  Running in a network, it is bound to the robot's
+    `JointIO`: the update reads the joints the robot measured and leaves its command
+    where the robot's servo reads it; `prepare` senses the squeeze before it.
     """
 
     KIND = "ROBOT-JOINTS"
@@ -168,7 +169,6 @@ class RobotJoints(Module):
         self._state(_Q_MIN)[:] = m.q_min
         self._state(_Q_MAX)[:] = m.q_max
         self.P[self._p[1] : self._p[1] + n] = m.qd_max
-        self.tau_ff: np.ndarray | None = None
         self._started = False  # init() ran: the port carries a reference of ours
         K_d = getattr(robot, "servo_damping", None)
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
@@ -226,21 +226,26 @@ class RobotJoints(Module):
         self._w, self._J = self.S[o[_W] : o[_W] + 6], self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
         self._out = (self._state(_OUT_QD), self._state(_OUT_QREF))
 
+    def attach(self) -> None:
+        """Bind the robot's joint signals to this module's state (see `JointIO`)."""
+        io = self.robot.io
+        io.bind(self._q, self._qd, *self._out, io.tau_ff)
+
+    def measurement(self):
+        """`prepare` when the robot can sense a squeeze, else nothing to measure: the robot
+        writes its joints where the update reads them."""
+        if self._sense is None:
+            self.S[self._s[_HAS_W]] = 0.0
+            return None
+        return self.prepare
+
     def prepare(self) -> None:
-        """The robot's joints and speeds as measured now, and the squeeze it senses."""
-        st = self.robot.measure()
-        self._q[:] = st.q
-        self._qd[:] = st.qd
+        """The squeeze the robot senses, and its Jacobian where it is."""
         w = self._sense() if self._sense is not None and self.constants.admittance_rate_per_s > 0.0 else None
         self.S[self._s[_HAS_W]] = w is not None
         if w is not None:
             self._w[:] = w
-            self._J[:] = self.robot.model.jacobian(st.q)
-
-    def deliver(self) -> None:
-        """The command the update left, to the robot."""
-        qd, q_ref = self._out
-        self.robot.command(JointCommand(qd.copy(), q_ref.copy(), self.tau_ff))
+            self._J[:] = self.robot.model.jacobian(self._q)
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         """Where the robot is commanded to be (its last reference, else where it is), how fast
@@ -264,9 +269,9 @@ class RobotJoints(Module):
     def update(self, t_s: float, dt_s: float) -> None:
         from smart.kernels.robot_joints import update
 
+        self.attach()
         self.prepare()
         self._run(update, t_s, dt_s)
-        self.deliver()
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         r = self.robot

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import pinocchio as pin
@@ -54,6 +55,14 @@ def s_layout(n: int) -> tuple[int, ...]:
     one, the hand-over (armed, fading, offset 6); then the size."""
     j = 7 * n + 12
     return 0, n, n + 12, j, j + 6, j + 7, j + 15
+
+
+@cache
+def _kmath():
+    """The compiled small-matrix kernels, loaded at first use (`smart check` never loads numba)."""
+    from smart.kernels import kmath
+
+    return kmath
 
 
 _W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _P_SIZE = range(7)  # p_layout's fields
@@ -120,10 +129,10 @@ class RobotKin(Module):
 
     def prepare(self) -> None:
         """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
-        q = self.robot.measure().q
-        X, J = self.model.fk_jacobian(q)
+        q = self.robot.io.q
+        H, J = self.model.pose_jacobian(q)
         self._q[:] = q
-        self._H[:] = X.homogeneous[:3]
+        self._H[:] = H
         self._J[:] = J
         self._measured = True
 
@@ -138,14 +147,12 @@ class RobotKin(Module):
 
     def tracking(self) -> tuple[float, float] | None:
         """How far the tool is from where the chain commands it (m, rad), as last measured."""
-        from smart.kernels.kmath import gap
-
         slot = self.task.fwd
         b, o = slot.buf, slot.off
         if not self._measured or b[o] == 0.0:
             return None
         H = self._H
-        return gap(
+        return _kmath().gap(
             b[o + 1 : o + 4],
             b[o + 4 : o + 13].reshape(3, 3),
             np.ascontiguousarray(H[:, 3]),

@@ -26,6 +26,9 @@ class FtGuard:
         self.limits = limits
         self.good = np.where(np.isfinite(first), first, 0.0)
         self._state = np.zeros(3)  # implausible in a row, fault raised, last jump
+        from smart.kernels import ft_guard  # here, not at the top: `smart check` never loads numba
+
+        self._kernel = ft_guard
 
     @property
     def faulty(self) -> bool:
@@ -34,18 +37,17 @@ class FtGuard:
 
     def check(self, raw: np.ndarray) -> str:
         """Take one reading; return a fault message the tick a fault is found, else ''."""
-        from smart.kernels.ft_guard import JUMPED, OK, check
-
-        found = check(
+        k = self._kernel
+        found = k.check(
             np.asarray(raw, dtype=float),
             self.good,
             self._state,
             self.limits.jump_N,
             self.limits.persist_ticks,
         )
-        if found == OK:
+        if found == k.OK:
             return ""
-        what = f"jumped {self._state[2]:.0f} N in one tick" if found == JUMPED else "is not finite"
+        what = f"jumped {self._state[2]:.0f} N in one tick" if found == k.JUMPED else "is not finite"
         return (
             f"wrist force/torque reading {what} ({int(self._state[0])} implausible in a row); "
             "using the last plausible one"

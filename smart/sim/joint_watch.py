@@ -33,13 +33,14 @@ class JointWatch:
         n = len(joints)
         self._prev = np.zeros(n + 1)  # last readings, and whether there were any
         self._still = np.zeros(n)
+        from smart.kernels.servo import encoders  # here, not at the top: `smart check` never loads numba
+
+        self._encoders = encoders
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
         """A message if an encoder has frozen, else '' (`smart.kernels.servo.encoders`)."""
-        from smart.kernels.servo import encoders
-
         lim = self.limits
-        j = encoders(q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
+        j = self._encoders(q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
         if j < 0:
             return ""
         return (

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.kinematics import RobotModel
-from smart.robot import JointCommand, JointState
+from smart.robot import JointCommand, JointIO, JointState
 from smart.sim.joint_watch import JointWatch
 from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
@@ -56,8 +56,10 @@ class SimRobot:
         )
         self._integral = self._servo[2 * n : 3 * n]
         self.effort_scale = self._servo[4 * n : 5 * n]
-        self._cmd = JointCommand(np.zeros(n), np.zeros(n), None)
-        self._tau_ff = _NONE
+        self.io = JointIO(np.zeros(n))
+        from smart.kernels import servo  # here, not at the top: `smart check` never loads numba
+
+        self._kernel = servo
         self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
@@ -75,18 +77,10 @@ class SimRobot:
 
     # -- the Robot interface ---------------------------------------------------
     def measure(self) -> JointState:
-        return self._state
+        return JointState(self.io.q, self.io.qd)
 
     def command(self, cmd: JointCommand) -> None:
-        from smart.kernels.servo import finite
-
-        ff = cmd.tau_ff
-        if not finite(cmd.qd, cmd.q_ref) or (ff is not None and not finite(ff, ff)):
-            self.faults.append(f"{self.name}: non-finite command refused; holding")
-            self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
-            return
-        self._cmd = cmd
-        self._tau_ff = _NONE if ff is None else np.asarray(ff, dtype=float)
+        self.io.set(cmd)
 
     def load_excess_B(self) -> np.ndarray | None:
         """The squeeze on this robot (base axes): the internal force in its wrist load, from the
@@ -104,29 +98,29 @@ class SimRobot:
     # -- the simulator side ------------------------------------------------------
     def read(self) -> None:
         states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
-        q = np.array([s[0] for s in states])
-        qd = np.array([s[1] for s in states])
+        io = self.io
+        q, qd = io.q, io.qd
+        q[:] = [s[0] for s in states]
+        qd[:] = [s[1] for s in states]
         for j, value in self.frozen.items():  # a dead encoder: no count, so no speed either
             q[j], qd[j] = value, 0.0
-        self._state = JointState(q, qd)
-        if not self.braked and (why := self.watch.encoders(q, self._cmd.qd)):
+        if not self.braked and (why := self.watch.encoders(q, io.qd_cmd)):
             self.measuring = False
             self.brake(why)
 
     def servo_torque(self, dt_s: float) -> np.ndarray:
         """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):
         Pinocchio's gravity (and Jacobian, for the payload share) at the measured joints."""
-        from smart.kernels.servo import torque
-
-        m, q, cmd = self.model, self._state.q, self._cmd
+        m, io, k = self.model, self.io, self._kernel
+        q = io.q
         g = pin.computeGeneralizedGravity(m.model, m.data, q)
         J = m.jacobian(q) if self._ff_active else _NO_J
-        j = torque(
+        j = k.torque(
             q,
-            self._state.qd,
-            cmd.qd,
-            cmd.q_ref,
-            self._tau_ff,
+            io.qd,
+            io.qd_cmd,
+            io.q_ref,
+            io.tau_ff,
             g,
             J,
             self._wrench_B,
@@ -137,6 +131,10 @@ class SimRobot:
             self.tau,
             self.watch.limits.stall_ticks,
         )
+        if j == k.NOT_FINITE:
+            self.faults.append(f"{self.name}: non-finite command refused; holding")
+            io.hold()
+            return self.servo_torque(dt_s)
         if j >= 0:
             self.brake(self.watch.stalled(j, self.tau))
         return self.tau
@@ -190,7 +188,7 @@ class SimRobot:
     def hold_here(self) -> None:
         """Command a hold at the present joints and forget the servo's integral."""
         self._integral[:] = 0.0
-        self._cmd = JointCommand(np.zeros(self.model.dof), self._state.q.copy(), None)
+        self.io.hold()
 
 
 _NONE = np.zeros(0)  # no feedforward torque, no payload share

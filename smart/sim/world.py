@@ -79,11 +79,15 @@ class World:
         self.robots: dict[str, SimRobot] = {}
         self.objects: dict[str, SimObject] = {}
         self.grasps: dict[str, Grasp] = {}
+        self.grasp_revision = 0  # counts grasps and releases: who holds what changed
         self._internal_key: tuple[str, int] | None = None
         self._holding: dict[str, _Holding] = {}  # changes only at a grasp or a release
         self._internal: dict[str, np.ndarray] = {}
         self._sharing: dict[str, tuple[tuple[str, ...], float, list[np.ndarray]]] = {}
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
+        from smart.kernels import grasp  # here, not at the top: `smart check` never loads numba
+
+        self._grasp_kernels = grasp
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
         for obstacle in cell.obstacles:
@@ -185,6 +189,7 @@ class World:
         joining = any(h.t_s < self.t_s for h in self.holders(obj))  # grips of this tick close together
         g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client, self.t_s)
         self.grasps[robot] = g
+        self.grasp_revision += 1
         self._internal_key = None
         self._holding.clear()
         g.robot.wrist = lambda: self.internal_wrench_W(robot)
@@ -197,6 +202,7 @@ class World:
         if g is None:
             return
         g.release()
+        self.grasp_revision += 1
         self._internal_key = None
         self._holding.clear()
         r = g.robot
@@ -225,11 +231,9 @@ class World:
             if len(grasps) < 2:
                 parts[:] = 0.0
             else:
-                from smart.kernels.grasp import squeeze
-
                 p, R = self.object(obj).placement_W()
                 wrenches = np.array([g.wrench_on_object_W() for g in grasps])
-                squeeze(p, R, offsets, wrenches, points, parts)
+                self._grasp_kernels.squeeze(p, R, offsets, wrenches, points, parts)
             self._internal = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
             self._internal_key = key
         return self._internal
@@ -300,8 +304,7 @@ class World:
         """Each holder's feedforward share of its object's weight.  When a robot joins others
         already holding, the split blends from the old to the new one over REDISTRIBUTE_S,
         so the weight moves over gently instead of in one tick."""
-        from smart.kernels.grasp import load_into
-
+        load_into = self._grasp_kernels.load_into
         held_objects = dict.fromkeys(g.obj.name for g in self.grasps.values())
         for name in held_objects:
             held, offsets, _, _ = self._held(name)

@@ -77,7 +77,6 @@ def test_robot_kin_is_lossless_anywhere_in_the_workspace(seed, scale):
 
     def wander():
         robot.q = np.clip(robot.q + rng.normal(0, 0.05, 6), model.q_min, model.q_max)
-        robot._state = type(robot._state)(robot.q, robot.qd)
 
     absorbed, through = _drive(kin, rng, scale, after_update=wander)
     assert abs(absorbed) <= 1e-9 * max(through, 1.0)
@@ -96,7 +95,7 @@ def test_robot_joints_is_passive_whatever_the_robot_does(seed, scale):
         robot.step(DT)
         choice = rng.integers(4)
         qd = [robot.qd, np.zeros(6), 3 * robot.qd, -robot.qd][choice]
-        robot._state = type(robot._state)(robot.q, qd)
+        robot.io.qd[:] = qd
 
     absorbed, _ = _drive(joints, rng, scale, after_update=misbehave)
     assert absorbed >= -1e-12  # initial store is zero (started at rest)
