@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 import pinocchio as pin
 
@@ -12,6 +14,14 @@ from smart.robots.urdf import to_urdf
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # a tool whose z axis points at the floor
+
+
+@cache
+def _kmath():
+    """The compiled small-matrix kernels, loaded at first use (`smart check` never loads numba)."""
+    from smart.kernels import kmath
+
+    return kmath
 
 
 def rotz(angle: float) -> np.ndarray:
@@ -47,7 +57,8 @@ class RobotModel:
         self.effort = self.model.effortLimit.copy()
         self.joint_names = list(self.model.names[1:])
         self._fk_key = b""
-        self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))
+        self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
+        self._fk_out: np.ndarray | None = None  # the array `_fk` views
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
 
@@ -65,16 +76,27 @@ class RobotModel:
         kinematics pass.
 
         The last result is kept: ROBOT-KIN, ROBOT-JOINTS and the servo all ask at the same
-        joints every tick.  Treat both as read-only."""
-        key = q.tobytes()
-        if key != self._fk_key:
-            # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
-            J = np.ascontiguousarray(pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA))
-            H = np.empty((3, 4))
-            H[:, :3] = self._tool_R
-            H[:, 3] = self._tool_p
-            self._fk_key, self._fk = key, (H, J)
+        joints every tick.  Treat both as read-only, and as valid until the next call at other
+        joints."""
+        if q.tobytes() != self._fk_key:
+            self.measure_into(q, np.empty(self.dof * 7 + 12))
         return self._fk
+
+    def measure_into(self, q: np.ndarray, out: np.ndarray) -> None:
+        """``[q | [R | p] row by row | J row by row]`` at ``q`` into ``out`` (``7n + 12`` floats, as
+        ROBOT-KIN keeps them), from one kinematics pass; kept as the last result too."""
+        key = q.tobytes()
+        n = self.dof
+        if key == self._fk_key:
+            H, J = self._fk
+            out[:n], out[n : n + 12], out[n + 12 :] = q, H.reshape(12), J.reshape(6 * n)
+            return
+        # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
+        _kmath().place(q, self._tool_R, self._tool_p, J, out)
+        if out is not self._fk_out:  # views of it, made once for a ROBOT-KIN measuring every tick
+            self._fk_out, self._fk = out, (out[n : n + 12].reshape(3, 4), out[n + 12 :].reshape(6, n))
+        self._fk_key = key
 
     def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
         """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass (`pose_jacobian`)."""
@@ -82,7 +104,7 @@ class RobotModel:
         return pin.SE3(H[:, :3], H[:, 3]), J
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
-        return self.fk_jacobian(q)[1]
+        return self.pose_jacobian(q)[1]
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         return pin.computeGeneralizedGravity(self.model, self.data, q).copy()

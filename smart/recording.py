@@ -21,6 +21,7 @@ from smart.errors import SmartError
 from smart.recording_process import OPEN
 
 SLOW_EVERY = 5  # recorded ticks per sample of the diagnostic signals (errors, waves, energies)
+ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
 FLUSH_TICKS = 1000  # recorded ticks per batch sent
 PIPE_BYTES = 1 << 20  # room in the pipe for a batch: the loop seldom waits for the writer
 
@@ -184,6 +185,10 @@ class Recorder:
         """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``
         for the ``slow`` ones): skip computing them if not."""
         return tick % (self.every * SLOW_EVERY if slow else self.every) == 0
+
+    def animates(self, tick: int) -> bool:
+        """Whether this tick is a frame of the 3D cell (object poses are sent only then)."""
+        return tick % (self.every * ANIMATE_EVERY) == 0
 
     def names(self, entity: str, names: list[str]) -> None:
         """Name the series of a multi-valued signal (its plot's legend)."""

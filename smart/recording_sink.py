@@ -14,8 +14,8 @@ import pinocchio as pin
 import rerun as rr
 
 from smart import recording_scene as scene
+from smart.recording import ANIMATE_EVERY
 
-ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
 EYE_OFFSET_M = np.array([2.6, -2.6, 1.4])  # where the 3D view looks from, relative to what it looks at
 POSE_ENTITY = "/tf/objects/"  # the animated entities of objects: rows of [x, y, z, qx, qy, qz, qw]
 _Rows = tuple[str, np.ndarray, np.ndarray]  # an entity, the batch's ticks it has rows at, the rows

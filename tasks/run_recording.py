@@ -69,7 +69,7 @@ class RunRecording:
         if self.world.grasp_revision != self._grasp_revision:
             self._holders(t, tick)
         if self.rec.keeps(tick):
-            self._signals()
+            self._signals(self.rec.animates(tick))
             self._operator()
         if self.rec.keeps(tick, slow=True):
             self._diagnostics()
@@ -90,13 +90,14 @@ class RunRecording:
                 self.rec.holders(t, tick, obj, {g: r for r, (o, g) in held.items() if o == obj})
             self._held = held
 
-    def _signals(self) -> None:
-        """Joints, object poses, internal forces and grasp wrenches."""
+    def _signals(self, animated: bool) -> None:
+        """Joints, internal forces and grasp wrenches; object poses on the 3D cell's frames."""
         signal, world = self.rec.signal, self.world
         for entity, io in self._joints:
             signal(entity, io.q)
         for name, pose, obj, force in self._moving_entities:
-            signal(pose, obj.pose_row())
+            if animated:
+                signal(pose, obj.pose_row())
             signal(force, world.internal_force_N(name))
         for entity, g in self._grasps:
             signal(entity, g.wrench_on_object_W())

@@ -204,6 +204,23 @@ def gap(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray) -> tuple
 
 
 @kernel
+def place(q: np.ndarray, R: np.ndarray, p: np.ndarray, J: np.ndarray, out: np.ndarray) -> None:
+    """``out = [q | R p row by row (3×4) | J row by row]``: joints, tool pose and Jacobian laid
+    out as ROBOT-KIN keeps them, in one pass."""
+    n = q.shape[0]
+    for j in range(n):
+        out[j] = q[j]
+    for i in range(3):
+        for j in range(3):
+            out[n + 4 * i + j] = R[i, j]
+        out[n + 4 * i + 3] = p[i]
+    k = n + 12
+    for i in range(6):
+        for j in range(n):
+            out[k + n * i + j] = J[i, j]
+
+
+@kernel
 def copy3(A: np.ndarray, out: np.ndarray) -> None:
     """``out = A`` (3×3), element by element (a slice assignment costs seconds to compile)."""
     for i in range(3):

@@ -126,14 +126,11 @@ class RobotKin(Module):
         self._q = self.S[o[_Q] : o[_Q] + n]
         self._H = self.S[o[_H] : o[_H] + 12].reshape(3, 4)  # the tool pose: [R | p]
         self._J = self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
+        self._measured_block = self.S[o[_Q] : o[_J] + 6 * n]  # q, H, J: what `prepare` measures
 
     def prepare(self) -> None:
         """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
-        q = self.robot.io.q
-        H, J = self.model.pose_jacobian(q)
-        self._q[:] = q
-        self._H[:] = H
-        self._J[:] = J
+        self.model.measure_into(self.robot.io.q, self._measured_block)
         self._measured = True
 
     @property
