@@ -111,6 +111,8 @@ class Network:
         self._deliver: list = []
         self._run_plan = None  # the compiled plan and the tick's bookkeeping, loaded at the first edit
         self._settle_kernel = None
+        self._run_all = None
+        self._whole: np.ndarray | None = None  # the plan, when every module is compiled
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -170,7 +172,7 @@ class Network:
         fade.update(self.t_s, self.dt_s)
         self._fades[m.name] = fade
         self._plan = [(fade if x is m else x, k) for x, k in self._plan]
-        self._segments = self._cut(self._plan)
+        self._set_segments(self._cut(self._plan))
         self._hooks()
         self._sink.append(
             Event(
@@ -293,9 +295,9 @@ class Network:
 
         compiled = [m for m in self._order if m.compiled]
         if self._run_plan is None:  # the first edit: load the kernels
-            from smart.kernels.plan import run_plan, settle
+            from smart.kernels.plan import run_all, run_plan, settle
 
-            self._run_plan, self._settle_kernel = run_plan, settle
+            self._run_plan, self._settle_kernel, self._run_all = run_plan, settle, run_all
         self._P = np.concatenate([m.P for m in compiled]) if compiled else np.zeros(0)
         self._S = np.concatenate([m.S for m in compiled]) if compiled else np.zeros(0)
         rows = np.zeros((len(self._order), ROW), dtype=np.int64)
@@ -313,8 +315,13 @@ class Network:
             p, s = p + len(m.P), s + len(m.S)
         self._rows = rows
         self._ev = events_buffer()
-        self._segments = self._cut(self._plan)
+        self._set_segments(self._cut(self._plan))
         self._hooks()
+
+    def _set_segments(self, segments: list) -> None:
+        self._segments = segments
+        whole = len(segments) == 1 and segments[0].__class__ is np.ndarray
+        self._whole = segments[0] if whole else None
 
     def _hooks(self) -> None:
         """What the compiled modules need from outside each tick (measurements), and give back
@@ -442,6 +449,8 @@ class Network:
             tr.run(tick)
         for prepare in self._prepare:
             prepare()
+        if self._whole is not None:
+            return self._step_whole(t, dt, tick)
         for seg in self._segments:
             if seg.__class__ is np.ndarray:
                 self._run_plan(
@@ -466,6 +475,22 @@ class Network:
                 for p in m.ports.values():
                     p.b[:] = np.nan
         self._settle(dt)
+        return self._finish(tick)
+
+    def _step_whole(self, t: float, dt: float, tick: int) -> list[Event]:
+        """`step` for a network of compiled modules only: one call for the tick."""
+        status = self._run_all(
+            self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._ev, t, dt, tick,
+            self._a_idx, self._offsets, self._E, self._nb,
+        )  # fmt: skip
+        if status:
+            if self._ev[0]:
+                self._kernel_events(t)
+            self._settle(dt)
+        return self._finish(tick)
+
+    def _finish(self, tick: int) -> list[Event]:
+        """After the modules and the bookkeeping: commands out, the clock on, the events."""
         for deliver in self._deliver:
             deliver()
         self.tick = tick + 1

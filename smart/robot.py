@@ -100,6 +100,7 @@ class IdealRobot:
         from smart.kernels.ideal_robot import integrate
 
         self._integrate = integrate
+        self._limits = (model.q_min, model.q_max)
 
     @property
     def q(self) -> np.ndarray:
@@ -123,6 +124,6 @@ class IdealRobot:
         self.io.set(cmd)
 
     def step(self, dt_s: float) -> None:
-        io, m = self.io, self.model
-        if not self._integrate(io.q, io.qd, io.qd_cmd, m.q_min, m.q_max, dt_s):
+        io = self.io
+        if not self._integrate(io.q, io.qd, io.qd_cmd, *self._limits, dt_s):
             raise ValueError(f"robot {self.name}: non-finite velocity command {io.qd_cmd}")

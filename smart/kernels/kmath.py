@@ -176,11 +176,11 @@ def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray, T) -> None
     k = rhs.shape[1]
     A = T[0 : m * m].reshape(m, m)
     for i in range(m):
-        for j in range(m):
+        for j in range(i, m):  # symmetric: each product once, the same sums
             acc = 0.0
             for x in range(n):
                 acc += J[i, x] * J[j, x]
-            A[i, j] = acc
+            A[i, j] = A[j, i] = acc
         A[i, i] += lam2
     B = T[m * m : m * (m + k)].reshape(m, k)
     for i in range(m):

@@ -84,6 +84,17 @@ def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
 
 
 @kernel
+def run_all(plan, M, W, R, P, S, ev, t_s, dt_s, tick, a_idx, offsets, E, nb) -> int:
+    """A network of compiled modules only: the plan and, if no module raised an event, the
+    tick's bookkeeping, in one call.  0: done; else the caller handles the events, then calls
+    `settle` (again, if a wave was not finite)."""
+    run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick)
+    if ev[0] != 0.0:
+        return 1
+    return 0 if settle(W, a_idx, offsets, E, nb, dt_s) else -1
+
+
+@kernel
 def settle(W, a_idx, offsets, E, nb, dt_s) -> bool:
     """If every wave written is finite: count each port's energy (``½·dt·(|a|² − |b|²)``) and keep
     this tick's waves for the readers that run before their writers, and say so; else change

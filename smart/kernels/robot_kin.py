@@ -66,11 +66,11 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
             Jn[i, j] = Wt[i] * J[i, j] / Wj[j]
     # b₂ = (I + J̃ᵀJ̃)⁻¹(2J̃ᵀa₁ − (J̃ᵀJ̃ − I)a₂) = 2y − a₂ with y = (I + J̃ᵀJ̃)⁻¹(J̃ᵀa₁ + a₂)
     for i in range(n):
-        for j in range(n):
+        for j in range(i, n):  # symmetric: each product once, the same sums
             acc = 0.0
             for x in range(6):
                 acc += Jn[x, i] * Jn[x, j]
-            M[i, j] = acc
+            M[i, j] = M[j, i] = acc
         M[i, i] += 1.0
         acc = W[ja + i]
         for x in range(6):

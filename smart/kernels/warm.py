@@ -13,6 +13,7 @@ from smart.kernels.layout import ROW, events_buffer
 from smart.trajectory import TASK_SIZE
 
 _ENTRIES = (
+    plan.run_all,
     plan.run_plan,
     plan.settle,
     frame.forward,
@@ -41,6 +42,7 @@ def warm_up() -> None:
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
     plan.run_plan(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0)
+    plan.run_all(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0, i, i, v, 0)
     plan.settle(v, i, i, v, 0, 1e-3)
     T = np.zeros(TASK_SIZE)
     T[1] = 1.0

@@ -88,6 +88,7 @@ class RobotKin(Module):
         super().__init__(name)
         self.robot = robot
         self.model = robot.model
+        self._io, self._measure = robot.io, robot.model.measure_into  # what `prepare` calls, bound once
         n = self.model.dof
         if len(constants.B_joint) != n:
             raise ConstantsError(
@@ -130,7 +131,7 @@ class RobotKin(Module):
 
     def prepare(self) -> None:
         """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
-        self.model.measure_into(self.robot.io.q, self._measured_block)
+        self._measure(self._io.q, self._measured_block)
         self._measured = True
 
     @property
