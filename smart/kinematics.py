@@ -79,13 +79,19 @@ class RobotModel:
         The last result is kept: ROBOT-KIN, ROBOT-JOINTS and the servo all ask at the same
         joints every tick.  Treat both as read-only, and as valid until the next call at other
         joints."""
-        if q.tobytes() != self._fk_key:
-            self.measure_into(q, np.empty(self.dof * 7 + 12))
+        key = q.tobytes()
+        if key != self._fk_key:
+            # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
+            J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
+            H = np.empty((3, 4))
+            H[:, :3], H[:, 3] = self._tool_R, self._tool_p
+            self._fk_key, self._fk, self._fk_out = key, (H, J), None
         return self._fk
 
     def measure_into(self, q: np.ndarray, out: np.ndarray) -> None:
         """``[q | [R | p] row by row | J row by row]`` at ``q`` into ``out`` (``7n + 12`` floats, as
-        ROBOT-KIN keeps them), from one kinematics pass; kept as the last result too."""
+        ROBOT-KIN keeps them), from one kinematics pass; kept as the last result too.  Laid out
+        by a compiled kernel (`smart check`, which calls `pose_jacobian`, never loads numba)."""
         key = q.tobytes()
         n = self.dof
         if key == self._fk_key:

@@ -229,3 +229,16 @@ def test_a_fault_naming_no_module_of_the_running_network_lists_what_there_is(tmp
         in err
     )
     assert "a kind (FRAME, KBI, PATH, ROBOT-JOINTS, ROBOT-KIN)" in err and "Traceback" not in err
+
+
+def test_check_loads_neither_the_compiler_nor_rerun():
+    """`smart check` pays for no compilation (numba) and no recording (rerun): it imports neither."""
+    example = Path(__file__).resolve().parents[2] / "examples" / "paper_demo.task"
+    code = (
+        "import sys\n"
+        "from tasks.cli import main\n"
+        f"status = main(['check', {str(example)!r}])\n"
+        "print(status, 'numba' in sys.modules, 'rerun' in sys.modules)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.stdout.split()[-3:] == ["0", "False", "False"], r.stdout + r.stderr
