@@ -101,7 +101,7 @@ class Module(ABC):
     def _run(self, fn, t_s: float = 0.0, dt_s: float = 0.0) -> None:
         """Run the kernel ``fn`` over this module's own ports, references and state (at a
         switch, or in a test): what a network does for every compiled module each tick."""
-        from smart.kernels.layout import ROW, events_buffer, fill_row, pending_events
+        from smart.kernels.layout import ROW, events_buffer, fill_row, pending_events, scratch_floats
 
         ports = list(self.ports.values())
         W = np.concatenate([np.concatenate([p.b, p.a]) for p in ports])
@@ -114,7 +114,8 @@ class Module(ABC):
         row = np.zeros(ROW, dtype=np.int64)
         fill_row(row, int(self.KERNEL), 0, 1, 0, 0, 0, places)
         ev = events_buffer()
-        fn(row, W, R, self.P, self.S, ev, t_s, dt_s)
+        X = np.empty(scratch_floats(max(p.dim for p in ports)))
+        fn(row, W, R, self.P, self.S, X, ev, t_s, dt_s)
         w = r = 0
         for p in ports:
             p.b[:] = W[w : w + p.dim]

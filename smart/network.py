@@ -113,6 +113,7 @@ class Network:
         self._settle_kernel = None
         self._run_all = None
         self._whole: np.ndarray | None = None  # the plan, when every module is compiled
+        self._X = np.zeros(0)  # scratch lent to every kernel (`scratch_floats`), laid out with the rest
 
     # -- inspection ------------------------------------------------------------
     @property
@@ -291,7 +292,7 @@ class Network:
     def _lay_out_compiled(self) -> None:
         """One row per module (used by the compiled ones), their floats in two arrays (the
         modules keep views of them), and the plan cut into calls."""
-        from smart.kernels.layout import ROW, events_buffer, fill_row
+        from smart.kernels.layout import ROW, events_buffer, fill_row, scratch_floats
 
         compiled = [m for m in self._order if m.compiled]
         if self._run_plan is None:  # the first edit: load the kernels
@@ -315,6 +316,7 @@ class Network:
             p, s = p + len(m.P), s + len(m.S)
         self._rows = rows
         self._ev = events_buffer()
+        self._X = np.empty(scratch_floats(max((p.dim for p in self._ports), default=0)))
         self._set_segments(self._cut(self._plan))
         self._hooks()
 
@@ -454,7 +456,7 @@ class Network:
         for seg in self._segments:
             if seg.__class__ is np.ndarray:
                 self._run_plan(
-                    seg, self._rows, self._buf, self._refs, self._P, self._S, self._ev, t, dt, tick
+                    seg, self._rows, self._buf, self._refs, self._P, self._S, self._X, self._ev, t, dt, tick
                 )
                 if self._ev[0]:
                     self._kernel_events(t)
@@ -480,7 +482,7 @@ class Network:
     def _step_whole(self, t: float, dt: float, tick: int) -> list[Event]:
         """`step` for a network of compiled modules only: one call for the tick."""
         status = self._run_all(
-            self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._ev, t, dt, tick,
+            self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._X, self._ev, t, dt, tick,
             self._a_idx, self._offsets, self._E, self._nb,
         )  # fmt: skip
         if status:

@@ -10,22 +10,22 @@ Ports: ``p`` (UP), ``n`` and ``t`` (DOWN).
 
 from __future__ import annotations
 
-import numpy as np
-
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import mat3, rotate, rotate_t
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
 from smart.modules.dual_kin import FRAMES, G_N, G_P_INV, G_T, JUNCTION, X_N_INV, X_T_INV
 
+SCRATCH = 63  # the room the update needs in the scratch it is lent
+
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     if R[r[PORTS + PORT_SLOT]] != 0.0:
-        forward(r, W, R, P, S, ev, t_s, dt_s)
+        forward(r, W, R, P, S, X, ev, t_s, dt_s)
     R_obj = S[s : s + 9].reshape(3, 3)
     S_obj = P[p + JUNCTION : p + JUNCTION + 324].reshape(18, 18)
-    T = np.empty(63)  # the update's intermediate values, one allocation
+    T = X  # the update's intermediate values (`SCRATCH`; `forward`, done before, 21 of them)
     Q = T[0:27].reshape(3, 3, 3)  # port axes → object axes: R_objᵀ R_frame
     for k in range(3):
         f = p + FRAMES + 9 * k
@@ -49,7 +49,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
 
 
 @kernel
-def forward(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def forward(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     """From the commanded point's reference: the object's pose, and each grasp's pose and twist
     in its port's frame."""
     p, s = r[P_OFF], r[S_OFF]
@@ -59,7 +59,7 @@ def forward(r, W, R, P, S, ev, t_s, dt_s) -> None:
     v, w = R[ps + 13 : ps + 16], R[ps + 16 : ps + 19]
     R_obj = S[s : s + 9].reshape(3, 3)
     mat3(Rp, P[p + G_P_INV + 3 : p + G_P_INV + 12].reshape(3, 3), R_obj)
-    T = np.empty(21)  # its intermediate values, one allocation
+    T = X  # its intermediate values (21 floats)
     p_obj = T[0:3]
     rotate(Rp, P[p + G_P_INV : p + G_P_INV + 3], p_obj)
     for i in range(3):

@@ -14,7 +14,7 @@ _WORLD, _BASE = PORTS, PORTS + PORT_WIDTH
 
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     """``b_base = Q a_world``, ``b_world = Qᵀ a_base``, ``Q = diag(R, R)`` with ``R`` the world's
     axes in the base; the reference goes forward re-expressed."""
     Rm = P[r[P_OFF] : r[P_OFF] + 9].reshape(3, 3)
@@ -23,11 +23,11 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     for k in (0, 3):
         rotate(Rm, W[wa + k : wa + k + 3], W[bb + k : bb + k + 3])
         rotate_t(Rm, W[ba + k : ba + k + 3], W[wb + k : wb + k + 3])
-    forward(r, W, R, P, S, ev, t_s, dt_s)
+    forward(r, W, R, P, S, X, ev, t_s, dt_s)
 
 
 @kernel
-def forward(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def forward(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     """The base-frame reference from the world's (none while the world has none)."""
     ws, bs = r[_WORLD + PORT_SLOT], r[_BASE + PORT_SLOT]
     if R[ws] == 0.0:

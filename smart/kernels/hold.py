@@ -11,7 +11,7 @@ from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, POR
 
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     a, b, slot, n = r[PORTS + PORT_A], r[PORTS + PORT_B], r[PORTS + PORT_SLOT], r[PORTS + PORT_DIM]
     for i in range(n):
         W[b + i] = -W[a + i]

@@ -36,7 +36,7 @@ from smart.waves import SQRT2
 
 BODY_R, ANCHOR_R = BODY_P + 3, ANCHOR_P + 3
 SATURATED_KEY = 0
-_SCRATCH = 72 + PLUS_SCRATCH
+SCRATCH = 72 + PLUS_SCRATCH  # the room the update needs in the scratch it is lent
 _UP, _DOWN = PORTS, PORTS + PORT_WIDTH
 
 
@@ -55,7 +55,7 @@ def _solve(Mv, Pv, c, u0, ku, g, Bd, h, V, F, Vm, u) -> None:
 
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     Mv, Kv, Cv, Fmax = (
         P[p + M : p + M + 6],
@@ -70,7 +70,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     anchor_p, anchor_R = S[s + ANCHOR_P : s + ANCHOR_P + 3], S[s + ANCHOR_R : s + ANCHOR_R + 9].reshape(3, 3)
     V, e, offset = S[s + VEL : s + VEL + 6], S[s + STRETCH : s + STRETCH + 6], S[s + OFFSET : s + OFFSET + 6]
     h = 0.5 * dt_s
-    T = np.empty(_SCRATCH)  # the update's intermediate values, one allocation
+    T = X  # the update's intermediate values (`SCRATCH` floats)
     g, Bd, u0, ku = T[0:6], T[6:12], T[12:18], T[18:24]
     kc, Pv, F, Vm, u, spring, step = T[24:30], T[30:36], T[36:42], T[42:48], T[48:54], T[54:60], T[60:66]
     c, scratch = T[66:72], T[72:]

@@ -76,7 +76,7 @@ def nearest(P, p: int, x_cmd, R_cmd, n_out) -> float:
 
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     ua, ub, us = r[_UP + PORT_A], r[_UP + PORT_B], r[_UP + PORT_SLOT]
     da, db, ds = r[_DOWN + PORT_A], r[_DOWN + PORT_B], r[_DOWN + PORT_SLOT]

@@ -20,6 +20,13 @@ NO_FAULT, FAULT_RAISE, FAULT_NAN = 0, 1, 2  # injected: the update raises, or wr
 
 POSE_SIZE = 12  # a pose as floats: its position (3), then its rotation row by row (9)
 
+
+def scratch_floats(max_dim: int) -> int:
+    """Room for any kernel's intermediate values when no port is wider than ``max_dim`` (the
+    network lends one such array to every kernel it runs: they run one after the other)."""
+    return 128 + max_dim * (max_dim + 17)
+
+
 EVENT_WIDTH = 4  # module index, key, two values
 EVENT_CAPACITY = 64
 RAISED = -1  # the key of the event a module raises when its update fails

@@ -7,8 +7,6 @@ eases to, the time lost to pauses, the start time, whether it is done.
 
 from __future__ import annotations
 
-import numpy as np
-
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
@@ -20,8 +18,13 @@ from smart.waves import SQRT2
 DONE_KEY = 0
 
 
+def scratch_size(n: int) -> int:
+    """The room the update needs in the scratch it is lent, for a port of ``n`` values."""
+    return max(2 * n, 18) + SAMPLE_SCRATCH
+
+
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     n = r[PORTS + PORT_DIM]
     rate = S[s + RATE]
@@ -34,7 +37,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     T = P[p + 1 + n :]
     joint = int(T[0]) == JOINT
     width = 2 * n if joint else 18
-    room = np.empty(width + SAMPLE_SCRATCH)
+    room = X  # the sample (width), then what `sample` needs
     x = room[:width]
     sample(T, tau, x, room[width:])
     v = x[n:] if joint else x[12:]

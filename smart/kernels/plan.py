@@ -45,7 +45,7 @@ _KEEP_OUT = int(Kernel.KEEP_OUT)
 
 
 @kernel
-def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
+def run_plan(plan, M, W, R, P, S, X, ev, t_s, dt_s, tick) -> None:
     for i in range(plan.shape[0]):
         r = M[plan[i]]
         div = r[DIV]
@@ -57,25 +57,25 @@ def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
             continue
         k = r[KIND]
         if k == _FRAME:
-            frame.update(r, W, R, P, S, ev, t_s, dt)
+            frame.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _PATH:
-            path.update(r, W, R, P, S, ev, t_s, dt)
+            path.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _KBI:
-            kbi.update(r, W, R, P, S, ev, t_s, dt)
+            kbi.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _DUAL:
-            dual_kin.update(r, W, R, P, S, ev, t_s, dt)
+            dual_kin.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _KIN:
-            robot_kin.update(r, W, R, P, S, ev, t_s, dt)
+            robot_kin.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _JOINTS:
-            robot_joints.update(r, W, R, P, S, ev, t_s, dt)
+            robot_joints.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _HOLD:
-            hold.update(r, W, R, P, S, ev, t_s, dt)
+            hold.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _WALL:
-            wall.update(r, W, R, P, S, ev, t_s, dt)
+            wall.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _TELEOP:
-            teleop.update(r, W, R, P, S, ev, t_s, dt)
+            teleop.update(r, W, R, P, S, X, ev, t_s, dt)
         elif k == _KEEP_OUT:
-            keep_out.update(r, W, R, P, S, ev, t_s, dt)
+            keep_out.update(r, W, R, P, S, X, ev, t_s, dt)
         if r[FAULT] == FAULT_NAN:
             for j in range(MAX_PORTS):
                 o = PORTS + PORT_WIDTH * j
@@ -84,11 +84,11 @@ def run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick) -> None:
 
 
 @kernel
-def run_all(plan, M, W, R, P, S, ev, t_s, dt_s, tick, a_idx, offsets, E, nb) -> int:
+def run_all(plan, M, W, R, P, S, X, ev, t_s, dt_s, tick, a_idx, offsets, E, nb) -> int:
     """A network of compiled modules only: the plan and, if no module raised an event, the
     tick's bookkeeping, in one call.  0: done; else the caller handles the events, then calls
     `settle` (again, if a wave was not finite)."""
-    run_plan(plan, M, W, R, P, S, ev, t_s, dt_s, tick)
+    run_plan(plan, M, W, R, P, S, X, ev, t_s, dt_s, tick)
     if ev[0] != 0.0:
         return 1
     return 0 if settle(W, a_idx, offsets, E, nb, dt_s) else -1

@@ -42,8 +42,13 @@ def _kept_off(S, keep: int, count: int, n: int, v, dt_s: float, lead, has_lead: 
         out[j] = v[j] * scale
 
 
+def scratch_size(n: int) -> int:
+    """The room the update needs in the scratch it is lent, for ``n`` joints."""
+    return 8 * n
+
+
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     n = r[PORTS + PORT_DIM]
     ja, jb, js = r[PORTS + PORT_A], r[PORTS + PORT_B], r[PORTS + PORT_SLOT]
@@ -120,7 +125,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
             out_qref[j] = q[j]
         return
     flag(S, s + sFAULT, False, ev, r, FAULT_KEY, 0.0, 0.0)
-    T = np.empty(8 * n)  # the update's intermediate values, one allocation
+    T = X  # the update's intermediate values (`scratch_size` floats)
     qd_w, q_ref, drift, expected = T[0:n], T[n : 2 * n], T[2 * n : 3 * n], T[3 * n : 4 * n]
     qd, raw, step, lead = T[4 * n : 5 * n], T[5 * n : 6 * n], T[6 * n : 7 * n], T[7 * n : 8 * n]
     for j in range(n):

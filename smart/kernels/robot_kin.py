@@ -30,7 +30,7 @@ _TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
 
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     n = r[_JOINT + PORT_DIM]
     pW_TASK, pW_JOINT, pLAM2, pQ_MIN, pQ_MAX, pBUMPLESS, _ = p_layout(n)
@@ -40,7 +40,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     q_min, q_max = P[p + pQ_MIN : p + pQ_MIN + n], P[p + pQ_MAX : p + pQ_MAX + n]
     q = S[s + sQ : s + sQ + n]
     H = S[s + sH : s + sH + 12].reshape(3, 4)  # the tool pose, [R | p]
-    T = np.empty(scratch_size(n))  # the update's intermediate values, one allocation
+    T = X  # the update's intermediate values (`scratch_size` floats)
     X_R, X_p, a1, err = T[0:9].reshape(3, 3), T[9:12], T[12:18], T[18:24]
     m = 24 + 6 * n  # J̃ from 24, then the n×n system and its right-hand side
     Jn, M = T[24:m].reshape(6, n), T[m : m + n * n].reshape(n, n)

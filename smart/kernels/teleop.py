@@ -49,8 +49,11 @@ def slowed(P, p: int, feedback, v, part: int, out) -> None:
         out[i] = v[i] * scale
 
 
+SCRATCH = 12 + PLUS_SCRATCH  # the room the update needs in the scratch it is lent
+
+
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     a, b, slot = r[PORTS + PORT_A], r[PORTS + PORT_B], r[PORTS + PORT_SLOT]
     v_cmd, feedback = S[s + V_CMD : s + V_CMD + 6], S[s + FEEDBACK : s + FEEDBACK + 6]
@@ -69,7 +72,7 @@ def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
     k = min(1.0, dt_s / P[p + FEEL])
     for i in range(6):
         feedback[i] += k * (SQRT2 * P[p + W_OUT + i] * W[a + i] - feedback[i])
-    room = np.empty(12 + PLUS_SCRATCH)  # v, the move, then what `plus` needs
+    room = X  # v, the move, then what `plus` needs
     v = room[0:6]
     slowed(P, p, feedback, v_cmd[:3], 0, v[:3])
     slowed(P, p, feedback, v_cmd[3:], 1, v[3:])

@@ -8,8 +8,6 @@ touching or not.  Port: ``contact`` (UP).
 
 from __future__ import annotations
 
-import numpy as np
-
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORTS, S_OFF
@@ -18,14 +16,14 @@ from smart.waves import SQRT2
 
 
 @kernel
-def update(r, W, R, P, S, ev, t_s, dt_s) -> None:
+def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     a, b, slot = r[PORTS + PORT_A], r[PORTS + PORT_B], r[PORTS + PORT_SLOT]
     n, p0 = P[p : p + 3], P[p + 3 : p + 6]
     K, damping, gain = P[p + 6], P[p + 7], P[p + 8]
     Wp = P[p + 9 : p + 15]
     x = S[s : s + 3]
-    alpha_vec = np.empty(6)  # the velocity if there were no force
+    alpha_vec = X[0:6]  # the velocity if there were no force
     for i in range(6):
         alpha_vec[i] = SQRT2 * W[a + i] / Wp[i]
     B = Wp[0] * Wp[0]

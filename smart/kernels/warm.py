@@ -41,8 +41,8 @@ def warm_up() -> None:
     """Load (or compile) the kernels."""
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
-    plan.run_plan(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0)
-    plan.run_all(i, rows, v, v, v, v, ev, 0.0, 1e-3, 0, i, i, v, 0)
+    plan.run_plan(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0)
+    plan.run_all(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0, i, i, v, 0)
     plan.settle(v, i, i, v, 0, 1e-3)
     T = np.zeros(TASK_SIZE)
     T[1] = 1.0
@@ -62,4 +62,4 @@ def warm_up() -> None:
     row = np.zeros(ROW, dtype=np.int64)
     for fn in (frame.forward, dual_kin.forward):  # what modules run at insertion: no references yet
         row[:] = 0
-        fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), ev, 0.0, 0.0)
+        fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), np.zeros(64), ev, 0.0, 0.0)
