@@ -37,7 +37,8 @@ def drives(saturated, err, counts, err_prev, has_prev, stall_ticks: int) -> int:
     return at if best == stall_ticks else -1
 
 
-NOT_FINITE = -2  # what `torque` returns for a command it refuses
+NOT_FINITE, NOT_MEASURED = -2, -3  # what `torque` returns for a command it refuses, for joint
+# readings it cannot servo on
 
 
 @kernel
@@ -46,11 +47,14 @@ def torque(
 ) -> int:
     """``τ = g(q) + K_d (q̇_cmd − q̇) + K_i ∫ (clip(q_ref) − q) + τ_ff + Jᵀ h``, clipped at each
     joint's effort (times what a faulty drive keeps), into ``tau``; the joint whose drive has
-    stalled (-1: none), or `NOT_FINITE` (nothing changed) for a command with a value that is
-    not finite.  ``wrench_B`` (``h``, base axes) is skipped when empty.  ``servo``
-    (`smart.sim.sim_robot` lays it out): ``K_d``, ``K_i``, the integral, the efforts, what each
-    drive keeps, then the drives' watchdog (ticks saturated, last errors, has errors)."""
+    stalled (-1: none); `NOT_MEASURED` or `NOT_FINITE` (nothing changed) for joint readings or
+    a command with a value that is not finite.  ``wrench_B`` (``h``, base axes) is skipped when
+    empty.  ``servo`` (`smart.sim.sim_robot` lays it out): ``K_d``, ``K_i``, the integral, the
+    efforts, what each drive keeps, then the drives' watchdog (ticks saturated, last errors, has
+    errors)."""
     n = q.shape[0]
+    if not finite(q, qd):
+        return NOT_MEASURED
     if not finite(cmd_qd, cmd_q_ref) or not finite(tau_ff, tau_ff):
         return NOT_FINITE
     K_d, K_i, integral = servo[:n], servo[n : 2 * n], servo[2 * n : 3 * n]

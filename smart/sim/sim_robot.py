@@ -131,7 +131,11 @@ class SimRobot:
             self.tau,
             self.watch.limits.stall_ticks,
         )
-        if j == k.NOT_FINITE:
+        if j == k.NOT_MEASURED:  # nothing to servo on: no torque, and the brakes
+            self.tau[:] = 0.0
+            self.brake(f"{self.name}: joint readings not finite")
+            return self.tau
+        if j == k.NOT_FINITE:  # a hold where the joints are is finite: they read finite
             self.faults.append(f"{self.name}: non-finite command refused; holding")
             io.hold()
             return self.servo_torque(dt_s)
@@ -191,7 +195,7 @@ class SimRobot:
         self.io.hold()
 
 
-_NONE = np.zeros(0)  # no feedforward torque, no payload share
+_NONE = np.zeros(0)  # no payload share
 _NO_J = np.zeros((6, 0))
 
 

@@ -111,6 +111,18 @@ def test_a_non_finite_command_is_never_applied_the_robot_holds():
         assert [e.kind for e in w.drain_events()] == [EventKind.FAULT]
 
 
+def test_joint_readings_that_are_not_finite_brake_the_robot_and_no_nan_torque_is_sent():
+    with World(sandia().with_robots(["puma_a"])) as w:
+        r = w.robot("puma_a")
+        r.frozen[2] = float("nan")  # an encoder reading NaN
+        for _ in range(50):
+            w.step()
+        assert np.all(np.isfinite(r.tau))
+        assert r.braked == "puma_a: joint readings not finite"
+        faults = [e.message for e in w.drain_events() if e.kind is EventKind.FAULT]
+        assert faults == ["puma_a: joint readings not finite; brakes on"]
+
+
 def test_the_same_commands_give_bit_identical_runs():
     def run():
         with World(sandia().with_robots(["puma_a", "par_a"])) as w:
