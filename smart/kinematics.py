@@ -17,8 +17,9 @@ DOWN = np.diag([1.0, -1.0, -1.0])  # a tool whose z axis points at the floor
 
 
 @cache
-def _kmath():
-    """The compiled small-matrix kernels, loaded at first use (`smart check` never loads numba)."""
+def kmath_kernels():
+    """`smart.kernels.kmath`, loaded at first use: `smart check`, which uses this module, never
+    loads numba."""
     from smart.kernels import kmath
 
     return kmath
@@ -59,7 +60,6 @@ class RobotModel:
         self._fk_key = b""
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
         self._fk_out: np.ndarray | None = None  # the array `_fk` views
-        self._place = None  # `smart.kernels.kmath.place`, loaded at first use
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
 
@@ -100,14 +100,10 @@ class RobotModel:
             return
         # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
         J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
-        (self._place or self._load_place())(q, self._tool_R, self._tool_p, J, out)
+        kmath_kernels().place(q, self._tool_R, self._tool_p, J, out)
         if out is not self._fk_out:  # views of it, made once for a ROBOT-KIN measuring every tick
             self._fk_out, self._fk = out, (out[n : n + 12].reshape(3, 4), out[n + 12 :].reshape(6, n))
         self._fk_key = key
-
-    def _load_place(self):
-        self._place = _kmath().place
-        return self._place
 
     def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
         """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass (`pose_jacobian`)."""

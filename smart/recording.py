@@ -135,29 +135,22 @@ class Recorder:
 
     # -- the cell -------------------------------------------------------------------
     def robot(self, name: str, urdf: str, X_W_B: pin.SE3, joint_names: list[str]) -> None:
-        """A robot of the cell in 3D, from its URDF, on its base; animated by `joints`."""
+        """A robot of the cell in 3D, from its URDF, on its base; animated by its `entity`'s signal."""
         entity = self._entity[name] = f"joints/{name}/q"
         self._send("robot", name, urdf, X_W_B.homogeneous, list(joint_names), entity)
 
     def box(self, name, size_m, rgba, X_W: pin.SE3, grips: dict[str, pin.SE3], fixed: bool = False) -> None:
-        """An object of the cell: a ``fixed`` obstacle at ``X_W``, or a part placed by `pose`."""
+        """An object of the cell: a ``fixed`` obstacle at ``X_W``, or a part placed by its `entity`'s
+        signal."""
         self._entity[name] = f"/tf/objects/{name}"
         H_grips = {g: X.homogeneous for g, X in grips.items()}
         self._send("box", name, tuple(size_m), tuple(rgba), X_W.homogeneous, H_grips, fixed)
 
     def entity(self, name: str) -> str:
-        """The animated entity of a robot or an object added with `robot` or `box`: its joints,
-        or its pose, as `signal` takes them."""
+        """The animated entity of a robot or an object added with `robot` or `box`: `signal` it
+        the robot's joint values, or the object's centre and rotation as a quaternion
+        ``[x, y, z, qx, qy, qz, qw]``, each tick."""
         return self._entity[name]
-
-    def joints(self, robot: str, q) -> None:
-        """This tick's joint values of a robot added with `robot` (plotted and animated)."""
-        self.signal(self._entity[robot], q)
-
-    def pose(self, obj: str, row: np.ndarray) -> None:
-        """This tick's pose of an object added with `box` (animated with the robots): its centre
-        and its rotation as a quaternion ``[x, y, z, qx, qy, qz, qw]``."""
-        self.signal(self._entity[obj], row)
 
     def holders(self, t_s: float, tick: int, obj: str, held_by: dict[str, str]) -> None:
         """Who holds which grasp point of ``obj`` from now on."""

@@ -10,6 +10,7 @@ import numpy as np
 from smart.modules import Path as PathModule
 from smart.network import Network
 from smart.recording import Recorder
+from smart.robot import JointIO
 from smart.sim.grasp import Grasp
 from smart.sim.world import World
 from tasklang import program as prog
@@ -33,7 +34,7 @@ class RunRecording:
         self._held: dict[str, tuple[str, str]] = {}  # robot → (object, grasp point)
         self._grasp_revision = -1  # the world's, when `_held` was taken
         self._grasps: list[tuple[str, Grasp]] = []  # each grasp's wrench plot, and the grasp
-        self._joints: list[tuple[str, np.ndarray]] = []  # each robot's joints plot, and its joints
+        self._joints: list[tuple[str, JointIO]] = []  # each robot's joints plot, and its signals
         self._plans: set[str] = set()
         self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries
         for name, r in world.robots.items():

@@ -234,10 +234,7 @@ class RobotJoints(Module):
     def measurement(self):
         """`prepare` when the robot can sense a squeeze, else nothing to measure: the robot
         writes its joints where the update reads them."""
-        if self._sense is None:
-            self.S[self._s[_HAS_W]] = 0.0
-            return None
-        return self.prepare
+        return self.prepare if self._sense is not None else None
 
     def prepare(self) -> None:
         """The squeeze the robot senses, and its Jacobian where it is."""

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.kernels import Kernel
-from smart.kinematics import RobotModel
+from smart.kinematics import RobotModel, kmath_kernels
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.robot import Robot
@@ -55,14 +54,6 @@ def s_layout(n: int) -> tuple[int, ...]:
     one, the hand-over (armed, fading, offset 6); then the size."""
     j = 7 * n + 12
     return 0, n, n + 12, j, j + 6, j + 7, j + 15
-
-
-@cache
-def _kmath():
-    """The compiled small-matrix kernels, loaded at first use (`smart check` never loads numba)."""
-    from smart.kernels import kmath
-
-    return kmath
 
 
 _W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _P_SIZE = range(7)  # p_layout's fields
@@ -150,7 +141,7 @@ class RobotKin(Module):
         if not self._measured or b[o] == 0.0:
             return None
         H = self._H
-        return _kmath().gap(
+        return kmath_kernels().gap(
             b[o + 1 : o + 4],
             b[o + 4 : o + 13].reshape(3, 3),
             np.ascontiguousarray(H[:, 3]),
