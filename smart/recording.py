@@ -9,9 +9,12 @@ import contextlib
 import fcntl
 import os
 import pickle
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +46,25 @@ def viewer_unavailable() -> str | None:
     return None
 
 
+@contextlib.contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """A Ctrl-C held back until the block is done, then raised: a message half-written would
+    end the file there, and everything sent after it would be lost."""
+    if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
+        yield
+        return
+    held: list[tuple] = []
+    before = signal.signal(signal.SIGINT, lambda *sig: held.append(sig))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, before)
+        if held and callable(before):
+            before(*held[0])
+        elif held and before == signal.SIG_DFL:
+            raise KeyboardInterrupt
+
+
 def time_us(t_s: float) -> int:
     """A simulated time in whole microseconds: exact in the file, however the seconds were summed."""
     return int(np.round(t_s * 1e6))
@@ -66,7 +88,7 @@ class _Series:
 
 
 class Recorder:
-    """Call `signal` (and `joints`, `pose`) for each entity every tick, then `end_tick`;
+    """Call `signal` for each entity every tick, then `end_tick`;
     `close` sends everything and waits for the file to be finished.
 
     Signals are copied into per-entity buffers as they come and sent every ``flush_ticks``
@@ -121,11 +143,21 @@ class Recorder:
             raise RecordingError("a recording needs a file, a viewer, or both")
 
     def _send(self, name: str, *args) -> None:
+        message = memoryview(pickle.dumps((name, args[0] if name == OPEN else args), protocol=5))
         try:
-            pickle.dump((name, args[0] if name == OPEN else args), self._child.stdin, protocol=5)
+            with _interrupts_held():
+                while message:
+                    message = message[os.write(self._child.stdin.fileno(), message) :]
         except (BrokenPipeError, OSError):
             self._closed = True
             raise RecordingError(f"the recording stopped: {self._child_error()}") from None
+
+    def _wait_for_child(self) -> int:
+        try:
+            return self._child.wait()
+        except KeyboardInterrupt:
+            self._child.wait()
+            raise
 
     def _child_error(self) -> str:
         self._child.wait()
@@ -199,7 +231,9 @@ class Recorder:
         if not self._ticks:
             return
         times = np.round(np.array(self._times) * 1e6).astype(np.int64)
-        series = [(e, s.at[: s.n], s.rows[: s.n]) for e, s in self._series.items() if s.n]
+        ended = len(self._ticks)  # a run stopped mid-tick sends the ticks it ended
+        cut = {e: int(np.searchsorted(s.at[: s.n], ended)) for e, s in self._series.items()}
+        series = [(e, s.at[: cut[e]], s.rows[: cut[e]]) for e, s in self._series.items() if cut[e]]
         self._send("batch", times, np.array(self._ticks), series)
         for s in self._series.values():
             s.n = 0
@@ -224,7 +258,8 @@ class Recorder:
 
     def close(self) -> None:
         """Send what is buffered and wait for the file to be finished (safe to call twice, and
-        after a crash); a `RecordingError` if it could not be."""
+        after a crash); a `RecordingError` if it could not be.  A Ctrl-C meanwhile is raised once
+        the file is finished; a second one leaves the recording's process to finish it alone."""
         if self._closed:
             return
         self._closed = True
@@ -233,6 +268,6 @@ class Recorder:
         finally:
             with contextlib.suppress(OSError):
                 self._child.stdin.close()
-            status = self._child.wait()
+            status = self._wait_for_child()
         if status != 0:
             raise RecordingError(f"the recording could not be finished: {self._child_error()}")

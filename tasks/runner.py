@@ -245,9 +245,13 @@ def run(
     finally:
         for source in sources:
             source.close()
-        if recorder is not None:
-            recorder.close()  # flushed: the file holds every tick run
-        world.close()
+        try:
+            if recorder is not None:
+                recorder.close()  # flushed: the file holds every tick run
+        except KeyboardInterrupt as err:  # while the file was finished: it was, all of it
+            raise RunInterrupted(world.t_s, world.tick) from err
+        finally:
+            world.close()
 
 
 def _injector(options: RunOptions, world: World, net: Network, ctl: TaskController) -> FaultInjector | None:

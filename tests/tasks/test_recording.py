@@ -197,8 +197,16 @@ def _smart_run(*args: str, cwd: Path) -> subprocess.Popen:
     )
 
 
+# Long enough that the Ctrl-C lands mid-run however far the recording's process lags behind.
+DWELLING = PARALLEL.replace("when all finished -> finished", "when all finished -> dwell").replace(
+    "final success state finished",
+    "state dwell { all hold  after 60 s -> finished }\nfinal success state finished",
+)
+
+
 def test_ctrl_c_during_smart_run_exits_130_and_leaves_a_valid_recording_to_the_last_tick(tmp_path):
-    (tmp_path / "bin.task").write_text(PARALLEL)
+    assert DWELLING.count("dwell") == 2
+    (tmp_path / "bin.task").write_text(DWELLING)
     rrd = tmp_path / "bin.rrd"
     proc = _smart_run("bin.task", "--rerun", str(rrd), cwd=tmp_path)
     deadline = time.monotonic() + 60.0
