@@ -135,6 +135,9 @@ def dls_step(J: np.ndarray, err: np.ndarray, damping: float) -> np.ndarray:
     return J.T @ np.linalg.solve(JJt, err)
 
 
+FLOOR_M = 1e-7  # below this error, a step that gains nothing ends the search (rounding, not reach)
+
+
 def solve_ik(
     model: RobotModel,
     X_target: pin.SE3,
@@ -147,10 +150,13 @@ def solve_ik(
     """Full IK by repeated DLS steps within joint limits; returns ``(q, residual)``."""
     q = np.clip(np.array(q0, dtype=float), model.q_min, model.q_max)
     err = np.full(6, np.inf)
+    before = np.inf
     for _ in range(iterations):
         X, J = model.fk_jacobian(q)
         err = pose_error(X_target, X)
-        if float(err @ err) < tol**2:
+        now = float(err @ err)
+        if now < tol**2 or (now >= before and now < FLOOR_M**2):  # there, or as near as floats get
             break
+        before = now
         q = np.clip(q + dls_step(J, err, damping), model.q_min, model.q_max)
     return q, float(np.linalg.norm(err))

@@ -15,6 +15,8 @@ import queue
 import sys
 import threading
 
+import numpy  # noqa: F401 - the messages hold arrays: imported here, not by both threads at once
+
 OPEN = "open"
 _END = ("", ())
 

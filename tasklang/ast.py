@@ -7,9 +7,13 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True)
 class Pos:
+    """Where a construct starts (1-based) and, where known, where it ends (the column after it)."""
+
     line: int
     column: int
     file: str = ""  # the included file it is in ("" for the main file)
+    end_line: int = 0  # 0: only the start is known
+    end_column: int = 0
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,8 @@ class Diagnostic:
     column: int
     message: str
     source_line: str = ""
+    end_line: int = 0  # where the located text ends (the column after it); 0: unknown
+    end_column: int = 0
 
     def __str__(self) -> str:
         head = f"{self.file}:{self.line}:{self.column}: error: {self.message}"

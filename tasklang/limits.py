@@ -20,7 +20,7 @@ from smart.robots import JointType
 from smart.sim.cell import CellSpec
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.checker import Checker
+from tasklang.context import Checker
 from tasklang.graph import behaviour_pos, flow_forward, holdings_on_entry
 from tasklang.reach import Reach
 
@@ -30,8 +30,9 @@ G = 9.81
 Poses = dict[str, tuple[pin.SE3, ...]]  # robot (or object) → where it may be on entering a state
 
 
-def check_limits(c: Checker, tree: ast.TaskFile, cell: CellSpec, objects, states, initial: str) -> None:
-    limits = _Limits(c, cell, objects, Reach(cell))
+def check_limits(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states, initial: str) -> None:
+    cell = reach.cell
+    limits = _Limits(c, cell, objects, reach)
     decls = {d.name: d for d in tree.states}
     start = {r.name: (limits.start_tool(r.name),) for r in cell.robots}
     start.update({name: (o.X_W,) for name, o in objects.items()})

@@ -7,8 +7,7 @@ from functools import cache
 from importlib.resources import files
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, v_args
-from lark.exceptions import VisitError
+from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from tasklang import ast
 from tasklang.errors import Diagnostic, TaskFileError, TaskSyntaxError
@@ -77,12 +76,20 @@ def _syntax_message(err: UnexpectedInput, text: str) -> str:
 
 
 def _pos(meta_or_token) -> ast.Pos:
-    return ast.Pos(meta_or_token.line, meta_or_token.column)
+    m = meta_or_token
+    return ast.Pos(m.line, m.column, "", m.end_line, m.end_column)
 
 
-@v_args(meta=True)
-class _ToAst(Transformer):
-    """Lark tree → `tasklang.ast` dataclasses."""
+class _ToAst:
+    """Lark tree → `tasklang.ast` dataclasses: one method per rule, given its node's position
+    and its children built (a plain walk: Lark's `Transformer` took twice as long)."""
+
+    def build(self, tree: Tree):
+        kids = [self.build(c) if isinstance(c, Tree) else c for c in tree.children]
+        try:
+            return getattr(self, tree.data)(tree.meta, kids)
+        except (ValueError, OverflowError) as err:  # a number too large for a float, and the like
+            raise _BadValueError(tree.meta, err) from None
 
     def start(self, meta, items):
         return items
@@ -252,6 +259,11 @@ class _ToAst(Transformer):
         )
 
 
+class _BadValueError(Exception):
+    def __init__(self, meta, err: Exception) -> None:
+        self.meta, self.err = meta, err
+
+
 def read_source(path: str | Path) -> str:
     p = Path(path)
     try:
@@ -265,6 +277,26 @@ def read_source(path: str | Path) -> str:
         raise TaskFileError([Diagnostic(str(path), line, 1, "the file is not UTF-8 text")]) from err
 
 
+def syntax_tree(text: str, path: str = "<task>") -> Tree:
+    """Lark's tree of ``text`` (every token, with its position); `TaskSyntaxError` on failure."""
+    try:
+        return _parser().parse(text)
+    except UnexpectedInput as err:
+        lines = text.splitlines()
+        line, col = max(err.line, 1), max(err.column, 1)
+        end_line, end_col = line, col + 1
+        token = getattr(err, "token", None)
+        if isinstance(token, Token) and token.end_line is not None and token.type != "$END":
+            end_line, end_col = token.end_line, token.end_column
+        if isinstance(err, UnexpectedEOF) or err.line < 0:
+            line = end_line = max(len(lines), 1)
+            col = len(lines[-1]) + 1 if lines else 1
+            end_col = col
+        src = lines[line - 1] if 0 < line <= len(lines) else ""
+        message = _syntax_message(err, text)
+        raise TaskSyntaxError([Diagnostic(path, line, col, message, src, end_line, end_col)]) from None
+
+
 def parse(text: str, path: str = "<task>", *, _including: tuple[str, ...] = ()) -> ast.TaskFile:
     """Parse ``.task`` source, and the files it includes (relative to its own directory);
     `TaskSyntaxError` or `TaskFileError` with a located, worded message on failure."""
@@ -273,20 +305,11 @@ def parse(text: str, path: str = "<task>", *, _including: tuple[str, ...] = ()) 
         raise TaskSyntaxError([Diagnostic(path, line, 1, "the file contains binary data (a NUL byte)")])
     lines = text.splitlines()
     try:
-        items = _ToAst().transform(_parser().parse(text))
-    except UnexpectedInput as err:
-        line, col = max(err.line, 1), max(err.column, 1)
-        if isinstance(err, UnexpectedEOF) or err.line < 0:
-            line = max(len(lines), 1)
-            col = len(lines[-1]) + 1 if lines else 1
+        items = _ToAst().build(syntax_tree(text, path))
+    except _BadValueError as bad:
+        line, col = getattr(bad.meta, "line", 1), getattr(bad.meta, "column", 1)
         src = lines[line - 1] if 0 < line <= len(lines) else ""
-        raise TaskSyntaxError([Diagnostic(path, line, col, _syntax_message(err, text), src)]) from None
-    except VisitError as err:  # a number too large for a float, and the like
-        meta = getattr(err.obj, "meta", None)
-        line = getattr(meta, "line", 1) if meta is not None else 1
-        col = getattr(meta, "column", 1) if meta is not None else 1
-        src = lines[line - 1] if 0 < line <= len(lines) else ""
-        msg = f"cannot read this value: {err.orig_exc}"
+        msg = f"cannot read this value: {bad.err}"
         raise TaskSyntaxError([Diagnostic(path, line, col, msg, src)]) from None
     tree = _assemble(items, text, path)
     for _, name, pos in (i for i in items if isinstance(i, tuple) and i[0] == "include"):

@@ -10,7 +10,7 @@ from smart.robots import CATALOG, RobotSpec
 from smart.sim.cell import CellSpec
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.checker import Checker
+from tasklang.context import Checker
 
 TOLERANCE_M = 1e-4
 
@@ -56,8 +56,22 @@ class Reach:
         return self._solved[key]
 
 
-def check_reach(c: Checker, tree: ast.TaskFile, cell: CellSpec, objects, states, initial: str) -> None:
-    reach = Reach(cell)
+class ReachCache:
+    """One `Reach` per cell, kept while the cell stays the same: an editor checking the file
+    again after a change elsewhere solves nothing twice."""
+
+    def __init__(self) -> None:
+        self._reach: dict[str, Reach] = {}
+
+    def of(self, cell: CellSpec) -> Reach:
+        kept = self._reach.get(cell.name)
+        if kept is None or kept.cell != cell:
+            kept = self._reach[cell.name] = Reach(cell)
+        return kept
+
+
+def check_reach(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states) -> None:
+    """Every pose a state's behaviours send a robot to, reachable from its start joints."""
     carried = {
         b.obj for s in states.values() for b in s.behaviours if isinstance(b, prog.Coordinated) and b.X_W
     }

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.checker import Checker, Context, did_you_mean
+from tasklang.context import Checker, Context, did_you_mean
 from tasklang.units import Kind
 
 _COMPARES = {">", "<", ">=", "<="}

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from smart.errors import SimError
-from smart.sim.lift import Lift, LiftPlan, LiftReport
-from smart.sim.world import Mode
+
+if TYPE_CHECKING:  # the simulator is imported when the demo runs, not by every command
+    from smart.sim.lift import LiftPlan, LiftReport
 
 GRASPS = ("left", "right", "middle")
 
 
 def _plan(args: argparse.Namespace) -> LiftPlan:
+    from smart.sim.lift import LiftPlan
+
     robots = tuple(r.strip() for r in args.robots.split(",") if r.strip())
     if len(robots) not in (2, 3) or len(set(robots)) != len(robots):
         raise SimError(f"--robots needs two or three different robots, got '{args.robots}'")
@@ -45,6 +49,9 @@ def summary(plan: LiftPlan, r: LiftReport) -> tuple[str, bool]:
 
 def run(args: argparse.Namespace) -> int:
     plan = _plan(args)
+    from smart.sim.lift import Lift
+    from smart.sim.world import Mode
+
     mode = Mode.GUI if args.gui else Mode.DIRECT
     with Lift(plan, mode=mode) as lift:
         names = " + ".join(plan.robots)

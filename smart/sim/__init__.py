@@ -1,12 +1,45 @@
 """The simulated work cell: pybullet robots driven by the SMART network."""
 
-from smart.sim.cell import CELLS, CellSpec, RobotPlacement, Runway, cell_named, sandia, with_model, with_q0
-from smart.sim.grasp import Grasp, GripSpec
-from smart.sim.objects import BoxSpec, SimObject
-from smart.sim.servo import ServoGains
-from smart.sim.sim_robot import SimRobot
-from smart.sim.world import Mode, World
+from typing import TYPE_CHECKING
 
+from smart.lazy import lazy_names
+
+if TYPE_CHECKING:
+    from smart.sim.cell import (
+        CELLS,
+        CellSpec,
+        RobotPlacement,
+        Runway,
+        cell_named,
+        sandia,
+        with_model,
+        with_q0,
+    )
+    from smart.sim.grasp import Grasp, GripSpec
+    from smart.sim.objects import BoxSpec, SimObject
+    from smart.sim.servo import ServoGains
+    from smart.sim.sim_robot import SimRobot
+    from smart.sim.world import Mode, World
+
+_WHERE = {
+    "BoxSpec": "smart.sim.objects",
+    "CELLS": "smart.sim.cell",
+    "CellSpec": "smart.sim.cell",
+    "Grasp": "smart.sim.grasp",
+    "GripSpec": "smart.sim.grasp",
+    "Mode": "smart.sim.world",
+    "RobotPlacement": "smart.sim.cell",
+    "Runway": "smart.sim.cell",
+    "ServoGains": "smart.sim.servo",
+    "SimObject": "smart.sim.objects",
+    "SimRobot": "smart.sim.sim_robot",
+    "World": "smart.sim.world",
+    "cell_named": "smart.sim.cell",
+    "sandia": "smart.sim.cell",
+    "with_model": "smart.sim.cell",
+    "with_q0": "smart.sim.cell",
+}
+__getattr__, __dir__ = lazy_names(__name__, _WHERE)
 __all__ = [
     "CELLS",
     "BoxSpec",

@@ -8,10 +8,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from tasks.bench import bench, format_figures
-
 
 def cmd(args: argparse.Namespace) -> int:
+    from tasks.bench import bench, format_figures
+
     def say(what: str) -> None:
         print(f"timing {what}", file=sys.stderr, flush=True)
 

@@ -6,12 +6,10 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import tasklang
-from smart.errors import FaultSpecError, SmartError
-from smart.faults import FaultSpec, parse_fault
-from smart.recording import viewer_unavailable
-from tasks.runner import RunInterrupted, RunOptions, format_summary, run
+if TYPE_CHECKING:  # imported when the command runs: `smart --help` and other commands stay quick
+    from smart.faults import FaultSpec
 
 EXIT_HELP = """exit status:
   0  the task reached a success final state
@@ -33,6 +31,9 @@ def _event(text: str) -> tuple[str, float]:
 
 
 def _fault(text: str) -> FaultSpec:
+    from smart.errors import FaultSpecError
+    from smart.faults import parse_fault
+
     try:
         return parse_fault(text)
     except FaultSpecError as err:
@@ -46,6 +47,11 @@ def _progress(state: str, t_s: float, wall_s: float, note: str = "") -> None:
 
 
 def cmd(args: argparse.Namespace) -> int:
+    import tasklang
+    from smart.errors import SmartError
+    from smart.recording import viewer_unavailable
+    from tasks.runner import RunInterrupted, RunOptions, format_summary, run
+
     try:
         program = tasklang.load(args.file)
     except tasklang.TaskError as err:
