@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from dataclasses import fields, is_dataclass, replace
 from functools import cache
 from importlib.resources import files
@@ -31,10 +32,36 @@ _WORDS = {
 }
 
 
+_COMMENTS: list[Token] = []  # the comments of the text `_full_parser` is reading
+_FULL_LOCK = threading.Lock()
+
+
+def _grammar() -> str:
+    return files("tasklang").joinpath("task.lark").read_text(encoding="utf-8")
+
+
 @cache
 def _parser() -> Lark:
-    grammar = files("tasklang").joinpath("task.lark").read_text(encoding="utf-8")
-    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False)
+    return Lark(_grammar(), parser="lalr", propagate_positions=True, maybe_placeholders=False)
+
+
+def grammar_parser() -> Lark:
+    """The language's LALR parser, for tools that ask it what may come next (completion)."""
+    return _parser()
+
+
+@cache
+def _full_parser() -> Lark:
+    """The same grammar, keeping every token (keywords, braces) and collecting comments: for
+    tools that show or rewrite the text (the formatter, the language server)."""
+    return Lark(
+        _grammar(),
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=False,
+        keep_all_tokens=True,
+        lexer_callbacks={"COMMENT": _COMMENTS.append},
+    )
 
 
 def _word(terminal: str) -> str:
@@ -128,7 +155,7 @@ class _ToAst:
         return ("cell", str(c[0]), _pos(c[0]))
 
     def quantity(self, meta, c):
-        return ast.Quantity(float(c[0]), str(c[1]) if len(c) > 1 else None, _pos(c[0]))
+        return ast.Quantity(float(c[0]), str(c[1]) if len(c) > 1 else None, _pos(meta))
 
     def vector(self, meta, c):
         return ast.Vector(c[0], c[1], c[2], str(c[3]) if len(c) > 3 else None, _pos(meta))
@@ -278,23 +305,40 @@ def read_source(path: str | Path) -> str:
 
 
 def syntax_tree(text: str, path: str = "<task>") -> Tree:
-    """Lark's tree of ``text`` (every token, with its position); `TaskSyntaxError` on failure."""
+    """Lark's tree of ``text`` (its named tokens, with positions); `TaskSyntaxError` on failure."""
     try:
         return _parser().parse(text)
     except UnexpectedInput as err:
-        lines = text.splitlines()
-        line, col = max(err.line, 1), max(err.column, 1)
-        end_line, end_col = line, col + 1
-        token = getattr(err, "token", None)
-        if isinstance(token, Token) and token.end_line is not None and token.type != "$END":
-            end_line, end_col = token.end_line, token.end_column
-        if isinstance(err, UnexpectedEOF) or err.line < 0:
-            line = end_line = max(len(lines), 1)
-            col = len(lines[-1]) + 1 if lines else 1
-            end_col = col
-        src = lines[line - 1] if 0 < line <= len(lines) else ""
-        message = _syntax_message(err, text)
-        raise TaskSyntaxError([Diagnostic(path, line, col, message, src, end_line, end_col)]) from None
+        raise _located(err, text, path) from None
+
+
+def full_tree(text: str, path: str = "<task>") -> tuple[Tree, list[Token]]:
+    """Lark's tree of ``text`` with every token, and its comments, in order; `TaskSyntaxError`
+    on failure."""
+    with _FULL_LOCK:
+        _COMMENTS.clear()
+        try:
+            tree = _full_parser().parse(text)
+        except UnexpectedInput as err:
+            raise _located(err, text, path) from None
+        return tree, list(_COMMENTS)
+
+
+def _located(err: UnexpectedInput, text: str, path: str) -> TaskSyntaxError:
+    """A syntax error, located and worded."""
+    lines = text.splitlines()
+    line, col = max(err.line, 1), max(err.column, 1)
+    end_line, end_col = line, col + 1
+    token = getattr(err, "token", None)
+    if isinstance(token, Token) and token.end_line is not None and token.type != "$END":
+        end_line, end_col = token.end_line, token.end_column
+    if isinstance(err, UnexpectedEOF) or err.line < 0:
+        line = end_line = max(len(lines), 1)
+        col = len(lines[-1]) + 1 if lines else 1
+        end_col = col
+    src = lines[line - 1] if 0 < line <= len(lines) else ""
+    message = _syntax_message(err, text)
+    return TaskSyntaxError([Diagnostic(path, line, col, message, src, end_line, end_col)])
 
 
 def parse(text: str, path: str = "<task>", *, _including: tuple[str, ...] = ()) -> ast.TaskFile:

@@ -1,0 +1,107 @@
+"""One open ``.task`` document, analysed: its diagnostics (every error `smart check` finds),
+its names (`tasklang.symbols`), and what hover needs (the cell, objects, poses)."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+import pinocchio as pin
+
+from tasklang import ast
+from tasklang import program as prog
+from tasklang.checker import check
+from tasklang.context import Checker, Context
+from tasklang.errors import Diagnostic, TaskError
+from tasklang.parser import full_tree, parse
+from tasklang.reach import TOLERANCE_M, ReachCache
+from tasklang.symbols import Span, SymbolIndex, index
+
+_WORD = re.compile(r"[A-Za-z0-9_.]+|->|\S")
+
+
+@dataclass
+class Analysis:
+    path: str
+    text: str
+    diagnostics: list[tuple[Span, str]] = field(default_factory=list)
+    symbols: SymbolIndex = field(default_factory=SymbolIndex)
+    tree: ast.TaskFile | None = None  # None: it does not parse
+    program: prog.Program | None = None  # None: it has errors
+    reaches: ReachCache = field(default_factory=ReachCache)
+
+    def resolve(self) -> tuple[Checker, Context]:
+        """The file's cell, objects and poses resolved as the checker does (errors ignored)."""
+        assert self.tree is not None
+        c = Checker(self.tree)
+        cell = c.cell()
+        objects = c.objects()
+        poses = c.poses(objects)
+        ctx = Context(cell, [r.name for r in cell.robots], objects, poses, [], [])
+        return c, ctx
+
+    def pose_W(self, name: str) -> pin.SE3 | None:
+        """Where the tool goes for the named pose, in the world (None: not known here)."""
+        if self.tree is None:
+            return None
+        c, ctx = self.resolve()
+        pose = ctx.poses.get(name)
+        target = c.tool_target(pose, ctx) if pose is not None else None
+        if target is None:
+            return None
+        if target.X_W is not None:
+            return target.X_W
+        o = ctx.objects[target.obj]
+        X = o.X_W * o.grips[target.grip]
+        return pin.SE3(X.rotation, X.translation + [0.0, 0.0, target.above_m])
+
+    def reaching(self, X_W: pin.SE3) -> list[str]:
+        """The cell's robots that can put their tool at ``X_W`` from their start joints."""
+        _, ctx = self.resolve()
+        reach = self.reaches.of(ctx.cell)
+        return [r for r in ctx.robots if reach.miss_m(r, X_W) <= TOLERANCE_M]
+
+
+def analyse(path: str, text: str, reaches: ReachCache, before: Analysis | None = None) -> Analysis:
+    """Parse and check ``text`` (the document at ``path``), keeping what can be kept of each.
+    While the text does not parse (mid-word, say), the names are those of ``before``."""
+    a = Analysis(path, text, reaches=reaches)
+    try:
+        tree, _ = full_tree(text, path)
+    except TaskError as err:
+        a.diagnostics = [_located(d, path, text) for d in err.diagnostics]
+        if before is not None:
+            a.symbols, a.tree = before.symbols, before.tree
+        return a
+    a.symbols = index(tree)
+    try:
+        a.tree = parse(text, path)
+        a.program = check(a.tree, reaches=reaches)
+    except TaskError as err:
+        a.diagnostics = [_located(d, path, text) for d in err.diagnostics]
+    return a
+
+
+def _located(d: Diagnostic, path: str, text: str) -> tuple[Span, str]:
+    """A diagnostic's span in this document; one in an included file is shown at its include."""
+    if d.file != path:
+        line = _include_line(text, d.file)
+        return Span(line, 1, line, 1 + len(_line(text, line))), f"in {d.file}:{d.line}: {d.message}"
+    if d.end_line:
+        return Span(d.line, d.column, d.end_line, d.end_column), d.message
+    word = _WORD.match(_line(text, d.line), d.column - 1)
+    end = word.end() + 1 if word else d.column + 1
+    return Span(d.line, d.column, d.line, end), d.message
+
+
+def _line(text: str, n: int) -> str:
+    lines = text.splitlines()
+    return lines[n - 1] if 0 < n <= len(lines) else ""
+
+
+def _include_line(text: str, file: str) -> int:
+    name = file.replace("\\", "/").rsplit("/", 1)[-1]
+    for n, line in enumerate(text.splitlines(), 1):
+        if line.lstrip().startswith("include") and name in line:
+            return n
+    return 1
