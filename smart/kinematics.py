@@ -135,7 +135,7 @@ def dls_step(J: np.ndarray, err: np.ndarray, damping: float) -> np.ndarray:
     return J.T @ np.linalg.solve(JJt, err)
 
 
-FLOOR_M = 1e-7  # below this error, a step that gains nothing ends the search (rounding, not reach)
+FLOOR_M = 1e-7  # below this error, a step that does not halve it ends the search (rounding, not reach)
 
 
 def solve_ik(
@@ -155,7 +155,7 @@ def solve_ik(
         X, J = model.fk_jacobian(q)
         err = pose_error(X_target, X)
         now = float(err @ err)
-        if now < tol**2 or (now >= before and now < FLOOR_M**2):  # there, or as near as floats get
+        if now < tol**2 or (now < FLOOR_M**2 and now > 0.25 * before):  # there, or as near as floats get
             break
         before = now
         q = np.clip(q + dls_step(J, err, damping), model.q_min, model.q_max)

@@ -42,7 +42,7 @@ def _grammar() -> str:
 
 @cache
 def _parser() -> Lark:
-    return Lark(_grammar(), parser="lalr", propagate_positions=True, maybe_placeholders=False)
+    return Lark(_grammar(), parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
 
 
 def grammar_parser() -> Lark:

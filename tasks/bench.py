@@ -154,6 +154,28 @@ def parse_check(states: int, repeats: int) -> list[Figure]:
     return out
 
 
+def editor(runs: int) -> list[Figure]:
+    """What a user waits for while writing a task: the check command, and the language
+    server's diagnostics after a change (both on the paper's demonstration)."""
+    from tasklang.lsp.bench import check_command_ms, diagnostics_latency_ms
+
+    demo = EXAMPLES / "paper_demo.task"
+    return [
+        _over_runs(
+            "smart check, paper demo (whole command)",
+            "ms",
+            check_command_ms(demo, runs),
+            f"{runs} runs; goal ≤ 500 ms",
+        ),
+        _over_runs(
+            "diagnostics after a change, paper demo (smart lsp)",
+            "ms",
+            diagnostics_latency_ms(demo, 20),
+            "20 changes; goal ≤ 150 ms",
+        ),
+    ]
+
+
 def format_figures(figures: list[Figure]) -> str:
     rows = [f"{'':52s} {'median':>10s} {'spread':>21s}  "]
     for f in figures:
@@ -191,4 +213,6 @@ def bench(
             figures += task_runs("paper_demo.task", repeats, run_s, False, tmp)
     say(f"parse + check of generated {states}-state tasks...")
     figures += parse_check(states, max(repeats, 3))
+    say("smart check and smart lsp on the paper demo...")
+    figures += editor(max(repeats, 3))
     return figures

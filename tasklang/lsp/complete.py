@@ -124,7 +124,7 @@ def _words(accepts: set[str]) -> list[tuple[str, str]]:
 def keywords() -> set[str]:
     """Every reserved word of the language."""
     terminals = grammar_parser().terminals
-    return {w for t in terminals for w in _terminal_words(t.name) if w.isalpha()}
+    return {w for t in terminals for w in _terminal_words(t.name) if w.replace("_", "").isalpha()}
 
 
 def _terminal_words(name: str) -> list[str]:
