@@ -6,7 +6,9 @@ references, completion, outline, rename and formatting answer from that analysis
 
 from __future__ import annotations
 
+import asyncio
 import keyword
+import time
 from pathlib import Path
 
 from lsprotocol import types as lsp
@@ -22,6 +24,8 @@ from tasklang.reach import ReachCache
 from tasklang.symbols import Occurrence, Outline, Span, SymbolKind
 
 VERSION = "0.1.0"
+QUICK_S = 0.05  # a file checked this fast is checked on every keystroke
+MAX_WAIT_S = 0.25  # the longest a change to a slower one waits for the next keystroke
 RENAMEABLE = {SymbolKind.STATE, SymbolKind.POSE, SymbolKind.OBJECT, SymbolKind.GRIP, SymbolKind.RESOURCE}
 RENAMEABLE |= {SymbolKind.REGION}
 _SYMBOL = {
@@ -53,11 +57,26 @@ class TaskServer(LanguageServer):
         super().__init__("smart-tasks", VERSION, text_document_sync_kind=lsp.TextDocumentSyncKind.Full)
         self.analyses: dict[str, Analysis] = {}
         self.reaches = ReachCache()
+        self.latest: dict[str, int] = {}  # each document's newest version
+        self.took_s: dict[str, float] = {}  # how long its last analysis took
+
+    async def changed(self, uri: str, version: int) -> None:
+        """Check the change at once, or, for a file that takes long to check, once typing
+        pauses: it waits as long as its last check took (at most `MAX_WAIT_S`) for the next
+        keystroke, which then replaces this one."""
+        self.latest[uri] = version
+        took = self.took_s.get(uri, 0.0)
+        if took > QUICK_S:
+            await asyncio.sleep(min(took, MAX_WAIT_S))
+        if self.latest.get(uri) == version:
+            self.refresh(uri)
 
     def refresh(self, uri: str) -> None:
         doc = self.workspace.get_text_document(uri)
         path = to_fs_path(uri) or uri
+        start = time.perf_counter()
         a = self.analyses[uri] = analyse(path, doc.source, self.reaches, self.analyses.get(uri))
+        self.took_s[uri] = time.perf_counter() - start
         found = [
             lsp.Diagnostic(_range(s), m, lsp.DiagnosticSeverity.Error, source="smart")
             for s, m in a.diagnostics
@@ -100,8 +119,8 @@ def did_open(ls: TaskServer, params: lsp.DidOpenTextDocumentParams) -> None:
 
 
 @server.feature(lsp.TEXT_DOCUMENT_DID_CHANGE)
-def did_change(ls: TaskServer, params: lsp.DidChangeTextDocumentParams) -> None:
-    ls.refresh(params.text_document.uri)
+async def did_change(ls: TaskServer, params: lsp.DidChangeTextDocumentParams) -> None:
+    await ls.changed(params.text_document.uri, params.text_document.version)
 
 
 @server.feature(lsp.TEXT_DOCUMENT_DID_SAVE)
@@ -111,7 +130,8 @@ def did_save(ls: TaskServer, params: lsp.DidSaveTextDocumentParams) -> None:
 
 @server.feature(lsp.TEXT_DOCUMENT_DID_CLOSE)
 def did_close(ls: TaskServer, params: lsp.DidCloseTextDocumentParams) -> None:
-    ls.analyses.pop(params.text_document.uri, None)
+    for kept in (ls.analyses, ls.latest, ls.took_s):
+        kept.pop(params.text_document.uri, None)
     ls.text_document_publish_diagnostics(
         lsp.PublishDiagnosticsParams(uri=params.text_document.uri, diagnostics=[])
     )
