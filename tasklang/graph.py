@@ -64,7 +64,7 @@ def _exit(state: prog.State, entry: Holdings) -> Holdings:
         elif isinstance(b, prog.Grip):
             held.add((b.robot, b.obj, b.grip))
     for region in state.regions:
-        inside = holdings_on_entry(region.states, region.initial, _mine(frozenset(held), region))
+        inside = holdings_on_entry(region.states, region.initial, region_holdings(frozenset(held), region))
         finals = [_exit(s, inside[n]) for n, s in region.states.items() if s.final and n in inside]
         held = {h for h in held if h[0] not in region.robots} | set(
             frozenset.intersection(*finals) if finals else ()
@@ -72,7 +72,8 @@ def _exit(state: prog.State, entry: Holdings) -> Holdings:
     return frozenset(held)
 
 
-def _mine(held: Holdings, region: prog.Region) -> Holdings:
+def region_holdings(held: Holdings, region: prog.Region) -> Holdings:
+    """What the robots of ``region`` hold, of ``held``."""
     return frozenset(h for h in held if h[0] in region.robots)
 
 
@@ -119,7 +120,9 @@ def _holdings(
         regions = []
         for region, rdecl in zip(state.regions, decls[name].regions, strict=True):
             inner = dict(region.states)
-            _holdings(c, {d.name: d for d in rdecl.states}, inner, region.initial, _mine(held, region))
+            _holdings(
+                c, {d.name: d for d in rdecl.states}, inner, region.initial, region_holdings(held, region)
+            )
             regions.append(dataclasses.replace(region, states=inner))
         states[name] = dataclasses.replace(state, behaviours=filled, regions=tuple(regions))
 

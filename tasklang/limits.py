@@ -21,7 +21,7 @@ from smart.sim.cell import CellSpec
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Checker
-from tasklang.graph import behaviour_pos, flow_forward, holdings_on_entry
+from tasklang.graph import behaviour_pos, flow_forward, holdings_on_entry, region_holdings
 from tasklang.reach import Reach
 
 PEAK = 1.875  # peak / mean speed of a minimum-jerk profile
@@ -31,13 +31,19 @@ Poses = dict[str, tuple[pin.SE3, ...]]  # robot (or object) → where it may be 
 
 
 def check_limits(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states, initial: str) -> None:
-    cell = reach.cell
-    limits = _Limits(c, cell, objects, reach)
-    decls = {d.name: d for d in tree.states}
-    start = {r.name: (limits.start_tool(r.name),) for r in cell.robots}
+    """Speeds, payloads and runways of every state, the states of parallel regions included."""
+    limits = _Limits(c, reach.cell, objects, reach)
+    start = {r.name: (limits.start_tool(r.name),) for r in reach.cell.robots}
     start.update({name: (o.X_W,) for name, o in objects.items()})
+    _check_states(limits, {d.name: d for d in tree.states}, states, initial, start, frozenset())
+
+
+def _check_states(limits: _Limits, decls, states, initial: str, start: Poses, held_at_start) -> None:
+    """The states of one diagram (the top level's, or a region's) from where the robots and
+    objects may be, and what they hold, on entering its initial state."""
+    objects = limits.objects
     where = _pose_flow(states, initial, start, objects)
-    held = holdings_on_entry(states, initial, frozenset())
+    held = holdings_on_entry(states, initial, held_at_start)
     for name, state in states.items():
         if name not in where:
             continue
@@ -52,6 +58,12 @@ def check_limits(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states, 
                 limits.shares(b, pos)
                 limits.carry(b, entry.get(b.obj, ()), pos)
         limits.runways(state, entry, decls[name], objects)
+        for region, rdecl in zip(state.regions, decls[name].regions, strict=True):
+            inside = {k: v for k, v in entry.items() if k in region.robots or k in objects}
+            at_start = region_holdings(held.get(name, frozenset()), region)
+            _check_states(
+                limits, {d.name: d for d in rdecl.states}, region.states, region.initial, inside, at_start
+            )
 
 
 class _Limits:

@@ -89,3 +89,40 @@ def test_a_limit_beyond_a_robot_is_a_located_error_naming_robot_limit_and_value(
 )
 def test_what_a_robot_can_do_passes(source):
     tasklang.check(tasklang.parse(source, "job.task"))
+
+
+def _in_a_region(top: str) -> str:
+    """The same task with its states inside region 'a' of a parallel state."""
+    head, _, states = top.partition("initial state ")
+    body = "initial state " + states.replace("final state finished", "final state a_done")
+    body = body.replace("-> finished", "-> a_done")
+    inner = "\n".join("        " + line for line in body.strip().splitlines())
+    return (
+        f"{head}initial parallel state work {{\n    region a {{\n{inner}\n    }}\n"
+        "    when all finished -> finished\n}\nfinal state finished { all hold }\n"
+    )
+
+
+FAST = """\
+use cell sandia
+pose up = (1.2, 0.19, 1.05)
+initial state go { puma_a move to up in 0.1 s  when done -> finished }
+final state finished { all hold }
+"""
+
+
+@pytest.mark.parametrize("source", [HEAVY, FAST], ids=["a part too heavy", "a move too fast"])
+def test_a_limit_inside_a_parallel_region_gives_the_error_it_gives_at_top_level(source):
+    def first(text: str):
+        with pytest.raises(tasklang.TaskError) as info:
+            tasklang.check(tasklang.parse(text, "job.task"))
+        return info.value.diagnostics[0]
+
+    top, region = first(source), first(_in_a_region(source))
+    assert region.message == top.message
+    assert region.source_line.strip() == top.source_line.strip().replace("-> finished", "-> a_done")
+    assert region.column == top.column + 8, "at the same behaviour, two levels in"
+
+
+def test_a_region_within_its_limits_passes():
+    tasklang.check(tasklang.parse(_in_a_region(HEAVY.replace("30 kg", "15 kg")), "job.task"))
