@@ -46,11 +46,11 @@ pose over_a = (1.2, 0.19, 1.05)
 pose over_b = (1.4, 0.19, 1.05)
 initial parallel state fetch {
     region a {
-        initial state a_pick { uses bin  puma_a move to over_a in 1 s  when done -> a_done }
+        initial state a_pick { uses bin  puma_a move to over_a in 2 s  when done -> a_done }
         final state a_done { puma_a hold }
     }
     region b {
-        initial state b_pick { uses bin  puma_b move to over_b in 1 s  when done -> b_done }
+        initial state b_pick { uses bin  puma_b move to over_b in 2 s  when done -> b_done }
         final state b_done { puma_b hold }
     }
     when all finished -> finished

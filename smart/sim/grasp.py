@@ -73,6 +73,7 @@ class Grasp:
         self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
         self._at_limit = 0
         self._weld = self._wrench = self._read()
+        self.sensed = False  # its wrist has not been read after a physics step: no reading yet
         self.guard = FtGuard(self._wrench)
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
             pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
@@ -85,6 +86,7 @@ class Grasp:
     def sense(self) -> str:
         """Read the wrist sensor after a physics step; a fault message if it is faulty."""
         raw = self._weld = self._read()
+        self.sensed = True
         if self.sensor_fault is not None:
             raw = self.sensor_fault(raw)
         why = self.guard.check(raw)

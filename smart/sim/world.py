@@ -228,12 +228,17 @@ class World:
         key = (obj, self.tick)
         if self._internal_key != key:
             grasps, offsets, parts, points = self._held(obj)
-            if len(grasps) < 2:
-                parts[:] = 0.0
-            else:
+            read = [i for i, g in enumerate(grasps) if g.sensed]  # a weld closed this tick: not yet
+            parts[:] = 0.0
+            if len(read) >= 2:
                 p, R = self.object(obj).placement_W()
-                wrenches = np.array([g.wrench_on_object_W() for g in grasps])
-                self._grasp_kernels.squeeze(p, R, offsets, wrenches, points, parts)
+                wrenches = np.array([grasps[i].wrench_on_object_W() for i in read])
+                if len(read) == len(grasps):
+                    self._grasp_kernels.squeeze(p, R, offsets, wrenches, points, parts)
+                else:
+                    some = np.empty((len(read), 6))
+                    self._grasp_kernels.squeeze(p, R, offsets[read], wrenches, points[read], some)
+                    parts[read] = some
             self._internal = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
             self._internal_key = key
         return self._internal

@@ -145,3 +145,27 @@ def test_software_limits_narrow_the_model_and_bad_ranges_are_refused():
             w.limit_joint("puma_a", "elbow")
         with pytest.raises(SimError, match="cannot reach"):
             place_tool(w, "puma_a", pin.SE3(DOWN, np.array([5.0, 0.0, 1.0])))
+
+
+def test_a_weld_closed_this_tick_counts_in_the_squeeze_only_once_its_wrist_has_been_read():
+    """A robot joining two that carry a beam: before a physics step its weld has no reading,
+    and reading it as zero would make its whole share of the weight look like a squeeze."""
+    from smart.sim.lift import beam
+
+    with World(sandia().with_robots(["puma_a", "puma_b", "par_a"])) as w:
+        spec = beam(15.0)
+        w.add_object(spec)
+        for robot, g in (("puma_a", "left"), ("puma_b", "right"), ("par_a", "middle")):
+            place_tool(w, robot, spec.X_W * spec.grasps[g])
+        w.grasp("puma_a", "beam", "left")
+        w.grasp("puma_b", "beam", "right")
+        for _ in range(200):  # the pair takes the weight (their payload shares) off the table
+            w.step()
+        carried = sum(g.wrench_on_object_W()[2] for g in w.grasps.values())
+        assert carried == pytest.approx(15.0 * 9.81, rel=0.1)
+        before = w.internal_force_N("beam")
+        w.grasp("par_a", "beam", "middle")
+        assert w.internal_force_N("beam") == pytest.approx(before), "par_a's weld: not read yet"
+        w.step()
+        parts = w.internal_wrenches_W("beam")
+        assert set(parts) == {"puma_a", "puma_b", "par_a"} and np.linalg.norm(parts["par_a"]) > 0.0
