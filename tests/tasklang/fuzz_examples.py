@@ -1,5 +1,6 @@
 """Random damage to the examples gives a valid program or a located error, never a traceback or
-a hang.  How many inputs were tried is printed at the end of the test run.  Not collected by the
+a hang, in `smart check` as in an editor (formatting, the language server's analysis, hover,
+completion).  How many inputs were tried is printed at the end of the test run.  Not collected by the
 suite itself: `test_fuzz.py` runs it in a pytest of its own and checks that count."""
 
 import re
@@ -11,6 +12,11 @@ from hypothesis import strategies as st
 from task_sources import BASE
 
 import tasklang
+from tasklang.format import format_source
+from tasklang.lsp.complete import completions
+from tasklang.lsp.document import analyse
+from tasklang.lsp.hover import hover_text
+from tasklang.reach import ReachCache
 
 EXAMPLES = {p.name: p.read_text() for p in sorted((Path(__file__).parents[2] / "examples").glob("*.task"))}
 SOURCES = {"base": BASE, **EXAMPLES}
@@ -54,6 +60,25 @@ def damaged(draw) -> str:
     return "".join(words)
 
 
+REACHES = ReachCache()
+
+
+def _in_an_editor(source: str) -> None:
+    """What an editor asks of the same text: formatting (the same program, or the syntax error),
+    the language server's analysis, hover on every name, completion at the end."""
+    try:
+        once = format_source(source, "fuzz.task")
+        assert format_source(once, "fuzz.task") == once
+    except tasklang.TaskError:
+        pass
+    a = analyse("fuzz.task", source, REACHES)
+    assert all(span.line >= 1 and message for span, message in a.diagnostics)
+    for o in a.symbols.occurrences:
+        hover_text(a, o)
+    lines = source.splitlines() or [""]
+    completions(a, len(lines), len(lines[-1]) + 1)
+
+
 def _alarm(signum, frame):
     raise TimeoutError(f"parse + check took more than {PER_INPUT_S} s")
 
@@ -71,14 +96,16 @@ def test_damaged_files_give_located_errors_not_tracebacks(source):
     old = signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(PER_INPUT_S)
     try:
-        tasklang.check(tasklang.parse(source, "fuzz.task"))
-        TRIED["valid"] += 1
-    except tasklang.TaskError as err:
-        TRIED["errors"] += 1
-        assert err.diagnostics
-        for d in err.diagnostics:
-            assert str(d).startswith(f"fuzz.task:{d.line}:{d.column}: error: ")
-            assert d.line >= 1 and d.column >= 1 and d.message
+        try:
+            tasklang.check(tasklang.parse(source, "fuzz.task"))
+            TRIED["valid"] += 1
+        except tasklang.TaskError as err:
+            TRIED["errors"] += 1
+            assert err.diagnostics
+            for d in err.diagnostics:
+                assert str(d).startswith(f"fuzz.task:{d.line}:{d.column}: error: ")
+                assert d.line >= 1 and d.column >= 1 and d.message
+        _in_an_editor(source)
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
