@@ -1,12 +1,14 @@
 """The ``.task`` language: a Lark grammar, a syntax tree, checks, and the compiled `Program`.
 
 program = load("job.task")   # parse + check; raises TaskError with located diagnostics
+text = format_source(source)  # the canonical layout (`smart fmt`)
 """
 
 from pathlib import Path
 
 from tasklang.checker import check
 from tasklang.errors import Diagnostic, TaskCheckError, TaskError, TaskFileError, TaskSyntaxError
+from tasklang.format import TaskFormatError, format_source
 from tasklang.parser import parse, read_source
 from tasklang.program import Program
 
@@ -22,8 +24,10 @@ __all__ = [
     "TaskCheckError",
     "TaskError",
     "TaskFileError",
+    "TaskFormatError",
     "TaskSyntaxError",
     "check",
+    "format_source",
     "load",
     "parse",
     "read_source",

@@ -26,8 +26,16 @@ from tasklang.symbols import Occurrence, Outline, Span, SymbolKind
 VERSION = "0.1.0"
 QUICK_S = 0.05  # a file checked this fast is checked on every keystroke
 MAX_WAIT_S = 0.25  # the longest a change to a slower one waits for the next keystroke
-RENAMEABLE = {SymbolKind.STATE, SymbolKind.POSE, SymbolKind.OBJECT, SymbolKind.GRIP, SymbolKind.RESOURCE}
-RENAMEABLE |= {SymbolKind.REGION}
+RENAMEABLE = frozenset(
+    {
+        SymbolKind.STATE,
+        SymbolKind.REGION,
+        SymbolKind.POSE,
+        SymbolKind.OBJECT,
+        SymbolKind.GRIP,
+        SymbolKind.RESOURCE,
+    }
+)
 _SYMBOL = {
     SymbolKind.STATE: lsp.SymbolKind.Class,
     SymbolKind.REGION: lsp.SymbolKind.Namespace,
