@@ -36,6 +36,10 @@ from tasklang import program as prog
 
 HOLD_S = 0.5  # a hold eases to a stop over this long
 TELEOP = TeleopConstants()  # how operator input moves a tool or a held object
+# Three or more robots holding one part follow the operator's changes of speed less quickly
+# than a pair: at the single robot's rate limit (0.5 m/s², 1.5 rad/s²) the paper demo's triple
+# squeezed its beam with 23 % of its weight; at a fifth of it, 9 % (full speed within 1 s).
+TELEOP_GROUP = dataclasses.replace(TELEOP, accel_m_per_s2=0.1, turn_accel_rad_per_s2=0.3)
 ALONE_YIELD_PER_S = group_yield_rate_per_s(2)  # a robot not in a group yields as in a pair
 
 
@@ -197,7 +201,7 @@ def heads_for(
                 duration_s=duration,
                 timing=_stop(tails, b.robots) if b.X_W is None and not b.teleop else Timing.MIN_JERK,
                 tails=[tails.pairs[r] for r in b.robots],
-                teleop=TELEOP if b.teleop else None,
+                teleop=(TELEOP_GROUP if len(b.robots) > 2 else TELEOP) if b.teleop else None,
             )
             if program.clearance_m is not None:
                 chain = _kept_off_obstacles(chain, f"{b.obj}{k}", world, program.objects[b.obj].size_m)

@@ -234,7 +234,8 @@ CYCLING = {"soak_cycle"}  # runs until stopped: tests/tasks/test_soak.py
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.task") if p.stem not in CYCLING))
 def test_every_example_reaches_success_within_the_internal_force_goal(name):
-    """The work cell's goal holds in every coordinated carry: RMS ≤ 5% and peak ≤ 15% of the weight.
+    """The work cell's goal holds in every coordinated carry and every teleoperated group (the
+    paper demo's triple): RMS ≤ 5% and peak ≤ 15% of the weight.
 
     (When a robot grips a part others hold, its weld starts with no load and the weight moves
     over in 0.3 s; that state's figures are reported, not bounded here.)
@@ -247,15 +248,18 @@ def test_every_example_reaches_success_within_the_internal_force_goal(name):
     for visit, forces in zip(s.visits, s.internal_by_visit, strict=False):
         state = program.states.get(visit.state)
         for b in state.behaviours if state else ():
-            if getattr(b, "X_W", None) is not None:  # a coordinated carry
+            if _moves_a_group(b):
                 weight = 9.81 * program.objects[b.obj].mass_kg
                 peak, rms = forces[b.obj]
                 assert peak <= 0.15 * weight, f"{visit.state}: peak {peak:.1f} N of {weight:.0f} N"
                 assert rms <= 0.05 * weight, f"{visit.state}: RMS {rms:.1f} N of {weight:.0f} N"
                 carries += 1
-    assert carries == sum(
-        1 for st in program.states.values() for b in st.behaviours if getattr(b, "X_W", None)
-    )
+    assert carries == sum(1 for st in program.states.values() for b in st.behaviours if _moves_a_group(b))
+
+
+def _moves_a_group(b) -> bool:
+    """A coordinated carry, or a group the operator moves."""
+    return getattr(b, "X_W", None) is not None or getattr(b, "teleop", False)
 
 
 def test_a_hold_entered_mid_carry_eases_the_motion_to_rest_in_a_quarter_second():
