@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 
 
 @dataclass(frozen=True)
@@ -244,3 +245,15 @@ class TaskFile:
     def line(self, n: int, file: str = "") -> str:
         lines = self.included.get(file, ()) if file else self.lines
         return lines[n - 1] if 0 < n <= len(lines) else ""
+
+
+def map_positions(node, f: Callable[[Pos], Pos | None]):
+    """A copy of a syntax-tree node (or a tuple of them) with every position ``p`` in it
+    replaced by ``f(p)``."""
+    if isinstance(node, Pos):
+        return f(node)
+    if isinstance(node, tuple):
+        return tuple(map_positions(n, f) for n in node)
+    if is_dataclass(node) and not isinstance(node, type):
+        return replace(node, **{x.name: map_positions(getattr(node, x.name), f) for x in fields(node)})
+    return node

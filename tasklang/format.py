@@ -5,8 +5,6 @@ short part stays on one line.  Formatting twice gives the same text, and the sam
 
 from __future__ import annotations
 
-from dataclasses import fields, is_dataclass, replace
-
 from lark import Token, Tree
 
 from tasklang import ast
@@ -132,15 +130,7 @@ class _Layout:
         return words if len(INDENT * depth) + len(text) + 2 <= WIDTH else None
 
 
-def _meaning(node):
+def _meaning(tree: ast.TaskFile) -> tuple:
     """A syntax tree without its positions and text: what two layouts of a file share."""
-    if isinstance(node, ast.TaskFile):
-        kept = ("name", "title", "cell", "resources", "objects", "poses", "states", "input", "clearance")
-        return tuple(_meaning(getattr(node, k)) for k in kept)
-    if isinstance(node, ast.Pos):
-        return None
-    if isinstance(node, tuple):
-        return tuple(_meaning(n) for n in node)
-    if is_dataclass(node):
-        return replace(node, **{f.name: _meaning(getattr(node, f.name)) for f in fields(node)})
-    return node
+    kept = ("name", "title", "cell", "resources", "objects", "poses", "states", "input", "clearance")
+    return tuple(ast.map_positions(getattr(tree, k), lambda p: None) for k in kept)

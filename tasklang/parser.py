@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import threading
-from dataclasses import fields, is_dataclass, replace
+from dataclasses import replace
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
@@ -386,18 +386,14 @@ def _included(
     return _relocate(sub, str(target))
 
 
-def _relocate(node, file: str):
-    """A copy of ``node`` whose positions without a file are in ``file``."""
-    if isinstance(node, ast.Pos):
-        return node if node.file else replace(node, file=file)
-    if isinstance(node, tuple):
-        return tuple(_relocate(n, file) for n in node)
-    if isinstance(node, ast.TaskFile):
-        parts = ("cell_pos", "resources", "objects", "poses", "states")
-        return replace(node, **{k: _relocate(getattr(node, k), file) for k in parts})
-    if is_dataclass(node):
-        return replace(node, **{f.name: _relocate(getattr(node, f.name), file) for f in fields(node)})
-    return node
+def _relocate(sub: ast.TaskFile, file: str) -> ast.TaskFile:
+    """A copy of ``sub`` whose positions without a file are in ``file``."""
+
+    def there(p: ast.Pos) -> ast.Pos:
+        return p if p.file else replace(p, file=file)
+
+    parts = ("cell_pos", "resources", "objects", "poses", "states")
+    return replace(sub, **{k: ast.map_positions(getattr(sub, k), there) for k in parts})
 
 
 def _merge(tree: ast.TaskFile, sub: ast.TaskFile) -> ast.TaskFile:
