@@ -90,7 +90,7 @@ def check_reach(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states) -
     for name, state in states.items():
         for b, pos in zip(state.behaviours, _positions(decls[name], state), strict=True):
             if isinstance(b, prog.Move):
-                X = _tool_pose(b.target, objects, carried)
+                X = tool_pose_W(b.target, objects, carried)
                 if X is not None:
                     need(b.robot, X, f"'{b.target.label}'", pos)
             elif isinstance(b, prog.Grip) and b.obj not in carried:
@@ -103,11 +103,13 @@ def check_reach(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states) -
                         need(r, b.X_W * o.grips[g], f"its grip {b.obj}.{g} with {b.obj} at {b.label}", pos)
 
 
-def _tool_pose(t: prog.ToolTarget, objects, carried) -> pin.SE3 | None:
+def tool_pose_W(t: prog.ToolTarget, objects, carried=frozenset()) -> pin.SE3 | None:
+    """Where a tool target puts the tool before the run (None for a grasp point of a part in
+    ``carried``: where it will be is known only at run time)."""
     if t.X_W is not None:
         return t.X_W
     if t.obj in carried:
-        return None  # where it will be is known only at run time
+        return None
     o = objects[t.obj]
     X = o.X_W * o.grips[t.grip]
     return pin.SE3(X.rotation, X.translation + [0.0, 0.0, t.above_m])

@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from enum import Enum
+from functools import cache
 
 from lark import Token
 from lark.exceptions import UnexpectedInput
@@ -98,7 +99,7 @@ def _names(a: Analysis, last: Token | None, before: Token | None) -> list[Item]:
 def _robots(a: Analysis) -> list[str]:
     if a.tree is None:
         return []
-    _, ctx = a.resolve()
+    _, ctx = a.resolved
     return list(ctx.robots)
 
 
@@ -121,10 +122,11 @@ def _words(accepts: set[str]) -> list[tuple[str, str]]:
     return out
 
 
-def keywords() -> set[str]:
+@cache
+def keywords() -> frozenset[str]:
     """Every reserved word of the language."""
     terminals = grammar_parser().terminals
-    return {w for t in terminals for w in _terminal_words(t.name) if w.replace("_", "").isalpha()}
+    return frozenset(w for t in terminals for w in _terminal_words(t.name) if w.replace("_", "").isalpha())
 
 
 def _terminal_words(name: str) -> list[str]:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
 
 import pinocchio as pin
 
@@ -14,8 +16,8 @@ from tasklang.checker import check
 from tasklang.context import Checker, Context
 from tasklang.errors import Diagnostic, TaskError
 from tasklang.parser import full_tree, parse
-from tasklang.reach import TOLERANCE_M, ReachCache
-from tasklang.symbols import Span, SymbolIndex, index
+from tasklang.reach import TOLERANCE_M, ReachCache, tool_pose_W
+from tasklang.symbols import Span, SymbolIndex, SymbolKind, index
 
 _WORD = re.compile(r"[A-Za-z0-9_.]+|->|\S")
 
@@ -30,8 +32,10 @@ class Analysis:
     program: prog.Program | None = None  # None: it has errors
     reaches: ReachCache = field(default_factory=ReachCache)
 
-    def resolve(self) -> tuple[Checker, Context]:
-        """The file's cell, objects and poses resolved as the checker does (errors ignored)."""
+    @cached_property
+    def resolved(self) -> tuple[Checker, Context]:
+        """The file's cell, objects and poses resolved as the checker does (errors ignored),
+        once per analysis."""
         assert self.tree is not None
         c = Checker(self.tree)
         cell = c.cell()
@@ -44,20 +48,14 @@ class Analysis:
         """Where the tool goes for the named pose, in the world (None: not known here)."""
         if self.tree is None:
             return None
-        c, ctx = self.resolve()
+        c, ctx = self.resolved
         pose = ctx.poses.get(name)
         target = c.tool_target(pose, ctx) if pose is not None else None
-        if target is None:
-            return None
-        if target.X_W is not None:
-            return target.X_W
-        o = ctx.objects[target.obj]
-        X = o.X_W * o.grips[target.grip]
-        return pin.SE3(X.rotation, X.translation + [0.0, 0.0, target.above_m])
+        return tool_pose_W(target, ctx.objects) if target is not None else None
 
     def reaching(self, X_W: pin.SE3) -> list[str]:
         """The cell's robots that can put their tool at ``X_W`` from their start joints."""
-        _, ctx = self.resolve()
+        _, ctx = self.resolved
         reach = self.reaches.of(ctx.cell)
         return [r for r in ctx.robots if reach.miss_m(r, X_W) <= TOLERANCE_M]
 
@@ -69,7 +67,7 @@ def analyse(path: str, text: str, reaches: ReachCache, before: Analysis | None =
     try:
         tree, _ = full_tree(text, path)
     except TaskError as err:
-        a.diagnostics = [_located(d, path, text) for d in err.diagnostics]
+        a.diagnostics = [_located(d, a) for d in err.diagnostics]
         if before is not None:
             a.symbols, a.tree = before.symbols, before.tree
         return a
@@ -78,18 +76,18 @@ def analyse(path: str, text: str, reaches: ReachCache, before: Analysis | None =
         a.tree = parse(text, path)
         a.program = check(a.tree, reaches=reaches)
     except TaskError as err:
-        a.diagnostics = [_located(d, path, text) for d in err.diagnostics]
+        a.diagnostics = [_located(d, a) for d in err.diagnostics]
     return a
 
 
-def _located(d: Diagnostic, path: str, text: str) -> tuple[Span, str]:
+def _located(d: Diagnostic, a: Analysis) -> tuple[Span, str]:
     """A diagnostic's span in this document; one in an included file is shown at its include."""
-    if d.file != path:
-        line = _include_line(text, d.file)
-        return Span(line, 1, line, 1 + len(_line(text, line))), f"in {d.file}:{d.line}: {d.message}"
+    if d.file != a.path:
+        line = _include_line(a, d.file)
+        return Span(line, 1, line, 1 + len(_line(a.text, line))), f"in {d.file}:{d.line}: {d.message}"
     if d.end_line:
         return Span(d.line, d.column, d.end_line, d.end_column), d.message
-    word = _WORD.match(_line(text, d.line), d.column - 1)
+    word = _WORD.match(_line(a.text, d.line), d.column - 1)
     end = word.end() + 1 if word else d.column + 1
     return Span(d.line, d.column, d.line, end), d.message
 
@@ -99,9 +97,8 @@ def _line(text: str, n: int) -> str:
     return lines[n - 1] if 0 < n <= len(lines) else ""
 
 
-def _include_line(text: str, file: str) -> int:
-    name = file.replace("\\", "/").rsplit("/", 1)[-1]
-    for n, line in enumerate(text.splitlines(), 1):
-        if line.lstrip().startswith("include") and name in line:
-            return n
-    return 1
+def _include_line(a: Analysis, file: str) -> int:
+    """The line of the include that names ``file`` (by its name), else the first line."""
+    name = Path(file).name
+    includes = (o for o in a.symbols.occurrences if o.kind is SymbolKind.INCLUDE)
+    return next((o.span.line for o in includes if Path(o.key).name == name), 1)

@@ -42,7 +42,7 @@ def _xyz(p) -> str:
 
 
 def _robot(a: Analysis, name: str) -> str | None:
-    _, ctx = a.resolve()
+    _, ctx = a.resolved
     if name not in ctx.robots:
         return None
     place = ctx.cell.robot(name)
@@ -70,7 +70,7 @@ def _pose(a: Analysis, name: str) -> str | None:
 
 
 def _object(a: Analysis, name: str) -> str | None:
-    _, ctx = a.resolve()
+    _, ctx = a.resolved
     o = ctx.objects.get(name)
     if o is None:
         return None
@@ -83,7 +83,7 @@ def _object(a: Analysis, name: str) -> str | None:
 
 def _grip(a: Analysis, key: str) -> str | None:
     obj, _, grip = key.partition(".")
-    _, ctx = a.resolve()
+    _, ctx = a.resolved
     o = ctx.objects.get(obj)
     if o is None or grip not in o.grips:
         return None
