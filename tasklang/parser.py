@@ -45,6 +45,12 @@ def _parser() -> Lark:
     return Lark(_grammar(), parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
 
 
+@cache
+def _dropped() -> frozenset[str]:
+    """The tokens the check's parser leaves out of its tree: keywords and punctuation."""
+    return frozenset(t.name for r in _parser().rules for t in r.expansion if t.is_term and t.filter_out)
+
+
 def grammar_parser() -> Lark:
     """The language's LALR parser, for tools that ask it what may come next (completion)."""
     return _parser()
@@ -112,7 +118,21 @@ class _ToAst:
     and its children built (a plain walk: Lark's `Transformer` took twice as long)."""
 
     def build(self, tree: Tree):
-        kids = [self.build(c) if isinstance(c, Tree) else c for c in tree.children]
+        """The syntax tree of `syntax_tree`'s tree."""
+        return self._rule(tree, [self.build(c) if isinstance(c, Tree) else c for c in tree.children])
+
+    def build_full(self, tree: Tree):
+        """The same from `full_tree`'s, which keeps the keywords and punctuation the check's
+        parser leaves out (and so keeps a parenthesised condition as a node of its own)."""
+        dropped = _dropped()
+        kids = [
+            self.build_full(c) if isinstance(c, Tree) else c
+            for c in tree.children
+            if isinstance(c, Tree) or c.type not in dropped
+        ]
+        return kids[0] if tree.data == "atom" else self._rule(tree, kids)
+
+    def _rule(self, tree: Tree, kids: list):
         try:
             return getattr(self, tree.data)(tree.meta, kids)
         except (ValueError, OverflowError) as err:  # a number too large for a float, and the like
@@ -341,24 +361,27 @@ def _located(err: UnexpectedInput, text: str, path: str) -> TaskSyntaxError:
     return TaskSyntaxError([Diagnostic(path, line, col, message, src, end_line, end_col)])
 
 
-def parse(text: str, path: str = "<task>", *, _including: tuple[str, ...] = ()) -> ast.TaskFile:
+def parse(
+    text: str, path: str = "<task>", *, tree: Tree | None = None, _including: tuple[str, ...] = ()
+) -> ast.TaskFile:
     """Parse ``.task`` source, and the files it includes (relative to its own directory);
-    `TaskSyntaxError` or `TaskFileError` with a located, worded message on failure."""
+    `TaskSyntaxError` or `TaskFileError` with a located, worded message on failure.  ``tree``:
+    `full_tree`'s of ``text``, when a tool has it already (not parsed again)."""
     if "\x00" in text:
         line = text[: text.index("\x00")].count("\n") + 1
         raise TaskSyntaxError([Diagnostic(path, line, 1, "the file contains binary data (a NUL byte)")])
     lines = text.splitlines()
     try:
-        items = _ToAst().build(syntax_tree(text, path))
+        items = _ToAst().build(syntax_tree(text, path)) if tree is None else _ToAst().build_full(tree)
     except _BadValueError as bad:
         line, col = getattr(bad.meta, "line", 1), getattr(bad.meta, "column", 1)
         src = lines[line - 1] if 0 < line <= len(lines) else ""
         msg = f"cannot read this value: {bad.err}"
         raise TaskSyntaxError([Diagnostic(path, line, col, msg, src)]) from None
-    tree = _assemble(items, text, path)
+    out = _assemble(items, text, path)
     for _, name, pos in (i for i in items if isinstance(i, tuple) and i[0] == "include"):
-        tree = _merge(tree, _included(name, pos, path, lines, _including))
-    return tree
+        out = _merge(out, _included(name, pos, path, lines, _including))
+    return out
 
 
 def _included(

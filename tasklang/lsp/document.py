@@ -73,7 +73,7 @@ def analyse(path: str, text: str, reaches: ReachCache, before: Analysis | None =
         return a
     a.symbols = index(tree)
     try:
-        a.tree = parse(text, path)
+        a.tree = parse(text, path, tree=tree)
         a.program = check(a.tree, reaches=reaches)
     except TaskError as err:
         a.diagnostics = [_located(d, a) for d in err.diagnostics]

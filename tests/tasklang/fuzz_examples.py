@@ -16,6 +16,7 @@ from tasklang.format import format_source
 from tasklang.lsp.complete import completions
 from tasklang.lsp.document import analyse
 from tasklang.lsp.hover import hover_text
+from tasklang.parser import full_tree
 from tasklang.reach import ReachCache
 
 EXAMPLES = {p.name: p.read_text() for p in sorted((Path(__file__).parents[2] / "examples").glob("*.task"))}
@@ -71,6 +72,12 @@ def _in_an_editor(source: str) -> None:
         assert format_source(once, "fuzz.task") == once
     except tasklang.TaskError:
         pass
+    try:  # the tools' tree gives the check's syntax tree
+        expected = tasklang.parse(source, "fuzz.task")
+    except tasklang.TaskError:
+        pass
+    else:
+        assert tasklang.parse(source, "fuzz.task", tree=full_tree(source, "fuzz.task")[0]) == expected
     a = analyse("fuzz.task", source, REACHES)
     assert all(span.line >= 1 and message for span, message in a.diagnostics)
     for o in a.symbols.occurrences:
