@@ -46,3 +46,22 @@ class GraspError(SimError):
 
 class FaultSpecError(SmartError, ValueError):
     """A fault to inject is malformed or names something the cell does not have."""
+
+
+class CellFileError(SmartError):
+    """A cell file is wrong: ``file:line:col: error: message``, at the key that is wrong."""
+
+    def __init__(self, path: str, line: int, column: int, message: str) -> None:
+        self.path, self.line, self.column, self.message = path, line, column, message
+        super().__init__(f"{path}:{line}:{column}: error: {message}")
+
+    def located(self) -> str:
+        """The error, the line of the file it is on, and a caret under the key."""
+        try:
+            with open(self.path, encoding="utf-8", errors="replace") as f:
+                text = f.read().splitlines()
+        except OSError:
+            return str(self)
+        if not 0 < self.line <= len(text):
+            return str(self)
+        return f"{self}\n    {text[self.line - 1]}\n    {' ' * (self.column - 1)}^"

@@ -57,6 +57,7 @@ class RobotModel:
         self.qd_max = self.model.velocityLimit.copy()
         self.effort = self.model.effortLimit.copy()
         self.joint_names = list(self.model.names[1:])
+        self.prismatic = np.array([j.shortname().startswith("JointModelP") for j in self.model.joints[1:]])
         self._fk_key = b""
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
         self._fk_out: np.ndarray | None = None  # the array `_fk` views

@@ -62,6 +62,7 @@ class GripPoint:
     at: Vector
     facing: str | None
     pos: Pos
+    yaw: Quantity | None = None  # the tool turned about the direction it approaches from
 
 
 @dataclass(frozen=True)
@@ -231,7 +232,7 @@ class TaskFile:
     source: str
     name: str | None
     title: str | None
-    cell: str | None
+    cell: str | None  # a built-in cell's name, or a cell file's path (``cell_file``)
     cell_pos: Pos | None
     resources: tuple[tuple[str, Pos], ...]
     objects: tuple[ObjectDecl, ...]
@@ -241,6 +242,7 @@ class TaskFile:
     input: tuple[str, Pos] | None = None  # use input "file"
     clearance: Quantity | None = None  # clearance D: keep robots and obstacles apart
     included: dict[str, tuple[str, ...]] = field(default_factory=dict)  # path → its lines
+    cell_file: bool = False  # use cell "FILE.toml"
 
     def line(self, n: int, file: str = "") -> str:
         lines = self.included.get(file, ()) if file else self.lines

@@ -27,6 +27,8 @@ def check(tree: ast.TaskFile, *, reaches: ReachCache | None = None) -> prog.Prog
     keeps what inverse kinematics found from one check to the next (an editor's)."""
     c = Checker(tree)
     cell = c.cell()
+    if not cell.robots:  # the cell file's own errors: the task's names cannot be checked
+        raise TaskCheckError(c.errors)
     reach = (reaches or ReachCache()).of(cell)
     objects = c.objects()
     poses = c.poses(objects)

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from smart.cells import CELLS, CellSpec, cell_file, cell_named
+from smart.errors import CellFileError
 from smart.kinematics import DOWN, rotz
-from smart.sim.cell import CELLS, CellSpec, cell_named
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.errors import Diagnostic
@@ -72,11 +74,29 @@ class Checker:
 
     # -- declarations ------------------------------------------------------------
     def cell(self) -> CellSpec:
+        """The cell the file names (default: sandia); a cell file that is wrong gives its own
+        located errors and a cell with no robots."""
         name = self.tree.cell or "sandia"
+        if self.tree.cell_file:
+            return self._cell_file(name)
         if name not in CELLS:
             self.error(self.tree.cell_pos, f"unknown cell '{name}'" + did_you_mean(name, CELLS))
             name = "sandia"
         return cell_named(name)
+
+    def _cell_file(self, name: str) -> CellSpec:
+        pos = self.tree.cell_pos
+        path = Path(pos.file if pos and pos.file else self.tree.path).parent / name
+        if not path.is_file():
+            self.error(pos, f"no cell file '{name}' (looked in {path.parent.resolve()})")
+            return CellSpec(path.stem, ())
+        try:
+            return cell_file(path)
+        except CellFileError as err:
+            lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+            src = lines[err.line - 1] if 0 < err.line <= len(lines) else ""
+            self.errors.append(Diagnostic(err.path, err.line, err.column, err.message, src))
+            return CellSpec(path.stem, ())
 
     def objects(self) -> dict[str, prog.ObjectSpec]:
         out: dict[str, prog.ObjectSpec] = {}
@@ -100,6 +120,8 @@ class Checker:
                 if g.name in grips:
                     self.error(g.pos, f"object '{o.name}' has two grips named '{g.name}'")
                 R = np.eye(3) if g.facing == "up" else DOWN
+                if g.yaw is not None:
+                    R = R @ rotz(self.quantity(g.yaw, Kind.ANGLE))
                 grips[g.name] = pin.SE3(R, self.vector(g.at))
             if not grips:
                 self.error(o.pos, f"object '{o.name}' has no grip points: add 'grip NAME at (x, y, z)'")

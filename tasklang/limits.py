@@ -15,9 +15,8 @@ from math import degrees
 import numpy as np
 import pinocchio as pin
 
+from smart.cells import CellSpec
 from smart.grasp_matrix import payload_shares
-from smart.robots import JointType
-from smart.sim.cell import CellSpec
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Checker
@@ -90,7 +89,7 @@ class _Limits:
                 self._joint_speeds(r, tool_starts, b.X_W * o.grips[g], b.duration_s, what, pos)
 
     def _joint_speeds(self, robot: str, starts, X_to: pin.SE3, T: float, what: str, pos: ast.Pos) -> None:
-        spec = self.reach.spec(robot)
+        model = self.reach.model(robot)
         worst: tuple[float, int] | None = None
         for X_from in starts:
             q_from = self.reach.joints(robot, X_from, self.reach.start_joints(robot))
@@ -98,19 +97,19 @@ class _Limits:
             if q_to is None:
                 continue
             need = PEAK * np.abs(q_to - q_from) / T
-            ratio = need / np.array([j.velocity for j in spec.joints])
+            ratio = need / model.qd_max
             j = int(np.argmax(ratio))
             if ratio[j] > 1.0 + 1e-9 and (worst is None or need[j] > worst[0]):
                 worst = (float(need[j]), j)
         if worst is None:
             return
         need, j = worst
-        joint = spec.joints[j]
+        name, limit, rail = model.joint_names[j], float(model.qd_max[j]), bool(model.prismatic[j])
         self.c.error(
             pos,
-            f"{robot} cannot {what} in {T:g} s: joint {joint.name} would need {_speed(joint, need)} "
-            f"at its peak, beyond its limit of {_speed(joint, joint.velocity)}; "
-            f"give it at least {T * need / joint.velocity:.2f} s",
+            f"{robot} cannot {what} in {T:g} s: joint {name} would need {_speed(rail, need)} "
+            f"at its peak, beyond its limit of {_speed(rail, limit)}; "
+            f"give it at least {T * need / limit:.2f} s",
         )
 
     # -- payloads -------------------------------------------------------------------
@@ -121,7 +120,7 @@ class _Limits:
         obj = mine[0][1]
         if any(h[1] == obj and h[0] != robot for h in held):
             return  # others hold it too: see the group's shares
-        mass, payload = self.objects[obj].mass_kg, self.reach.spec(robot).payload_kg
+        mass, payload = self.objects[obj].mass_kg, self.reach.robot(robot).payload_kg
         if mass > payload:
             self.c.error(
                 pos, f"{robot} cannot carry '{obj}' ({mass:g} kg) alone: its payload is {payload:g} kg"
@@ -134,7 +133,7 @@ class _Limits:
         points = np.array([(o.X_W * o.grips[g]).translation for g in b.grips])
         shares = payload_shares(points, o.X_W.translation, o.mass_kg)
         for r, share in zip(b.robots, shares, strict=True):
-            kg, payload = float(share[2]) / G, self.reach.spec(r).payload_kg
+            kg, payload = float(share[2]) / G, self.reach.robot(r).payload_kg
             if kg > payload + 1e-6:
                 self.c.error(
                     pos,
@@ -177,8 +176,8 @@ class _Limits:
         return float(X_B.rotation[:, axis] @ X_B.translation + q[axis])
 
 
-def _speed(joint, v: float) -> str:
-    return f"{degrees(v):.0f}°/s" if joint.type is JointType.REVOLUTE else f"{v:.2f} m/s"
+def _speed(rail: bool, v: float) -> str:
+    return f"{v:.2f} m/s" if rail else f"{degrees(v):.0f}°/s"
 
 
 def _static(t: prog.ToolTarget, objects, entry: Poses) -> pin.SE3 | None:

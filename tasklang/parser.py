@@ -172,7 +172,8 @@ class _ToAst:
         return ast.Teleop(str(c[0]), _pos(meta))
 
     def cell_decl(self, meta, c):
-        return ("cell", str(c[0]), _pos(c[0]))
+        quoted = c[0].type == "STRING"
+        return ("cell", str(c[0])[1:-1] if quoted else str(c[0]), _pos(c[0]), quoted)
 
     def quantity(self, meta, c):
         return ast.Quantity(float(c[0]), str(c[1]) if len(c) > 1 else None, _pos(meta))
@@ -213,8 +214,8 @@ class _ToAst:
         return ("at", (c[0], self._options(c[1:]).get("yaw")))
 
     def grip_point(self, meta, c):
-        facing = self._options(c[2:]).get("facing")
-        return ("grip", ast.GripPoint(str(c[0]), c[1], facing, _pos(meta)))
+        opts = self._options(c[2:])
+        return ("grip", ast.GripPoint(str(c[0]), c[1], opts.get("facing"), _pos(meta), opts.get("yaw")))
 
     def object_decl(self, meta, c):
         parts = c[1:]
@@ -430,6 +431,7 @@ def _merge(tree: ast.TaskFile, sub: ast.TaskFile) -> ast.TaskFile:
         tree,
         cell=tree.cell or sub.cell,
         cell_pos=tree.cell_pos or sub.cell_pos,
+        cell_file=tree.cell_file if tree.cell is not None else sub.cell_file,
         resources=tree.resources + sub.resources,
         objects=tree.objects + sub.objects,
         poses=tree.poses + sub.poses,
@@ -450,6 +452,7 @@ def _assemble(items: list, text: str, path: str) -> ast.TaskFile:
         title=task[2] if task else None,
         cell=cell[1] if cell else None,
         cell_pos=cell[2] if cell else None,
+        cell_file=cell[3] if cell else False,
         resources=tuple(r for i in items if isinstance(i, tuple) and i[0] == "resource" for r in i[1]),
         objects=tuple(i for i in items if isinstance(i, ast.ObjectDecl)),
         poses=tuple(i for i in items if isinstance(i, ast.PoseDecl)),

@@ -12,7 +12,7 @@ from enum import Enum
 
 import pinocchio as pin
 
-from smart.sim.cell import CellSpec
+from smart.cells import CellSpec
 
 
 @dataclass(frozen=True)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from smart.cells import CellSpec
 from smart.kinematics import RobotModel, solve_ik
-from smart.robots import CATALOG, RobotSpec
-from smart.sim.cell import CellSpec
+from smart.robots import RobotDescription
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Checker
@@ -20,23 +20,20 @@ class Reach:
 
     def __init__(self, cell: CellSpec) -> None:
         self.cell = cell
-        self._specs: dict[str, RobotSpec] = {}
         self._models: dict[str, RobotModel] = {}
         self._solved: dict[tuple, tuple[np.ndarray, float]] = {}
 
-    def spec(self, robot: str) -> RobotSpec:
-        if robot not in self._specs:
-            self._specs[robot] = CATALOG[self.cell.robot(robot).model]()
-        return self._specs[robot]
+    def robot(self, robot: str) -> RobotDescription:
+        return self.cell.robot(robot).robot
 
     def model(self, robot: str) -> RobotModel:
         if robot not in self._models:
-            self._models[robot] = RobotModel.from_spec(self.spec(robot))
+            r = self.robot(robot)
+            self._models[robot] = RobotModel(r.urdf, r.tool_frame, robot)
         return self._models[robot]
 
     def start_joints(self, robot: str) -> np.ndarray:
-        place = self.cell.robot(robot)
-        return np.array(place.q0) if place.q0 is not None else self.spec(robot).home_q()
+        return self.cell.robot(robot).start_q()
 
     def joints(self, robot: str, X_W_tool: pin.SE3, seed: np.ndarray) -> np.ndarray | None:
         """Joints that put the tool at ``X_W_tool``, found from ``seed`` (None if out of reach)."""
@@ -61,12 +58,13 @@ class ReachCache:
     again after a change elsewhere solves nothing twice."""
 
     def __init__(self) -> None:
-        self._reach: dict[str, Reach] = {}
+        self._reach: dict[tuple[str, str], Reach] = {}
 
     def of(self, cell: CellSpec) -> Reach:
-        kept = self._reach.get(cell.name)
+        key = (cell.name, cell.source)
+        kept = self._reach.get(key)
         if kept is None or kept.cell != cell:
-            kept = self._reach[cell.name] = Reach(cell)
+            kept = self._reach[key] = Reach(cell)
         return kept
 
 

@@ -137,7 +137,12 @@ class _Walk:
                 self.add(SymbolKind.RESOURCE, name, definition=True)
                 self.outline.append(Outline(SymbolKind.RESOURCE, str(name), Span.of(name), Span.of(name)))
         elif rule == "cell_decl":
-            self.add(SymbolKind.CELL, _names(node)[0])
+            names = _names(node)
+            if names:
+                self.add(SymbolKind.CELL, names[0])
+            else:  # use cell "FILE.toml"
+                text = next(t for t in node.children if isinstance(t, Token) and t.type == "STRING")
+                self.add(SymbolKind.CELL, text, key=str(text)[1:-1])
         elif rule == "include_decl":
             text = next(t for t in node.children if isinstance(t, Token) and t.type == "STRING")
             self.add(SymbolKind.INCLUDE, text, key=str(text)[1:-1])

@@ -7,7 +7,7 @@ import sys
 from collections.abc import Sequence
 
 from smart.commands import cell, demo, modules
-from smart.errors import SmartError
+from smart.errors import CellFileError, SmartError
 from tasks.commands import bench, check, fmt, graph, lsp
 from tasks.commands import run as run_cmd
 
@@ -29,6 +29,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
+    except CellFileError as err:  # already FILE:LINE:COL: error: ...
+        print(err.located(), file=sys.stderr)
+        return 1
     except SmartError as err:
         print(f"smart: error: {err}", file=sys.stderr)
         return 2

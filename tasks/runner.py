@@ -9,6 +9,7 @@ from typing import TextIO
 
 import numpy as np
 
+from smart.cells import BoxSpec
 from smart.faults import FaultInjector, FaultReport, FaultSpec
 from smart.network import Network
 from smart.operator import (
@@ -21,7 +22,6 @@ from smart.operator import (
     StdinCommands,
 )
 from smart.recording import Recorder
-from smart.sim.objects import BoxSpec
 from smart.sim.world import Mode, World
 from tasklang import program as prog
 from tasks.controller import TaskController, Visit

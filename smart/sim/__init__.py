@@ -5,8 +5,9 @@ from typing import TYPE_CHECKING
 from smart.lazy import lazy_names
 
 if TYPE_CHECKING:
-    from smart.sim.cell import (
+    from smart.cells import (
         CELLS,
+        BoxSpec,
         CellSpec,
         RobotPlacement,
         Runway,
@@ -16,28 +17,28 @@ if TYPE_CHECKING:
         with_q0,
     )
     from smart.sim.grasp import Grasp, GripSpec
-    from smart.sim.objects import BoxSpec, SimObject
+    from smart.sim.objects import SimObject
     from smart.sim.servo import ServoGains
     from smart.sim.sim_robot import SimRobot
     from smart.sim.world import Mode, World
 
 _WHERE = {
-    "BoxSpec": "smart.sim.objects",
-    "CELLS": "smart.sim.cell",
-    "CellSpec": "smart.sim.cell",
+    "BoxSpec": "smart.cells",
+    "CELLS": "smart.cells",
+    "CellSpec": "smart.cells",
     "Grasp": "smart.sim.grasp",
     "GripSpec": "smart.sim.grasp",
     "Mode": "smart.sim.world",
-    "RobotPlacement": "smart.sim.cell",
-    "Runway": "smart.sim.cell",
+    "RobotPlacement": "smart.cells",
+    "Runway": "smart.cells",
     "ServoGains": "smart.sim.servo",
     "SimObject": "smart.sim.objects",
     "SimRobot": "smart.sim.sim_robot",
     "World": "smart.sim.world",
-    "cell_named": "smart.sim.cell",
-    "sandia": "smart.sim.cell",
-    "with_model": "smart.sim.cell",
-    "with_q0": "smart.sim.cell",
+    "cell_named": "smart.cells",
+    "sandia": "smart.cells",
+    "with_model": "smart.cells",
+    "with_q0": "smart.cells",
 }
 __getattr__, __dir__ = lazy_names(__name__, _WHERE)
 __all__ = [

@@ -13,14 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from smart.cells import BoxSpec, CellSpec, sandia
 from smart.chains import Arm, Chain, arm_tail, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.errors import SimError
 from smart.events import Event, EventKind
 from smart.kinematics import DOWN, pose_error, rotz, solve_ik
 from smart.network import Network
-from smart.sim.cell import CellSpec, sandia
 from smart.sim.naive import NaivePaths
-from smart.sim.objects import BoxSpec
 from smart.sim.world import World
 from smart.trajectory import PoseTrajectory
 

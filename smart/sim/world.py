@@ -11,11 +11,10 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from smart.cells import CellSpec, RobotPlacement
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.kinematics import RobotModel
-from smart.robots import CATALOG, to_urdf
-from smart.sim.cell import CellSpec, RobotPlacement
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.objects import BoxSpec, SimObject
 from smart.sim.quiet_pybullet import pb
@@ -95,10 +94,9 @@ class World:
 
     # -- building -------------------------------------------------------------
     def _load_robot(self, placement: RobotPlacement, servo_ratio: float) -> SimRobot:
-        spec = CATALOG[placement.model]()
-        urdf = to_urdf(spec)
+        robot = placement.robot
         path = Path(self._tmp.name) / f"{placement.name}.urdf"
-        path.write_text(urdf)
+        path.write_text(robot.urdf)
         X = placement.X_W_B
         c = self.client
         body = pb.loadURDF(
@@ -114,11 +112,16 @@ class World:
             info = pb.getJointInfo(body, j, physicsClientId=c)
             if info[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC):
                 joint_ids.append(j)
-            if info[12].decode() == spec.tool_frame:
+            if info[12].decode() == robot.tool_frame:
                 tool_link = j
             pb.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
-        model = RobotModel(urdf, spec.tool_frame, placement.name)
-        q0 = np.array(placement.q0) if placement.q0 is not None else spec.home_q()
+        model = RobotModel(robot.urdf, robot.tool_frame, placement.name)
+        names = [pb.getJointInfo(body, j, physicsClientId=c)[1].decode() for j in joint_ids]
+        if names != model.joint_names:
+            raise SimError(
+                f"robot '{placement.name}': pybullet's joints {names} are not Pinocchio's {model.joint_names}"
+            )
+        q0 = placement.start_q()
         if q0.shape != (model.dof,) or not model.within_limits(q0):
             raise SimError(f"robot '{placement.name}': start joints {np.round(q0, 4)} outside its limits")
         for j, qj in zip(joint_ids, q0, strict=True):
@@ -126,7 +129,7 @@ class World:
         pb.setJointMotorControlArray(
             body, joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * len(joint_ids), physicsClientId=c
         )
-        gains = ServoGains.sized(model, q0, self.dt_s, ratio=servo_ratio)
+        gains = ServoGains.sized(model, q0, self.dt_s, ratio=placement.servo_ratio or servo_ratio)
         return SimRobot(placement.name, model, body, joint_ids, tool_link, X, gains, c)
 
     def add_object(self, spec: BoxSpec) -> SimObject:

@@ -11,7 +11,7 @@ from functools import cache
 from lark import Token
 from lark.exceptions import UnexpectedInput
 
-from smart.sim.cell import CELLS
+from smart.cells import CELLS
 from tasklang.lsp.document import Analysis
 from tasklang.parser import grammar_parser
 from tasklang.symbols import SymbolKind

@@ -7,7 +7,6 @@ from math import degrees
 import numpy as np
 import pinocchio as pin
 
-from smart.robots import CATALOG
 from tasklang.lsp.document import Analysis
 from tasklang.symbols import Occurrence, Outline, SymbolKind
 from tasklang.units import SCALE
@@ -46,11 +45,12 @@ def _robot(a: Analysis, name: str) -> str | None:
     if name not in ctx.robots:
         return None
     place = ctx.cell.robot(name)
-    spec = CATALOG[place.model]()
+    model = a.reaches.of(ctx.cell).model(name)
     yaw = degrees(pin.rpy.matrixToRpy(place.X_W_B.rotation)[2])
-    joints = ", ".join(j.name for j in spec.joints)
+    joints = ", ".join(model.joint_names)
     return (
-        f"**robot** `{name}`: {spec.name}, {spec.dof} joints ({joints}), payload {spec.payload_kg:g} kg\n\n"
+        f"**robot** `{name}`: {place.model}, {model.dof} joints ({joints}), "
+        f"payload {place.robot.payload_kg:g} kg\n\n"
         f"base at {_xyz(place.X_W_B.translation)}, yaw {yaw:.0f}°, in cell {ctx.cell.name}"
     )
 

@@ -47,7 +47,7 @@ def test_bad_arguments_exit_two_with_a_message_and_no_traceback():
             ["demo", "--robots", "puma_a,robbie"],
             "unknown robot 'robbie'; valid choices: par_a, par_b, puma_560",
         ),
-        (["cell", "lab"], "invalid choice: 'lab'"),
+        (["cell", "lab"], "unknown cell 'lab'; valid choices: a .toml cell file, sandia"),
     ]
     for argv, message in cases:
         r = subprocess.run([sys.executable, "-m", "tasks.cli", *argv], capture_output=True, text=True)

@@ -111,19 +111,20 @@ def test_with_a_clearance_a_gantry_sent_at_an_arm_is_held_off_and_the_fallback_r
     )
 
 
-def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway(monkeypatch):
+def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway(tmp_path):
     """par_a is sent at par_b faster than par_b moves out of its way: each move ends 1.5 m from
     the other (so `smart check` accepts it), but par_a would pass inside the clearance midway."""
-    from smart.sim import World, cell, sandia
+    from smart.cells import CELLS, sandia
+    from smart.sim import World
     from tasks.behaviours import Tails
 
     with World(sandia()) as world:
         assert Tails(world, ("par_a", "puma_a")).keepers == [], "no RUNWAY with one gantry, no clearance"
         assert not Tails(world, ("par_a", "puma_a"), clearance_m=0.1).keepers[0].exempt
-    near = cell.with_q0(sandia(), {"par_a": (5.3, 2.0, 0.9, 0.0, 0.0, 0.0)})  # 1.7 m from par_b
-    monkeypatch.setitem(cell.CELLS, "sandia", lambda: near)
+    sandia_text = CELLS["sandia"].read_text()  # the same cell, par_a 1.7 m from par_b
+    (tmp_path / "near.toml").write_text(sandia_text.replace("start = [3.3,", "start = [5.3,"))
     task = """
-        use cell sandia
+        use cell "near.toml"
         initial state go {
             par_a move to (4.0, 0.19, 1.25) in 3 s
             par_b move to (5.5, 0.19, 1.65) in 6 s
@@ -138,7 +139,7 @@ def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway(monkeypatch)
     def probe(tick, ctl):
         rail.append([ctl.world.robot(r).measure().q[0] for r in ("par_a", "par_b")])
 
-    s = run(tasklang.check(tasklang.parse(task, "runway.task")), RunOptions(probe=probe))
+    s = run(tasklang.check(tasklang.parse(task, str(tmp_path / "runway.task"))), RunOptions(probe=probe))
     assert s.outcome == "success"
     rail = np.array(rail)
     gap = rail[:, 1] - rail[:, 0]
