@@ -1,4 +1,5 @@
-"""The network tick on ideal robots, for `smart bench` (`tasks.bench` builds the whole table)."""
+"""The network tick on ideal robots and the triple lift's tick in the simulated cell, for `smart bench`
+(`tasks.bench` builds the whole table)."""
 
 from __future__ import annotations
 
@@ -42,3 +43,41 @@ def tick_samples_us(n_robots: int, ticks: int = 2000, warmup: int = 200) -> tupl
         samples[i] = clock() - t0
     label = "1 robot, autonomous chain" if n_robots == 1 else f"{n_robots} robots, {n_robots - 1} DUAL-KIN"
     return label, samples / 1e3
+
+
+TRIPLE = ("puma_a", "puma_b", "par_a"), ("left", "right", "middle")
+
+
+def lift_samples_ns(seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """The triple lift's carry in the simulated cell, each tick's wall time (ns): pybullet's
+    step alone, the whole physics step (servos, grasps, pybullet), network and physics; then the
+    same motion in a plain hand-written pybullet + Pinocchio loop, and how far off it tracked (mm)."""
+    from smart.sim.lift import Lift, LiftPlan
+    from smart.sim.plain_loop import PlainLoop
+
+    ticks = round(seconds / 1e-3)
+    clock = time.perf_counter_ns
+    with Lift(LiftPlan(*TRIPLE)) as lift:
+        lift.build()
+        net, world = lift.network, lift.world
+        bare, phys, whole = np.empty(ticks), np.empty(ticks), np.empty(ticks)
+        for i in range(ticks):  # World.step, its pybullet step timed alone
+            t0 = clock()
+            net.step()
+            t1 = clock()
+            world.servo()
+            t2 = clock()
+            world.physics()
+            t3 = clock()
+            world.sense()
+            t4 = clock()
+            bare[i], phys[i], whole[i] = t3 - t2, t4 - t1, t4 - t0
+    with Lift(LiftPlan(*TRIPLE)) as lift:
+        loop = PlainLoop(lift)
+        plain = np.empty(ticks)
+        for i in range(ticks):
+            t0 = clock()
+            loop.tick()
+            plain[i] = clock() - t0
+        off_mm = loop.tracking_mm()
+    return bare, phys, whole, plain, off_mm

@@ -147,14 +147,18 @@ def solve_ik(
     iterations: int = 200,
     tol: float = 1e-9,
     damping: float = 1e-3,
+    position_only: bool = False,
 ) -> tuple[np.ndarray, float]:
-    """Full IK by repeated DLS steps within joint limits; returns ``(q, residual)``."""
+    """Full IK by repeated DLS steps within joint limits; returns ``(q, residual)``.
+    ``position_only``: the tool point alone, whichever way the tool turns."""
     q = np.clip(np.array(q0, dtype=float), model.q_min, model.q_max)
-    err = np.full(6, np.inf)
+    rows = 3 if position_only else 6
+    err = np.full(rows, np.inf)
     before = np.inf
     for _ in range(iterations):
         X, J = model.fk_jacobian(q)
-        err = pose_error(X_target, X)
+        err = pose_error(X_target, X)[:rows]
+        J = J[:rows]
         now = float(err @ err)
         if now < tol**2 or (now < FLOOR_M**2 and now > 0.25 * before):  # there, or as near as floats get
             break

@@ -17,7 +17,7 @@ from tasklang.context import Checker, Context
 from tasklang.errors import Diagnostic, TaskCheckError
 from tasklang.graph import check_graph
 from tasklang.limits import check_limits
-from tasklang.reach import ReachCache, check_reach
+from tasklang.reach import ReachCache
 from tasklang.states import compile_state
 from tasklang.units import Kind
 
@@ -55,13 +55,7 @@ def check(tree: ast.TaskFile, *, reaches: ReachCache | None = None) -> prog.Prog
     robots = tuple(r for r in ctx.robots if any(_uses(s, r) for s in _all_states(states)))
     if not tree.states:
         c.error(ast.Pos(1, 1), "the file has no states: a task needs 'initial state NAME { ... }'")
-    if not c.errors:  # what a robot can reach and do, once every name resolves (poses it cannot
-        # reach are skipped by the limit checks, so both passes report what they find)
-        check_reach(c, reach, tree, objects, states)
-        for s in states.values():
-            if s.regions:
-                for region, decl in zip(s.regions, _region_decls(tree, s.name), strict=True):
-                    check_reach(c, reach, decl, objects, region.states)
+    if not c.errors:  # what a robot can reach and do, once every name resolves
         check_limits(c, reach, tree, objects, states, initial)
     if c.errors:
         raise TaskCheckError(sorted(c.errors, key=lambda d: (d.file != tree.path, d.file, d.line, d.column)))

@@ -20,17 +20,17 @@ from smart.grasp_matrix import payload_shares
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Checker
-from tasklang.graph import behaviour_pos, flow_forward, holdings_on_entry, region_holdings
-from tasklang.reach import Reach
+from tasklang.graph import behaviour_pos, holdings_on_entry, region_holdings
+from tasklang.places import Poses, places_on_entry, target_W
+from tasklang.reach import Reach, need_reach
 
 PEAK = 1.875  # peak / mean speed of a minimum-jerk profile
-MAX_STARTS = 6
 G = 9.81
-Poses = dict[str, tuple[pin.SE3, ...]]  # robot (or object) → where it may be on entering a state
 
 
 def check_limits(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states, initial: str) -> None:
-    """Speeds, payloads and runways of every state, the states of parallel regions included."""
+    """Reach, speeds, payloads and runways of every state, the states of parallel regions
+    included, from where the robots and parts may be on entering each."""
     limits = _Limits(c, reach.cell, objects, reach)
     start = {r.name: (limits.start_tool(r.name),) for r in reach.cell.robots}
     start.update({name: (o.X_W,) for name, o in objects.items()})
@@ -41,16 +41,17 @@ def _check_states(limits: _Limits, decls, states, initial: str, start: Poses, he
     """The states of one diagram (the top level's, or a region's) from where the robots and
     objects may be, and what they hold, on entering its initial state."""
     objects = limits.objects
-    where = _pose_flow(states, initial, start, objects)
     held = holdings_on_entry(states, initial, held_at_start)
+    where = places_on_entry(states, initial, start, objects, held)
     for name, state in states.items():
         if name not in where:
             continue
         entry = where[name]
         for b in state.behaviours:
             pos = behaviour_pos(decls[name], b)
+            limits.reaches(b, entry, pos)
             if isinstance(b, prog.Move):
-                limits.speed(b.robot, entry.get(b.robot, ()), _static(b.target, objects, entry), b, pos)
+                limits.speed(b.robot, entry.get(b.robot, ()), target_W(b.target, objects, entry), b, pos)
             if isinstance(b, prog.Move | prog.Teleop):
                 limits.alone(b.robot, held.get(name, frozenset()), pos)
             if isinstance(b, prog.Coordinated):
@@ -72,6 +73,24 @@ class _Limits:
     def start_tool(self, robot: str) -> pin.SE3:
         r = self.reach
         return self.cell.robot(robot).X_W_B * r.model(robot).fk(r.start_joints(robot))
+
+    # -- reach ---------------------------------------------------------------------
+    def reaches(self, b: prog.Behaviour, entry: Poses, pos: ast.Pos) -> None:
+        """Where the behaviour sends a robot's tool, reachable from its start joints."""
+        c, reach = self.c, self.reach
+        if isinstance(b, prog.Move):
+            X = target_W(b.target, self.objects, entry)
+            if X is not None:
+                need_reach(c, reach, b.robot, X, f"'{b.target.label}'", pos)
+        elif isinstance(b, prog.Grip) and len(entry.get(b.obj, ())) == 1:
+            X = entry[b.obj][0] * self.objects[b.obj].grips[b.grip]
+            need_reach(c, reach, b.robot, X, f"{b.obj}.{b.grip}", pos)
+        elif isinstance(b, prog.Coordinated) and b.X_W is not None:
+            o = self.objects[b.obj]
+            for r, g in zip(b.robots, b.grips, strict=True):
+                if g:
+                    what = f"its grip {b.obj}.{g} with {b.obj} at {b.label}"
+                    need_reach(c, reach, r, b.X_W * o.grips[g], what, pos)
 
     # -- speeds -------------------------------------------------------------------
     def speed(self, robot: str, starts, X_to: pin.SE3 | None, b: prog.Move, pos: ast.Pos) -> None:
@@ -150,7 +169,7 @@ class _Limits:
             places: dict[str, list[tuple[float | None, pin.SE3]]] = {}
             for r in (w.a, w.b):
                 b = moves.get(r)
-                X_to = _static(b.target, objects, entry) if b is not None else None
+                X_to = target_W(b.target, objects, entry) if b is not None else None
                 poses = (X_to,) if X_to is not None else entry.get(r, ())
                 places[r] = [(self._rail(r, w.axis, X), X) for X in poses]
             for x_a, _ in places[w.a]:
@@ -178,60 +197,3 @@ class _Limits:
 
 def _speed(rail: bool, v: float) -> str:
     return f"{v:.2f} m/s" if rail else f"{degrees(v):.0f}°/s"
-
-
-def _static(t: prog.ToolTarget, objects, entry: Poses) -> pin.SE3 | None:
-    """A move's target if it is known before the run: a pose, or a grasp point of a part
-    whose one place on entering the state is known."""
-    if t.X_W is not None:
-        return t.X_W
-    places = entry.get(t.obj, ())
-    if len(places) != 1:
-        return None
-    X = places[0] * objects[t.obj].grips[t.grip]
-    return pin.SE3(X.rotation, X.translation + [0.0, 0.0, t.above_m])
-
-
-def _pose_flow(states, initial: str, start: Poses, objects) -> dict[str, Poses]:
-    """Where each robot's tool (and each object) may be on entering each state: the union over
-    every way in, as far as it is known before the run."""
-    return flow_forward(states, initial, start, lambda s, entry: _exit(s, entry, objects), _union)
-
-
-def _exit(state: prog.State, entry: Poses, objects) -> Poses:
-    out = dict(entry)
-    for b in state.behaviours:
-        if isinstance(b, prog.Move):
-            X = _static(b.target, objects, entry)
-            if X is None:
-                out.pop(b.robot, None)
-            else:
-                out[b.robot] = (X,)
-        elif isinstance(b, prog.Teleop):
-            out.pop(b.robot, None)
-        elif isinstance(b, prog.Coordinated):
-            o = objects[b.obj]
-            if b.teleop:
-                out.pop(b.obj, None)
-                for r in b.robots:
-                    out.pop(r, None)
-            elif b.X_W is not None:
-                out[b.obj] = (b.X_W,)
-                for r, g in zip(b.robots, b.grips, strict=True):
-                    out[r] = (b.X_W * o.grips[g],) if g else ()
-    for region in state.regions:
-        for r in region.robots:
-            out.pop(r, None)
-    return {k: v for k, v in out.items() if v}
-
-
-def _union(a: Poses, b: Poses) -> Poses:
-    out: Poses = {}
-    for k in a.keys() & b.keys():
-        merged = list(a[k])
-        for X in b[k]:
-            if not any(X.isApprox(Y, 1e-9) for Y in merged):
-                merged.append(X)
-        if len(merged) <= MAX_STARTS:
-            out[k] = tuple(merged)
-    return out

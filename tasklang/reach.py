@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.cells import CellSpec
-from smart.kinematics import RobotModel, solve_ik
+from smart.kinematics import RobotModel, pose_error, solve_ik
 from smart.robots import RobotDescription
 from tasklang import ast
 from tasklang import program as prog
@@ -45,12 +45,54 @@ class Reach:
         the robot's start joints."""
         return self._solve(robot, X_W_tool, self.start_joints(robot))[1]
 
+    def shortfall(self, robot: str, X_W_tool: pin.SE3) -> str:
+        """Why the tool cannot be put at ``X_W_tool``, from the nearest poses found from many
+        starts: how far the point is beyond its reach, or how far it stays turned there, and
+        the joints at their limits; or that it is reached only from elsewhere than its start."""
+        m, X_B = self.model(robot), self.cell.robot(robot).X_W_B.inverse() * X_W_tool
+        spread = np.random.default_rng(SEED).uniform(0.0, 1.0, (12, m.dof))  # the same starts each time
+        seeds = [self.start_joints(robot), *(m.q_min + spread * (m.q_max - m.q_min))]
+        full = [solve_ik(m, X_B, q, iterations=300) for q in seeds]
+        q, _ = min(full, key=lambda r: r[1])
+        err = pose_error(X_B, m.fk(q))
+        if np.linalg.norm(err) <= TOLERANCE_M:
+            return f"it reaches there only from joints far from where it starts{_limits(m, full[0][0])}"
+        beyond_m = (
+            min(  # a heavy damping finds the nearest of a point out of reach, a light one a point in it
+                solve_ik(m, X_B, q0, iterations=300, position_only=True, damping=d)[1]
+                for q0 in seeds
+                for d in (1e-3, 1.0)
+            )
+        )
+        if beyond_m > TOLERANCE_M:
+            return f"the point is {beyond_m * 1e3:.1f} mm beyond its reach"
+        near_mm, turned = np.linalg.norm(err[:3]) * 1e3, np.degrees(np.linalg.norm(err[3:]))
+        return (
+            f"it reaches the point, but not facing that way: the nearest it gets is {near_mm:.1f} mm "
+            f"from it, turned {turned:.1f}°{_limits(m, q)}"
+        )
+
     def _solve(self, robot: str, X_W_tool: pin.SE3, seed: np.ndarray) -> tuple[np.ndarray, float]:
         key = (robot, *np.round(X_W_tool.homogeneous[:3].ravel(), 6), *np.round(seed, 6))
         if key not in self._solved:
             X_B = self.cell.robot(robot).X_W_B.inverse() * X_W_tool
             self._solved[key] = solve_ik(self.model(robot), X_B, seed, iterations=300)
         return self._solved[key]
+
+
+SEED = 20261216
+
+
+def _limits(m: RobotModel, q: np.ndarray) -> str:
+    """The joints at a limit in ``q``, with it ('' if none)."""
+    at = []
+    for j, name in enumerate(m.joint_names):
+        for bound in (m.q_min[j], m.q_max[j]):
+            if abs(q[j] - bound) < 1e-6:
+                at.append(
+                    f"{name} at {bound:.3f} m" if m.prismatic[j] else f"{name} at {np.degrees(bound):.0f}°"
+                )
+    return f" (at their limits: {', '.join(at)})" if at else ""
 
 
 class ReachCache:
@@ -68,37 +110,13 @@ class ReachCache:
         return kept
 
 
-def check_reach(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states) -> None:
-    """Every pose a state's behaviours send a robot to, reachable from its start joints."""
-    carried = {
-        b.obj for s in states.values() for b in s.behaviours if isinstance(b, prog.Coordinated) and b.X_W
-    }
-    decls = {d.name: d for d in tree.states}
-
-    def need(robot: str, X: pin.SE3, what: str, pos: ast.Pos) -> None:
-        miss = reach.miss_m(robot, X)
-        if miss > TOLERANCE_M:
-            p = X.translation
-            c.error(
-                pos,
-                f"{robot} cannot reach {what} at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m: "
-                f"{miss * 1e3:.1f} mm short (joint limits or reach)",
-            )
-
-    for name, state in states.items():
-        for b, pos in zip(state.behaviours, _positions(decls[name], state), strict=True):
-            if isinstance(b, prog.Move):
-                X = tool_pose_W(b.target, objects, carried)
-                if X is not None:
-                    need(b.robot, X, f"'{b.target.label}'", pos)
-            elif isinstance(b, prog.Grip) and b.obj not in carried:
-                o = objects[b.obj]
-                need(b.robot, o.X_W * o.grips[b.grip], f"{b.obj}.{b.grip}", pos)
-            elif isinstance(b, prog.Coordinated) and b.X_W is not None:
-                o = objects[b.obj]
-                for r, g in zip(b.robots, b.grips, strict=True):
-                    if g:
-                        need(r, b.X_W * o.grips[g], f"its grip {b.obj}.{g} with {b.obj} at {b.label}", pos)
+def need_reach(c: Checker, reach: Reach, robot: str, X: pin.SE3, what: str, pos: ast.Pos) -> None:
+    """An error at ``pos`` unless ``robot`` can put its tool at ``X`` from its start joints,
+    saying how far it falls short."""
+    if reach.miss_m(robot, X) > TOLERANCE_M:
+        p = X.translation
+        where = f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m"
+        c.error(pos, f"{robot} cannot reach {what} at {where}: {reach.shortfall(robot, X)}")
 
 
 def tool_pose_W(t: prog.ToolTarget, objects, carried=frozenset()) -> pin.SE3 | None:

@@ -30,8 +30,8 @@ from smart.modules import (
     Teleop,
     TeleopConstants,
 )
-from smart.sim.world import World
 from smart.trajectory import Timing
+from smart.workcell import Cell
 from tasklang import program as prog
 
 HOLD_S = 0.5  # a hold eases to a stop over this long
@@ -64,7 +64,7 @@ class Heads:
 class Tails:
     """Every robot's ROBOT-KIN and ROBOT-JOINTS, built once from the start pose."""
 
-    def __init__(self, world: World, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
+    def __init__(self, world: Cell, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
         from smart.chains import arm_tail
 
         self.arms = {r: Arm(world.robot(r), world.robot(r).X_W_B) for r in robots}
@@ -104,7 +104,7 @@ class Tails:
             joints.set_constants(dataclasses.replace(joints.constants, admittance_rate_per_s=rate))
 
 
-def _runways(world: World, tails: Tails) -> list[Module]:
+def _runways(world: Cell, tails: Tails) -> list[Module]:
     """The cell's runways whose two gantries the task uses."""
     out = []
     for rw in world.cell.runways:
@@ -119,7 +119,7 @@ def _runways(world: World, tails: Tails) -> list[Module]:
     return out
 
 
-def _clearance(world: World, tails: Tails, clearance_m: float | None) -> list[Module]:
+def _clearance(world: Cell, tails: Tails, clearance_m: float | None) -> list[Module]:
     """With a ``clearance``: one CLEARANCE over every robot of the task and the cell's obstacles."""
     if clearance_m is None:
         return []
@@ -128,7 +128,7 @@ def _clearance(world: World, tails: Tails, clearance_m: float | None) -> list[Mo
     return [Clearance("clearance", robots, obstacles, ClearanceConstants(clearance_m=clearance_m))]
 
 
-def _kept_off_obstacles(chain: Chain, name: str, world: World, size_m) -> Chain:
+def _kept_off_obstacles(chain: Chain, name: str, world: Cell, size_m) -> Chain:
     """The group's chain with a KEEP-OUT per fixed obstacle between its KBI and its DUAL-KINs:
     the held part is stopped short of the table like a robot's links are."""
     upstream = f"{name}_kbi.down"
@@ -146,7 +146,7 @@ def _kept_off_obstacles(chain: Chain, name: str, world: World, size_m) -> Chain:
     return Chain(modules, links)
 
 
-def working_together(state: prog.State, world: World) -> set[frozenset[str]]:
+def working_together(state: prog.State, world: Cell) -> set[frozenset[str]]:
     """Pairs of robots a clearance must not keep apart in ``state``: one group, one object."""
     near: dict[str, set[str]] = {}  # object → robots holding it, gripping it or going to it
     for r, g in world.grasps.items():
@@ -161,7 +161,7 @@ def working_together(state: prog.State, world: World) -> set[frozenset[str]]:
     return {frozenset((a, b)) for rs in near.values() for a in rs for b in rs if a < b}
 
 
-def tool_target(target: prog.ToolTarget, world: World) -> pin.SE3:
+def tool_target(target: prog.ToolTarget, world: Cell) -> pin.SE3:
     """Where a tool target is now (a grasp point follows its object)."""
     if target.X_W is not None:
         return target.X_W
@@ -172,7 +172,7 @@ def tool_target(target: prog.ToolTarget, world: World) -> pin.SE3:
 def heads_for(
     state: prog.State,
     program: prog.Program,
-    world: World,
+    world: Cell,
     tails: Tails,
     k: int,
     robots: tuple[str, ...] | None = None,
@@ -242,13 +242,13 @@ def _stop(tails: Tails, robots: tuple[str, ...]) -> Timing:
     return Timing.MIN_JERK if tails.unable.intersection(robots) else Timing.STOP
 
 
-def _trusted(world: World, robots: tuple[str, ...]) -> int:
+def _trusted(world: Cell, robots: tuple[str, ...]) -> int:
     """The first of ``robots`` whose joint measurement can be trusted (no encoder fault):
     where it holds the object is where the object is."""
     return next((i for i, r in enumerate(robots) if world.robot(r).measuring), 0)
 
 
-def _sharing(world: World, robots: list[str]) -> dict[str, tuple[str, ...]]:
+def _sharing(world: Cell, robots: list[str]) -> dict[str, tuple[str, ...]]:
     """Objects that two or more of ``robots`` hold now, with their holders."""
     by_object: dict[str, list[str]] = {}
     for r in robots:

@@ -16,16 +16,13 @@ from pathlib import Path
 import numpy as np
 
 import tasklang
-from smart.bench import tick_samples_us
+from smart.bench import lift_samples_ns, tick_samples_us
 from smart.network import Network
-from smart.sim.lift import Lift, LiftPlan
-from smart.sim.plain_loop import PlainLoop
 from tasklang.bench import time_parse
 from tasks.controller import TaskController
 from tasks.runner import RunOptions, build_world, run
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-TRIPLE = ("puma_a", "puma_b", "par_a"), ("left", "right", "middle")
 IDLE_TASK = """use cell sandia
 initial state wait { puma_a hold  puma_b hold  after 1000 s -> done }
 final state done { all hold }
@@ -89,31 +86,7 @@ def controller_step(ticks: int) -> Figure:
 def lift_ticks(seconds: float) -> list[Figure]:
     """The triple lift's carry in the cell: physics step, the framework's whole tick, and the same
     motion in a plain hand-written pybullet + Pinocchio loop."""
-    ticks = round(seconds / 1e-3)
-    clock = time.perf_counter_ns
-    with Lift(LiftPlan(*TRIPLE)) as lift:
-        lift.build()
-        net, world = lift.network, lift.world
-        bare, phys, whole = np.empty(ticks), np.empty(ticks), np.empty(ticks)
-        for i in range(ticks):  # World.step, its pybullet step timed alone
-            t0 = clock()
-            net.step()
-            t1 = clock()
-            world.servo()
-            t2 = clock()
-            world.physics()
-            t3 = clock()
-            world.sense()
-            t4 = clock()
-            bare[i], phys[i], whole[i] = t3 - t2, t4 - t1, t4 - t0
-    with Lift(LiftPlan(*TRIPLE)) as lift:
-        loop = PlainLoop(lift)
-        plain = np.empty(ticks)
-        for i in range(ticks):
-            t0 = clock()
-            loop.tick()
-            plain[i] = clock() - t0
-        off_mm = loop.tracking_mm()
+    bare, phys, whole, plain, off_mm = lift_samples_ns(seconds)
     ratio = float(np.median(whole) / np.median(plain))
     world_x, full_x = (float(np.median(x / bare)) for x in (phys, whole))
     return [

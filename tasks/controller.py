@@ -18,7 +18,7 @@ from smart.modules import Path, Teleop
 from smart.modules.path import PAUSE_RAMP_S
 from smart.network import Network
 from smart.operator import OperatorSample
-from smart.sim.world import World
+from smart.workcell import Cell
 from tasklang import program as prog
 from tasks.behaviours import Heads, Tails, heads_for, working_together
 from tasks.scope import SAFE_HOLD, Scope
@@ -44,7 +44,7 @@ class TaskController:
     """Each tick: `observe` the events, then `step` fires, in every running scope, the first
     transition of its current state that holds."""
 
-    def __init__(self, program: prog.Program, world: World, network: Network) -> None:
+    def __init__(self, program: prog.Program, world: Cell, network: Network) -> None:
         self.program = program
         self.world = world
         self.network = network

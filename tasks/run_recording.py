@@ -11,8 +11,7 @@ from smart.modules import Path as PathModule
 from smart.network import Network
 from smart.recording import Recorder
 from smart.robot import JointIO
-from smart.sim.grasp import Grasp
-from smart.sim.world import World
+from smart.workcell import Cell, CellGrasp
 from tasklang import program as prog
 from tasks.controller import TaskController
 from tasks.scope import SAFE_HOLD
@@ -27,13 +26,13 @@ STATE_RGBA = (0x5C8FD6FF, 0x8E7CC3FF, 0x4DB6ACFF, 0xF0A35EFF, 0x90A4AEFF, 0xD4A0
 class RunRecording:
     """Feeds a `Recorder` from the controller, the world and the network, once a tick."""
 
-    def __init__(self, rec: Recorder, ctl: TaskController, world: World, net: Network) -> None:
+    def __init__(self, rec: Recorder, ctl: TaskController, world: Cell, net: Network) -> None:
         self.rec, self.ctl, self.world, self.net = rec, ctl, world, net
         self._visits = 0
         self._log = 0
         self._held: dict[str, tuple[str, str]] = {}  # robot → (object, grasp point)
         self._grasp_revision = -1  # the world's, when `_held` was taken
-        self._grasps: list[tuple[str, Grasp]] = []  # each grasp's wrench plot, and the grasp
+        self._grasps: list[tuple[str, CellGrasp]] = []  # each grasp's wrench plot, and the grasp
         self._joints: list[tuple[str, JointIO]] = []  # each robot's joints plot, and its signals
         self._plans: set[str] = set()
         self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries

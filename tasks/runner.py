@@ -14,7 +14,6 @@ from smart.faults import FaultInjector, FaultReport, FaultSpec
 from smart.network import Network
 from smart.operator import (
     InputSource,
-    KeyboardInput,
     OperatorInputError,
     OperatorSample,
     RecordedInput,
@@ -22,7 +21,7 @@ from smart.operator import (
     StdinCommands,
 )
 from smart.recording import Recorder
-from smart.sim.world import Mode, World
+from smart.workcell import Cell, open_cell
 from tasklang import program as prog
 from tasks.controller import TaskController, Visit
 from tasks.run_recording import RunRecording
@@ -104,14 +103,14 @@ class RunSummary:
         }
 
 
-def build_world(program: prog.Program, gui: bool = False) -> World:
-    world = World(program.cell, mode=Mode.GUI if gui else Mode.DIRECT)
+def build_world(program: prog.Program, gui: bool = False) -> Cell:
+    world = open_cell(program.cell, gui=gui)
     for o in program.objects.values():
         world.add_object(BoxSpec(o.name, o.size_m, o.mass_kg, o.X_W, dict(o.grips)))
     return world
 
 
-def operator_input(program: prog.Program, options: RunOptions, world: World) -> list[InputSource]:
+def operator_input(program: prog.Program, options: RunOptions, world: Cell) -> list[InputSource]:
     """The operator inputs of a run: a 3D mouse, the keyboard or a recorded file (one of them),
     and typed commands."""
     sources: list[InputSource] = []
@@ -120,7 +119,7 @@ def operator_input(program: prog.Program, options: RunOptions, world: World) -> 
     elif options.keyboard:
         if not options.gui:
             raise OperatorInputError("--keyboard reads the keys of the pybullet window: add --gui")
-        sources.append(KeyboardInput(world.client))
+        sources.append(world.keyboard())
     elif path := options.input or program.input_path:
         sources.append(RecordedInput.load(path))
     if options.commands is not None:
@@ -254,7 +253,7 @@ def run(
             world.close()
 
 
-def _injector(options: RunOptions, world: World, net: Network, ctl: TaskController) -> FaultInjector | None:
+def _injector(options: RunOptions, world: Cell, net: Network, ctl: TaskController) -> FaultInjector | None:
     if not options.faults:
         return None
     links = {r: (k.name + ".joint", j.name + ".joint") for r, (k, j) in ctl.tails.pairs.items()}
@@ -290,7 +289,7 @@ def _centre_of_work(program: prog.Program):
 
 
 def _hold_everything(
-    world: World, ctl: TaskController, why: str, recording: RunRecording | None, settle_s: float
+    world: Cell, ctl: TaskController, why: str, recording: RunRecording | None, settle_s: float
 ) -> None:
     """A network fault: every robot holds where it is, for ``settle_s``, and the run ends."""
     ctl.log.append(f"[{world.t_s:8.3f} s] network fault: {why}; every robot holds")

@@ -107,7 +107,8 @@ def in_pybullet(cell: CellSpec) -> str:
             X_pb = r.tool_pose_W()
             X_pin = r.X_W_B * r.model.fk(r.measure().q)
             worst_m = max(worst_m, float(np.linalg.norm(X_pb.translation - X_pin.translation)))
-    return f"checked: every robot loads into pybullet; its tool pose agrees with Pinocchio's within {worst_m * 1e3:.4f} mm"
+    agree = f"{worst_m * 1e6:.3f} µm"
+    return f"checked: every robot loads into pybullet; its tool pose agrees with Pinocchio's within {agree}"
 
 
 def run(args: argparse.Namespace) -> int:

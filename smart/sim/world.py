@@ -15,6 +15,7 @@ from smart.cells import CellSpec, RobotPlacement
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.kinematics import RobotModel
+from smart.operator.keyboard import KeyboardInput
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.objects import BoxSpec, SimObject
 from smart.sim.quiet_pybullet import pb
@@ -343,6 +344,10 @@ class World:
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))
+
+    def keyboard(self) -> KeyboardInput:
+        """The operator's keys, read in this cell's pybullet window (``--gui``)."""
+        return KeyboardInput(self.client)
 
     def drain_events(self) -> list[Event]:
         out, self.events = self.events, []

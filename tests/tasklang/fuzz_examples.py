@@ -19,7 +19,9 @@ from tasklang.lsp.hover import hover_text
 from tasklang.parser import full_tree
 from tasklang.reach import ReachCache
 
-EXAMPLES = {p.name: p.read_text() for p in sorted((Path(__file__).parents[2] / "examples").glob("*.task"))}
+HERE = Path(__file__).parents[2] / "examples"
+EXAMPLES = {p.name: p.read_text() for p in sorted(HERE.glob("*.task"))}
+FUZZ = str(HERE / "fuzz.task")  # where the damaged files say they are: their cell files are found
 SOURCES = {"base": BASE, **EXAMPLES}
 UNITS = ["s", "ms", "m", "mm", "kg", "g", "N", "deg", "rad", "m/s", "furlong"]
 HUGE = ["1e308", "1e400", "-1e18", "0", "-0.0", "nan", "inf", "123456789012345678901234567890"]
@@ -68,17 +70,17 @@ def _in_an_editor(source: str) -> None:
     """What an editor asks of the same text: formatting (the same program, or the syntax error),
     the language server's analysis, hover on every name, completion at the end."""
     try:
-        once = format_source(source, "fuzz.task")
-        assert format_source(once, "fuzz.task") == once
+        once = format_source(source, FUZZ)
+        assert format_source(once, FUZZ) == once
     except tasklang.TaskError:
         pass
     try:  # the tools' tree gives the check's syntax tree
-        expected = tasklang.parse(source, "fuzz.task")
+        expected = tasklang.parse(source, FUZZ)
     except tasklang.TaskError:
         pass
     else:
-        assert tasklang.parse(source, "fuzz.task", tree=full_tree(source, "fuzz.task")[0]) == expected
-    a = analyse("fuzz.task", source, REACHES)
+        assert tasklang.parse(source, FUZZ, tree=full_tree(source, FUZZ)[0]) == expected
+    a = analyse(FUZZ, source, REACHES)
     assert all(span.line >= 1 and message for span, message in a.diagnostics)
     for o in a.symbols.occurrences:
         hover_text(a, o)
@@ -104,13 +106,13 @@ def test_damaged_files_give_located_errors_not_tracebacks(source):
     signal.alarm(PER_INPUT_S)
     try:
         try:
-            tasklang.check(tasklang.parse(source, "fuzz.task"))
+            tasklang.check(tasklang.parse(source, FUZZ))
             TRIED["valid"] += 1
         except tasklang.TaskError as err:
             TRIED["errors"] += 1
             assert err.diagnostics
             for d in err.diagnostics:
-                assert str(d).startswith(f"fuzz.task:{d.line}:{d.column}: error: ")
+                assert str(d).startswith(f"{FUZZ}:{d.line}:{d.column}: error: ")
                 assert d.line >= 1 and d.column >= 1 and d.message
         _in_an_editor(source)
     finally:

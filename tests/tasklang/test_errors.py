@@ -161,13 +161,21 @@ CASES = {  # name: (source, line, column, message)
         mutate("pose raised = (1.3, 0.45, 1.15)", "pose raised = (1.3, 0.45, 3.15)"),
         24,
         5,
-        "puma_a cannot reach its grip beam.left with beam at raised at (0.877, 0.296, 3.200) m",
+        "puma_a cannot reach its grip beam.left with beam at raised at (0.877, 0.296, 3.200) m: "
+        "the point is 762.4 mm beyond its reach",
     ),
     "move out of reach": (
         mutate("puma_a move to beam.left in 2 s", "puma_a move to (3.5, 0, 1) in 2 s"),
         12,
         5,
-        "puma_a cannot reach '(3.5, 0, 1)' at (3.500, 0.000, 1.000) m",
+        "puma_a cannot reach '(3.5, 0, 1)' at (3.500, 0.000, 1.000) m: the point is 1987.7 mm beyond its reach",
+    ),
+    "move to a point reached only facing another way": (
+        mutate("puma_a move to beam.left in 2 s", "puma_a move to (1.45, 0, 0.7) in 2 s"),
+        12,
+        5,
+        "puma_a cannot reach '(1.45, 0, 0.7)' at (1.450, 0.000, 0.700) m: it reaches the point, but not "
+        "facing that way: the nearest it gets is 207.4 mm from it, turned 0.0°",
     ),
     "duplicate state": (
         BASE + "state lift { after 1 s -> finished }\n",

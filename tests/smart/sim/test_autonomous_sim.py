@@ -17,6 +17,7 @@ CASES = {
     "puma_560": sandia(),
     "par4": with_model(sandia(), "par_a", "par4", (3.3, 2.0, 1.3, 0.0)),
 }
+OFFSET_M = {"puma_560": [0.1, -0.1, -0.1]}  # it starts reaching up over the table's edge
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -25,7 +26,10 @@ def test_tool_reaches_a_pose_within_2mm_and_half_a_degree_and_holds(case):
     with World(CASES[case].with_robots([robot])) as w:
         r = w.robot(robot)
         X0 = r.tool_pose_W()
-        target = pin.SE3(pin.exp3(np.array([0.0, 0.0, 0.3])) @ X0.rotation, X0.translation + [0.1, 0.2, 0.1])
+        target = pin.SE3(
+            pin.exp3(np.array([0.0, 0.0, 0.3])) @ X0.rotation,
+            X0.translation + OFFSET_M.get(case, [0.1, 0.2, 0.1]),
+        )
         net = Network(dt_s=w.dt_s)
         with net.edit() as e:
             autonomous(Arm(r, r.X_W_B), target_W=target, duration_s=2.0).add_to(e)
