@@ -23,3 +23,13 @@ def test_the_python_example_runs_and_carries_the_beam_to_its_target():
     for i, grasp in enumerate(scene.grasps):  # each tool at its grasp point of the carried beam
         error = scene.tool_world(i).actInv(target * grasp)
         assert np.linalg.norm(error.translation) < 1e-3, i
+
+
+def test_the_cell_file_example_is_a_cell_file(tmp_path):
+    (text,) = re.findall(r"## Cells and robots of your own\n.*?```toml\n(.*?)```", README.read_text(), re.S)
+    from smart.cells import load_cell
+
+    (tmp_path / "cell.toml").write_text(text)
+    cell = load_cell(tmp_path / "cell.toml")
+    assert [(r.name, r.model) for r in cell.robots] == [("left", "kuka_iiwa/model.urdf"), ("right", "puma760")]
+    assert [o.name for o in cell.obstacles] == ["table"]

@@ -77,6 +77,29 @@ def test_cell_export_writes_urdfs_that_check_urdf_accepts(tmp_path, capsys):
         assert "Successfully Parsed XML" in r.stdout and "tool0" in r.stdout
 
 
+def _cells() -> list[str]:
+    from smart.cells import CELLS
+
+    return sorted(CELLS) + sorted(str(p) for p in (Path(__file__).parents[2] / "examples").glob("*.toml"))
+
+
+@pytest.mark.parametrize("cell", _cells())
+def test_smart_cell_shows_and_checks_each_shipped_cell_and_each_example_cell_file(cell, capsys):
+    assert main(["cell", cell, "--joints"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("cell ") and "robots:" in out
+    agree_um = float(out.split("agrees with Pinocchio's within ")[1].split(" µm")[0])
+    assert "every robot loads into pybullet" in out and agree_um < 1.0
+
+
+def test_smart_cell_on_a_wrong_cell_file_exits_one_with_the_located_error(tmp_path, capsys):
+    (tmp_path / "c.toml").write_text('[[robot]]\nname = "a"\nmodel = "puma760"\nstart = [0, 0, 0]\n')
+    assert main(["cell", str(tmp_path / "c.toml")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"{tmp_path / 'c.toml'}:4:1: error: 'start' is 6 joint values, one per joint (j1, ")
+    assert "    start = [0, 0, 0]\n    ^" in err
+
+
 @pytest.mark.slow
 def test_bench_prints_one_table_of_medians_with_their_spread(capsys):
     argv = ["bench", "--ticks", "200", "--repeats", "1", "--states", "50", "--carry-seconds", "0.3"]

@@ -312,3 +312,18 @@ def test_a_hold_entered_mid_carry_eases_the_motion_to_rest_in_a_quarter_second()
     rest = t >= entered + 0.5
     assert beam_v[rest].max() < 0.02 and beam_w[rest].max() < 0.06, "the beam at rest half a second after"
     assert s.internal_by_visit[-2]["beam"][0] == readme(11, 0.5)
+
+
+@pytest.mark.slow
+def test_two_iiwas_from_pybullets_urdf_carry_their_box_with_the_readme_figures():
+    """Robots no one here wrote (7 joints each, redundant) in DUAL-KIN: the README's squeeze."""
+    from figures import readme
+
+    program = tasklang.load(EXAMPLES / "iiwa_carry.task")
+    assert {program.cell.robot(r).model for r in program.robots} == {"kuka_iiwa/model.urdf"}
+    s = run(program)
+    assert s.outcome == "success"
+    (lift,) = [f for v, f in zip(s.visits, s.internal_by_visit, strict=False) if v.state == "lift"]
+    peak, rms = lift["box"]
+    assert peak == readme(3.9, 0.05) and rms == readme(1.3, 0.05)
+    assert peak <= 0.05 * 9.81 * 8

@@ -1,6 +1,6 @@
 """The same file and options give the same run in two processes, to the last bit: the JSON summary
 (measured values unrounded) and the recording's contents, for a coordinated carry, a run with a
-fault and a teleoperated run."""
+fault, a teleoperated run and robots from URDF files (their meshes in the recording)."""
 
 import json
 import os
@@ -25,6 +25,7 @@ RUNS = {  # name: (task source, extra arguments, the outcome)
     "a coordinated carry": (BASE, (), "success"),
     "a fault": (BASE, ("--fault", "encoder:puma_b.j3@3.2"), "failure"),
     "teleoperation": (TELEOP, (), "success"),
+    "robots from URDF files": ((ROOT / "examples" / "iiwa_carry.task").read_text(), (), "success"),
 }
 
 
@@ -48,6 +49,7 @@ def test_two_processes_give_bit_identical_summaries_and_recordings(tmp_path, nam
     source, extra, outcome = RUNS[name]
     (tmp_path / "job.task").write_text(source)
     (tmp_path / "op.input").write_text(INPUT)
+    (tmp_path / "two_iiwa.toml").write_text((ROOT / "examples" / "two_iiwa.toml").read_text())
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     procs = [
         subprocess.Popen(
