@@ -31,5 +31,8 @@ def test_the_cell_file_example_is_a_cell_file(tmp_path):
 
     (tmp_path / "cell.toml").write_text(text)
     cell = load_cell(tmp_path / "cell.toml")
-    assert [(r.name, r.model) for r in cell.robots] == [("left", "kuka_iiwa/model.urdf"), ("right", "puma760")]
+    assert [(r.name, r.model) for r in cell.robots] == [
+        ("left", "kuka_iiwa/model.urdf"),
+        ("right", "puma760"),
+    ]
     assert [o.name for o in cell.obstacles] == ["table"]
