@@ -85,7 +85,8 @@ def arm_tail(
     """
     q = arm.robot.measure().q
     Bj = joint_impedance(arm.robot.model, q, Z.B_t, Z.B_r)
-    kin = RobotKin(f"{arm.name}_kin", arm.robot, RobotKinConstants(Bj, Z.B_t, Z.B_r))
+    damping = arm.robot.model.ik_damping
+    kin = RobotKin(f"{arm.name}_kin", arm.robot, RobotKinConstants(Bj, Z.B_t, Z.B_r, ik_damping=damping))
     jc = RobotJointsConstants(Bj, admittance_rate_per_s=admittance_rate_per_s)
     joints = RobotJoints(f"{arm.name}_joints", arm.robot, jc)
     return kin, joints

@@ -25,6 +25,17 @@ def kmath_kernels():
     return kmath
 
 
+def _place_entry(q, R, p, J, out):
+    """`smart.kernels.kmath.place` for these argument types, without numba's dispatch on types
+    (0.8 µs of its 1.3 µs a call)."""
+    from smart.kernels.jit import entry
+
+    for a in (q, out):
+        if a.dtype != np.float64 or not a.flags.c_contiguous:
+            raise RobotModelError("measure_into: joints and output are contiguous float64 arrays")
+    return entry(kmath_kernels().place, q, R, p, J, out)
+
+
 def rotz(angle: float) -> np.ndarray:
     """The rotation by ``angle`` (rad) about the vertical."""
     return pin.exp3(np.array([0.0, 0.0, angle]))
@@ -37,7 +48,9 @@ class RobotModel:
     velocity, both in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).
     """
 
-    def __init__(self, urdf: str, tool_frame: str = "tool0", name: str = "") -> None:
+    def __init__(
+        self, urdf: str, tool_frame: str = "tool0", name: str = "", ik_damping: float = 1e-3
+    ) -> None:
         try:
             self.model = pin.buildModelFromXML(urdf)
         except Exception as err:  # Pinocchio raises plain RuntimeError/ValueError
@@ -48,6 +61,7 @@ class RobotModel:
         if self.model.nq != self.model.nv:
             raise RobotModelError(f"robot '{name}': only revolute/prismatic chains are supported")
         self.name = name or self.model.name
+        self.ik_damping = ik_damping  # ROBOT-KIN's damped least squares: more where it meets a singularity
         self.urdf = urdf
         self.data = self.model.createData()
         self.tool_id = self.model.getFrameId(tool_frame)
@@ -61,12 +75,13 @@ class RobotModel:
         self._fk_key = b""
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
         self._fk_out: np.ndarray | None = None  # the array `_fk` views
+        self._place = None  # `measure_into`'s kernel, bound to its argument types at first use
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> RobotModel:
-        return cls(to_urdf(spec), spec.tool_frame, spec.name)
+        return cls(to_urdf(spec), spec.tool_frame, spec.name, spec.ik_damping)
 
     def fk(self, q: np.ndarray) -> pin.SE3:
         """Tool pose in the base frame."""
@@ -92,7 +107,8 @@ class RobotModel:
     def measure_into(self, q: np.ndarray, out: np.ndarray) -> None:
         """``[q | [R | p] row by row | J row by row]`` at ``q`` into ``out`` (``7n + 12`` floats, as
         ROBOT-KIN keeps them), from one kinematics pass; kept as the last result too.  Laid out
-        by a compiled kernel (`smart check`, which calls `pose_jacobian`, never loads numba)."""
+        by a compiled kernel (`smart check`, which calls `pose_jacobian`, never loads numba); ``q``
+        and ``out`` are contiguous float64 arrays, as ROBOT-KIN keeps them."""
         key = q.tobytes()
         n = self.dof
         if key == self._fk_key:
@@ -101,7 +117,9 @@ class RobotModel:
             return
         # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
         J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
-        kmath_kernels().place(q, self._tool_R, self._tool_p, J, out)
+        if self._place is None:
+            self._place = _place_entry(q, self._tool_R, self._tool_p, J, out)
+        self._place(q, self._tool_R, self._tool_p, J, out)
         if out is not self._fk_out:  # views of it, made once for a ROBOT-KIN measuring every tick
             self._fk_out, self._fk = out, (out[n : n + 12].reshape(3, 4), out[n + 12 :].reshape(6, n))
         self._fk_key = key

@@ -25,6 +25,7 @@ class CellRobot(Robot, Protocol):
 
     X_W_B: pin.SE3
     braked: str
+    measuring: bool  # False once an encoder is found faulty
 
 
 class CellObject(Protocol):
@@ -34,6 +35,8 @@ class CellObject(Protocol):
     spec: BoxSpec
 
     def pose_W(self) -> pin.SE3: ...
+
+    def point_velocity_W(self, p_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
 
 
 class CellGrasp(Protocol):

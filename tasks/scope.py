@@ -18,7 +18,7 @@ from tasks.behaviours import Heads
 from tasks.situation import EVENT_WORD, Situation, mentions
 
 ARRIVED_M, ARRIVED_DEG, ARRIVAL_WAIT_S = 2e-3, 0.5, 1.0
-STILL, STILL_WAIT_S = 2e-3, 1.0  # rad/s or m/s
+STILL_M_S, STILL_RAD_S, STILL_WAIT_S = 2e-4, 2e-3, 1.0  # a tool still where it grips, or waited
 SAFE_HOLD = "_safe_hold"  # entered on a fault no state handles, when the task declares no failure state
 
 
@@ -99,12 +99,13 @@ class Scope:
                 del self.arriving[r]
 
     def close_grippers(self, world) -> None:
-        """The state's grippers close together, once all their robots are still (every joint
-        slower than STILL) or after STILL_WAIT_S: welding a part to a tool that still moves,
-        or to one robot before the others, squeezes it."""
+        """The state's grippers close together, once every tool is still where it grips (slower
+        than STILL_M_S and STILL_RAD_S relative to its grasp point), or after STILL_WAIT_S: a
+        part welded to a tool that still moves, or to one robot before the others, is struck
+        (a gantry's carriage at 2 mm/s struck the beam others held with 56 N)."""
         t = world.t_s
         since = self.grips[0][1]
-        still = all(float(np.abs(world.robot(b.robot).measure().qd).max()) < STILL for b, _ in self.grips)
+        still = all(_still_at(world, b.robot, b.obj) for b, _ in self.grips)
         if not (still or t - since >= STILL_WAIT_S):
             return
         for b, _ in self.grips:
@@ -113,3 +114,16 @@ class Scope:
             except GraspError as err:
                 world.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
         self.grips = []
+
+
+def _still_at(world, robot: str, obj: str) -> bool:
+    """Whether ``robot``'s tool moves with ``obj`` where it is (world axes, at the tool point)."""
+    r = world.robot(robot)
+    st = r.measure()
+    twist = r.model.jacobian(st.q) @ st.qd  # base axes
+    R = r.X_W_B.rotation
+    v_obj, w_obj = world.object(obj).point_velocity_W((r.X_W_B * r.model.fk(st.q)).translation)
+    return bool(
+        np.linalg.norm(R @ twist[:3] - v_obj) < STILL_M_S
+        and np.linalg.norm(R @ twist[3:] - w_obj) < STILL_RAD_S
+    )

@@ -29,13 +29,14 @@ from smart.robots.urdf_import import TOOL_FRAME, import_urdf
 TOP_KEYS = ("name", "notes", "extends", "robot", "obstacle", "runway")
 ROBOT_KEYS = (
     "name", "model", "urdf", "tool_link", "tool_xyz_m", "tool_rpy_deg", "base_xyz_m", "base_rpy_deg",
-    "start", "start_deg", "payload_kg", "optional", "lock", "joint_speeds", "servo_ratio",
+    "start", "start_deg", "payload_kg", "optional", "lock", "joint_speeds", "servo_ratio", "ik_damping",
 )  # fmt: skip
 OBSTACLE_KEYS = ("name", "box_m", "at_m", "yaw_deg", "rgba")
 RUNWAY_KEYS = ("robots", "axis", "clearance_m")
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*$")
+# what a new model or URDF brings its own of
 ROBOT_REPLACED = ("model", "urdf", "tool_link", "tool_xyz_m", "tool_rpy_deg", "start", "start_deg", "lock",
-                  "joint_speeds", "payload_kg")  # fmt: skip  # what a new model or URDF brings its own of
+                  "joint_speeds", "payload_kg", "ik_damping")  # fmt: skip
 
 
 def load_cell(path: Path, _extending: tuple[Path, ...] = ()) -> CellSpec:
@@ -154,6 +155,10 @@ class _Reader:
         ratio = self.number(t, (*k, "servo_ratio"), default=None)
         if ratio is not None and not 0 < ratio <= 0.5:
             raise self.fail((*k, "servo_ratio"), f"{what}: servo_ratio must be in (0, 0.5], got {ratio:g}")
+        damping = self.number(t, (*k, "ik_damping"), default=robot.ik_damping)
+        if not 0 < damping <= 1:
+            raise self.fail((*k, "ik_damping"), f"{what}: ik_damping must be in (0, 1], got {damping:g}")
+        robot = replace(robot, ik_damping=float(damping))
         optional = self.boolean(t, (*k, "optional"), default=False)
         return RobotPlacement(name, robot, X, q0, optional, ratio)
 

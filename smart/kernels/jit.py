@@ -68,6 +68,19 @@ def kernel(fn: F) -> F:
     return njit(cache=True, nogil=True, error_model="numpy")(fn)  # type: ignore[return-value]
 
 
+def entry(fn: F, *args) -> F:
+    """The machine code ``fn`` runs for arguments of the types of ``args``, to call without
+    numba's dispatch on types (about 0.2 µs an array argument): for a call made every tick
+    whose arguments are always of these types.  ``fn`` itself when kernels are not compiled."""
+    if not compiled():
+        return fn
+    from numba import typeof
+
+    sig = tuple(typeof(a) for a in args)
+    fn.compile(sig)  # type: ignore[attr-defined]
+    return fn.overloads[sig].entry_point  # type: ignore[attr-defined]
+
+
 def compiled() -> bool:
     """Whether kernels run as machine code (False with ``NUMBA_DISABLE_JIT=1``)."""
     return not config.DISABLE_JIT

@@ -170,6 +170,9 @@ def par_gantry(with_wrist: bool = True) -> RobotSpec:
     else:
         tool, payload, home = (0.0, 0.0, 0.3), 680.0, (2.0, 1.0, 1.0, 0.0)
         name = "par4"
+    # Hanging straight down, the wrist's yaw and roll are in line (pitch 0, a singularity): its
+    # inverse kinematics is damped, or the two counter-rotate (1 rad/s in the paper demo) at the
+    # smallest turn it is asked for across the singular axis, and squeeze what it holds.
     return RobotSpec(
         name,
         tuple(joints),
@@ -178,6 +181,7 @@ def par_gantry(with_wrist: bool = True) -> RobotSpec:
         payload_kg=payload,
         home=home,
         notes="travels, speeds, masses estimated (no public figures); mast axis points down",
+        ik_damping=0.1 if with_wrist else 1e-3,
     )
 
 

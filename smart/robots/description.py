@@ -15,7 +15,8 @@ class RobotDescription:
 
     ``model`` names where it came from: a catalog model (``puma760``) or the URDF file as
     the cell file names it (``kuka_iiwa/model.urdf``).  ``home`` is in the URDF's units
-    (rad, m), one value per joint of the chain.
+    (rad, m), one value per joint of the chain; ``ik_damping`` is how its inverse kinematics
+    is damped (`RobotModel.ik_damping`).
     """
 
     model: str
@@ -24,11 +25,13 @@ class RobotDescription:
     payload_kg: float
     home: tuple[float, ...]
     notes: str = ""
+    ik_damping: float = 1e-3
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> RobotDescription:
+        home = tuple(spec.home_q())
         return cls(
-            spec.name, to_urdf(spec), spec.tool_frame, spec.payload_kg, tuple(spec.home_q()), spec.notes
+            spec.name, to_urdf(spec), spec.tool_frame, spec.payload_kg, home, spec.notes, spec.ik_damping
         )
 
 

@@ -50,6 +50,7 @@ class RobotSpec:
     home: tuple[float, ...] = ()
     notes: str = ""
     tool_frame: str = field(default="tool0")
+    ik_damping: float = 1e-3  # ROBOT-KIN's damped least squares (see `RobotModel.ik_damping`)
 
     @property
     def dof(self) -> int:

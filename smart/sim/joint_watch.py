@@ -36,11 +36,17 @@ class JointWatch:
         from smart.kernels.servo import encoders  # here, not at the top: `smart check` never loads numba
 
         self._encoders = encoders
+        self._bound = None  # the kernel bound to its argument types at first use (`jit.entry`)
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
         """A message if an encoder has frozen, else '' (`smart.kernels.servo.encoders`)."""
         lim = self.limits
-        j = self._encoders(q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
+        args = (q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
+        if self._bound is None:
+            from smart.kernels.jit import entry
+
+            self._bound = entry(self._encoders, *args)
+        j = self._bound(*args)
         if j < 0:
             return ""
         return (

@@ -46,6 +46,12 @@ class SimObject:
         pos, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
         return np.array(pos), np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
 
+    def point_velocity_W(self, p_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The velocity (m/s) of the object's point at ``p_W``, and its angular velocity (rad/s)."""
+        v, w = pb.getBaseVelocity(self.body, physicsClientId=self._client)
+        c, _ = self.placement_W()
+        return np.array(v) + np.cross(w, p_W - c), np.array(w)
+
     def grasp_W(self, grasp: str) -> pin.SE3:
         if grasp not in self.spec.grasps:
             choices = ", ".join(sorted(self.spec.grasps)) or "(none)"

@@ -60,6 +60,7 @@ class SimRobot:
         from smart.kernels import servo  # here, not at the top: `smart check` never loads numba
 
         self._kernel = servo
+        self._torque = None  # `servo.torque`, bound to its argument types at first use (`jit.entry`)
         self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
@@ -111,11 +112,33 @@ class SimRobot:
     def servo_torque(self, dt_s: float) -> np.ndarray:
         """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):
         Pinocchio's gravity (and Jacobian, for the payload share) at the measured joints."""
-        m, io, k = self.model, self.io, self._kernel
-        q = io.q
+        m, k = self.model, self._kernel
+        q = self.io.q
         g = pin.computeGeneralizedGravity(m.model, m.data, q)
         J = m.jacobian(q) if self._ff_active else _NO_J
-        j = k.torque(
+        if self._torque is None:
+            from smart.kernels.jit import entry
+
+            self._torque = entry(k.torque, *self._torque_args(q, g, J, dt_s))
+        j = self._torque(*self._torque_args(q, g, J, dt_s))
+        if j == k.NOT_MEASURED:  # nothing to servo on: no torque, and the brakes
+            self.tau[:] = 0.0
+            self.brake(f"{self.name}: joint readings not finite")
+            return self.tau
+        if j == k.NOT_FINITE:  # a hold where the joints are is finite: they read finite
+            self.faults.append(f"{self.name}: non-finite command refused; holding")
+            self.io.hold()
+            return self.servo_torque(dt_s)
+        if j >= 0:
+            self.brake(self.watch.stalled(j, self.tau))
+        return self.tau
+
+    def _torque_args(self, q, g, J, dt_s: float) -> tuple:
+        """What `servo_torque` passes the kernel: the types it is bound to (a Jacobian or none, a
+        wrench or none: the same types either way)."""
+        m, io = self.model, self.io
+        ticks = self.watch.limits.stall_ticks
+        return (
             q,
             io.qd,
             io.qd_cmd,
@@ -129,19 +152,8 @@ class SimRobot:
             self._servo,
             dt_s,
             self.tau,
-            self.watch.limits.stall_ticks,
+            ticks,
         )
-        if j == k.NOT_MEASURED:  # nothing to servo on: no torque, and the brakes
-            self.tau[:] = 0.0
-            self.brake(f"{self.name}: joint readings not finite")
-            return self.tau
-        if j == k.NOT_FINITE:  # a hold where the joints are is finite: they read finite
-            self.faults.append(f"{self.name}: non-finite command refused; holding")
-            io.hold()
-            return self.servo_torque(dt_s)
-        if j >= 0:
-            self.brake(self.watch.stalled(j, self.tau))
-        return self.tau
 
     @property
     def wrench_ff_W(self) -> np.ndarray:

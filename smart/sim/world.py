@@ -22,7 +22,7 @@ from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
-REDISTRIBUTE_S = 0.3
+JOIN_SETTLE_S = 0.3  # a robot joining others that hold a part is reported grasped this much later
 G = 9.81  # m/s², as pybullet's gravity is set
 
 
@@ -83,7 +83,6 @@ class World:
         self._internal_key: tuple[str, int] | None = None
         self._holding: dict[str, _Holding] = {}  # changes only at a grasp or a release
         self._internal: dict[str, np.ndarray] = {}
-        self._sharing: dict[str, tuple[tuple[str, ...], float, list[np.ndarray]]] = {}
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
         from smart.kernels import grasp  # here, not at the top: `smart check` never loads numba
 
@@ -116,7 +115,7 @@ class World:
             if info[12].decode() == robot.tool_frame:
                 tool_link = j
             pb.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
-        model = RobotModel(robot.urdf, robot.tool_frame, placement.name)
+        model = RobotModel(robot.urdf, robot.tool_frame, placement.name, robot.ik_damping)
         names = [pb.getJointInfo(body, j, physicsClientId=c)[1].decode() for j in joint_ids]
         if names != model.joint_names:
             raise SimError(
@@ -185,8 +184,9 @@ class World:
     def grasp(self, robot: str, obj: str, grasp: str, grip: GripSpec | None = None) -> Grasp:
         """Close ``robot``'s gripper on ``obj`` at its named grasp point; `GraspError` if out of reach.
 
-        GRASPED is reported once the grip holds its share: at once, or, joining robots
-        already holding ``obj``, when the weight has moved over to it.
+        The holders' payload shares change in this tick: a robot joining others takes its
+        share at once (a share moved over slowly is a squeeze meanwhile: the others hold more
+        than theirs).  GRASPED is reported at once, or, joining others, JOIN_SETTLE_S later.
         """
         if robot in self.grasps:
             raise GraspError(f"{robot} already holds '{self.grasps[robot].obj.name}'; release it first")
@@ -197,8 +197,10 @@ class World:
         self._internal_key = None
         self._holding.clear()
         g.robot.wrist = lambda: self.internal_wrench_W(robot)
-        settle = REDISTRIBUTE_S if joining else 0.0
+        settle = JOIN_SETTLE_S if joining else 0.0
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
+        if self.payload_feedforward:
+            self._share_payloads()
         return g
 
     def release(self, robot: str, why: EventKind = EventKind.RELEASED, reason: str = "") -> None:
@@ -277,7 +279,7 @@ class World:
 
     def servo(self) -> None:
         """Before the physics step: payload shares, and every robot's servo torque."""
-        if self.payload_feedforward and (self.tick % self.check_every == 0 or self._redistributing):
+        if self.payload_feedforward and self.tick % self.check_every == 0:
             self._share_payloads()
         for r in self.robots.values():
             r.apply(self.dt_s)
@@ -310,37 +312,16 @@ class World:
                     self.release(name, EventKind.SLIP, reason)
 
     def _share_payloads(self) -> None:
-        """Each holder's feedforward share of its object's weight.  When a robot joins others
-        already holding, the split blends from the old to the new one over REDISTRIBUTE_S,
-        so the weight moves over gently instead of in one tick."""
+        """Each holder's feedforward share of its object's weight (minimum-norm split)."""
         load_into = self._grasp_kernels.load_into
-        held_objects = dict.fromkeys(g.obj.name for g in self.grasps.values())
-        for name in held_objects:
+        for name in dict.fromkeys(g.obj.name for g in self.grasps.values()):
             held, offsets, _, _ = self._held(name)
             p, R = self.objects[name].placement_W()
-            points = p + offsets @ R.T
             shares = np.empty((len(held), 6))
             weight = np.array([0.0, 0.0, self.objects[name].spec.mass_kg * G, 0.0, 0.0, 0.0])
-            load_into(points, p, weight, shares)
-            holders = tuple(g.robot.name for g in held)
-            last = self._sharing.get(name)
-            if last is None or last[0] != holders:
-                joined = last is not None and set(last[0]) < set(holders)
-                # Sums stay equal to the weight: a newcomer starts from nothing while the others
-                # still carry it all; when one lets go, the others take its share at once.
-                start = [g.robot.wrench_ff_W.copy() for g in held] if joined else list(shares)
-                self._sharing[name] = (holders, self.t_s, start)
-            _, since, start = self._sharing[name]
-            ramp = min(1.0, (self.t_s - since) / REDISTRIBUTE_S)
-            for g, h, h0 in zip(held, shares, start, strict=True):
-                g.robot.wrench_ff_W = h0 + ramp * (h - h0)
-        for name in list(self._sharing):
-            if name not in held_objects:
-                del self._sharing[name]
-
-    @property
-    def _redistributing(self) -> bool:
-        return any(self.t_s - since < REDISTRIBUTE_S for _, since, _ in self._sharing.values())
+            load_into(p + offsets @ R.T, p, weight, shares)
+            for g, h in zip(held, shares, strict=True):
+                g.robot.wrench_ff_W = h
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))

@@ -76,7 +76,7 @@ CASES = {
     "encoder:puma_a.j2": (
         "stopped",
         3,
-        "puma_a: encoder of joint j2 frozen at -0.8660 for 3 ticks while asked to move at",
+        "puma_a: encoder of joint j2 frozen at -0.8646 for 3 ticks while asked to move at",
         156,
         0.006,
     ),

@@ -63,7 +63,7 @@ def test_driving_the_beam_past_the_robots_reach_stops_it_short_and_the_push_back
     assert abs(y[1600] - y[1650]) < 1e-3, "and stands still while the operator still pushes"
     pushed = max(np.linalg.norm(f[:3]) for f in feedback)
     assert pushed == readme(261, 0.5), "the operator feels the robots push back"
-    assert summary.peak_internal_N["beam"] == readme(19, 0.5)
+    assert summary.peak_internal_N["beam"] == readme(12, 0.5)
 
 
 def test_driving_the_held_beam_into_the_table_eases_it_to_a_stop_just_above(tmp_path):
@@ -83,7 +83,7 @@ def test_driving_the_held_beam_into_the_table_eases_it_to_a_stop_just_above(tmp_
     assert lowest - resting == readme(4.8e-3, 0.05e-3), "stopped 4.8 mm above it, inside its 5 mm clearance"
     assert max(np.linalg.norm(f[:3]) for f in feedback) == readme(200, 0.5), "the operator feels the table"
     assert not any("slip" in line for line in summary.log)
-    assert summary.peak_internal_N["beam"] == readme(11, 0.5), "eased, not jolted"
+    assert summary.peak_internal_N["beam"] == readme(12, 0.5), "eased, not jolted"
 
 
 WAIT = """\
