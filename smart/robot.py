@@ -98,9 +98,11 @@ class IdealRobot:
             raise ValueError(f"robot {name}: q0 needs {model.dof} values, got {q.shape}")
         self.io = JointIO(clip(q, model.q_min, model.q_max))
         from smart.kernels.ideal_robot import integrate
+        from smart.kernels.jit import entry
 
-        self._integrate = integrate
+        io = self.io
         self._limits = (model.q_min, model.q_max)
+        self._integrate = entry(integrate, io.q, io.qd, io.qd_cmd, *self._limits, 1e-3)
 
     @property
     def q(self) -> np.ndarray:

@@ -9,7 +9,7 @@ DUAL-KINs per coordinated object.  A robot the state does not mention holds.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -182,6 +182,7 @@ def heads_for(
     busy: set[str] = set()
     for b in state.behaviours:
         if isinstance(b, prog.Coordinated):
+            b = _led(b, world)
             arms = [tails.arms[r] for r in b.robots]
             declared = [program.objects[b.obj].grips[g] for g in b.grips]
             grasps = measured_grasps(arms, declared)
@@ -234,6 +235,17 @@ def heads_for(
                 _own(tails, r, tails.tool_W(r), HOLD_S, k, timing=_stop(tails, (r,))), tails.names, (r,)
             )
     return heads
+
+
+def _led(b: prog.Coordinated, world: Cell) -> prog.Coordinated:
+    """The group with its robots of fewer than six joints first: one that cannot turn the part
+    every way leads the DUAL-KINs in series, the others conform to it (a 4-axis gantry last in
+    the series swayed with the PUMAs at the end of a carry: 48 N on a 25 kg pipe; first, 21 N)."""
+    dof = [world.robot(r).model.dof for r in b.robots]
+    order = sorted(range(len(b.robots)), key=lambda i: dof[i] >= 6)
+    if order == list(range(len(b.robots))):
+        return b
+    return replace(b, robots=tuple(b.robots[i] for i in order), grips=tuple(b.grips[i] for i in order))
 
 
 def _stop(tails: Tails, robots: tuple[str, ...]) -> Timing:

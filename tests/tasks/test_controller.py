@@ -230,10 +230,6 @@ def test_the_same_file_gives_the_same_run():
 
 
 CYCLING = {"soak_cycle"}  # runs until stopped: tests/tasks/test_soak.py
-# Not yet within the goal: with the 4-axis gantry, the group sways along the runway at the end
-# of the carry (20 Hz, a few mm/s) and squeezes the pipe with up to 20 % of its weight (lift),
-# 23 % in the hold after it.  Bounded here at what tears nothing.
-LOOSER = {"par4_lift": (0.30, 0.10)}
 
 
 @pytest.mark.slow
@@ -246,15 +242,14 @@ def test_every_example_reaches_success_within_the_internal_force_goal(name):
     s = run(program)
     assert s.outcome == "success", "\n".join(s.log)
     assert not any("slip" in line for line in s.log)
-    peak_share, rms_share = LOOSER.get(name, (0.15, 0.05))
     for visit, forces in zip(s.visits, s.internal_by_visit, strict=False):
         for obj, (peak, rms) in forces.items():
             kg = program.objects[obj].mass_kg
             weight = 9.81 * kg
-            assert peak <= max(peak_share * weight, 5.0 if kg < 3.4 else 0.0), (
+            assert peak <= max(0.15 * weight, 5.0 if kg < 3.4 else 0.0), (
                 f"{visit.state}: peak {peak:.1f} N of {weight:.0f} N"
             )
-            assert rms <= rms_share * weight, f"{visit.state}: RMS {rms:.1f} N of {weight:.0f} N"
+            assert rms <= 0.05 * weight, f"{visit.state}: RMS {rms:.1f} N of {weight:.0f} N"
 
 
 def test_a_hold_entered_mid_carry_eases_the_motion_to_rest_in_a_quarter_second():
