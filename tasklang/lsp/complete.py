@@ -7,6 +7,7 @@ import re
 from dataclasses import dataclass
 from enum import Enum
 from functools import cache
+from pathlib import Path
 
 from lark import Token
 from lark.exceptions import UnexpectedInput
@@ -86,7 +87,11 @@ def _names(a: Analysis, last: Token | None, before: Token | None) -> list[Item]:
     if word == "uses" or (word == "," and _in_uses(a, last)):
         return [Item(r, ItemKind.RESOURCE, "resource") for r in defined[SymbolKind.RESOURCE]]
     if word == "cell":
-        return [Item(c, ItemKind.CELL, "built-in cell") for c in sorted(CELLS)]
+        here = Path(a.path).parent
+        files = sorted(p.name for p in here.glob("*.toml")) if a.path else []
+        return [Item(c, ItemKind.CELL, "built-in cell") for c in sorted(CELLS)] + [
+            Item(f'"{f}"', ItemKind.CELL, "cell file") for f in files
+        ]
     if kind == "SENSOR" or word == "(":
         return objects + robots
     if word in ("state", "pose", "object", "region", "resource", "task", "event", "at"):

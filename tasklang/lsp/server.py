@@ -15,6 +15,7 @@ from lsprotocol import types as lsp
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
 
+from smart.cells import CELLS
 from tasklang.errors import TaskError
 from tasklang.format import format_source
 from tasklang.lsp.complete import ItemKind, completions, keywords
@@ -160,8 +161,8 @@ def definition(ls: TaskServer, params: lsp.DefinitionParams) -> lsp.Location | N
     a, o = ls.at(uri, params.position)
     if a is None or o is None:
         return None
-    if o.kind is SymbolKind.INCLUDE:
-        target = Path(a.path).parent / o.key
+    if o.kind in (SymbolKind.INCLUDE, SymbolKind.CELL):  # the file it names (a shipped cell's own)
+        target = CELLS[o.key] if o.kind is SymbolKind.CELL and o.key in CELLS else Path(a.path).parent / o.key
         start = lsp.Range(start=lsp.Position(line=0, character=0), end=lsp.Position(line=0, character=0))
         return (
             lsp.Location(uri=from_fs_path(str(target)) or str(target), range=start)

@@ -135,6 +135,8 @@ async def test_hover_tells_a_robot_a_pose_an_object_a_state_and_a_quantity(clien
 async def test_definition_and_references_of_a_state_a_pose_and_a_grip(client, tmp_path):
     uri = await _open(client, tmp_path / "job.task", TASK)
     doc = lsp.TextDocumentIdentifier(uri=uri)
+    found = await client.text_document_definition_async(lsp.DefinitionParams(doc, _pos(TASK, "sandia")))
+    assert found.uri.endswith("smart/cells/sandia.toml"), "a cell's name opens its cell file"
     found = await client.text_document_definition_async(lsp.DefinitionParams(doc, _pos(TASK, "grip_it")))
     assert found.range == _range(TASK, "grip_it", 1)  # the declaration, from the transition
     found = await client.text_document_definition_async(lsp.DefinitionParams(doc, _pos(TASK, "left", 1)))
@@ -186,6 +188,12 @@ async def test_completion_offers_states_after_an_arrow_grips_after_a_dot_robots_
     top = await labels(TASK + "<>", 10)
     assert {"state", "object", "pose", "initial", "final", "parallel", "resource"} <= top
     assert "puma_a" not in top
+    (tmp_path / "two_arms.toml").write_text("")  # a cell file next to the task
+    assert await labels(TASK.replace("use cell sandia", "use cell <>"), 12) == {
+        "sandia",
+        "sandia_par4",
+        '"two_arms.toml"',
+    }
 
 
 async def test_outline_rename_and_formatting(client, tmp_path):
