@@ -68,7 +68,8 @@ class _Reader:
         line, col = self.lines.get(key, (1, 1))
         return CellFileError(str(self.path), line, col, message)
 
-    def cell(self) -> CellSpec:
+    def document(self) -> dict:
+        """The file's tables, those of the cell it extends merged in."""
         try:
             doc = tomllib.loads(self.text)
         except tomllib.TOMLDecodeError as err:
@@ -77,8 +78,10 @@ class _Reader:
             message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(err))
             raise CellFileError(str(self.path), line, col, f"not valid TOML: {message}") from err
         self.known(doc, (), TOP_KEYS, "a cell")
-        if "extends" in doc:
-            doc = self.extend(doc)
+        return self.extend(doc) if "extends" in doc else doc
+
+    def cell(self) -> CellSpec:
+        doc = self.document()
         name = self.string(doc, ("name",), default=self.path.stem)
         robots = [self.robot(r, i) for i, r in enumerate(self.tables(doc, "robot"))]
         if not robots:
@@ -113,7 +116,7 @@ class _Reader:
         if path.resolve() in self.extending:
             raise self.fail(("extends",), f"extends '{given}', which extends this file: a cycle")
         load_cell(path, self.extending)  # its own mistakes, at its own lines
-        base = tomllib.loads(path.read_text(encoding="utf-8"))
+        base = _Reader(path, path.read_text(encoding="utf-8"), self.extending).document()
         for r in base.get("robot", []):
             if "urdf" in r and (path.parent / r["urdf"]).is_file():  # relative to the base file
                 r["urdf"] = str((path.parent / r["urdf"]).resolve())

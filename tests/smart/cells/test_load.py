@@ -179,3 +179,49 @@ def test_a_mistake_in_a_cell_file_is_reported_at_its_line(tmp_path, mistake):
     assert e.message.startswith(message), e.message
     assert str(e).startswith(f"{tmp_path / 'cell.toml'}:{line}:{column}: error: {message}")
     assert text.splitlines()[line - 1] in e.located(), "the line it is on, with a caret"
+
+
+def test_a_cell_file_extends_another_and_changes_one_robot(tmp_path):
+    par4 = cell_named("sandia_par4")
+    assert [r.name for r in par4.robots] == [r.name for r in sandia().robots]
+    assert par4.robot("par_a").model == "par4" and par4.robot("par_a").q0 == (3.3, 2.0, 1.3, 0.0)
+    assert par4.robot("puma_b") == sandia().robot("puma_b") and par4.runways == sandia().runways
+    (tmp_path / "base.toml").write_text(GOOD)
+    (tmp_path / "mid.toml").write_text(
+        'extends = "base.toml"\n[[robot]]\nname = "third"\nmodel = "puma560"\n'
+    )
+    (tmp_path / "top.toml").write_text(
+        'extends = "mid.toml"\nname = "top"\n[[robot]]\nname = "right"\nbase_xyz_m = [2, 0, 0]\n'
+    )
+    top = load_cell(tmp_path / "top.toml")
+    assert [r.name for r in top.robots] == ["left", "right", "third"], "the chain's robots, all of them"
+    assert (
+        top.robot("right").X_W_B.translation == pytest.approx([2, 0, 0])
+        and top.robot("right").model == "puma760"
+    )
+    assert top.robot("left").model == "kuka_iiwa/model.urdf" and top.name == "top"
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "message"),
+    [
+        (
+            'extends = "nowhere"\n',
+            1,
+            "extends 'nowhere': no such cell file, nor a shipped cell (sandia, sandia_par4)",
+        ),
+        ('extends = "self.toml"\n', 1, "extends 'self.toml', which extends this file: a cycle"),
+        (
+            'extends = "sandia"\n\n[[robot]]\nname = "par_a"\nmodel = "par4"\nstart = [1, 2]\n',
+            6,
+            "'start' is 4 joint",
+        ),
+    ],
+)
+def test_a_wrong_extends_is_reported_in_the_file_that_says_it(tmp_path, text, line, message):
+    path = tmp_path / "self.toml"
+    path.write_text(text)
+    with pytest.raises(CellFileError) as err:
+        load_cell(path)
+    assert (err.value.path, err.value.line) == (str(path), line)
+    assert err.value.message.startswith(message), err.value.message
