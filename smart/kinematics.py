@@ -139,6 +139,17 @@ class RobotModel:
         return bool(np.all(q >= self.q_min + margin) and np.all(q <= self.q_max - margin))
 
 
+def joint_for_tool(model: RobotModel, q: np.ndarray, j: int, X_target: pin.SE3, steps: int = 3) -> float:
+    """The value of joint ``j`` that, the others at ``q``, puts the tool nearest ``X_target``
+    (base frame): Newton steps on the one joint, from ``q[j]``."""
+    q = np.array(q, dtype=float)
+    for _ in range(steps):
+        X, J = model.fk_jacobian(q)
+        column = J[:, j]
+        q[j] += float(column @ pose_error(X_target, X)) / float(column @ column)
+    return float(q[j])
+
+
 def pose_error(X_target: pin.SE3, X: pin.SE3) -> np.ndarray:
     """``[p_t − p; log(R_t Rᵀ)]``: the twist (base axes) that carries ``X`` onto ``X_target`` in 1 s."""
     e = np.empty(6)

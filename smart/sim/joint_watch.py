@@ -13,12 +13,14 @@ class WatchLimits:
 
     An encoder is frozen when its reading has not changed by a single bit for
     ``frozen_ticks`` while the joint is asked to move faster than
-    ``moving_rad_s``; a drive stalls when its torque has been at its limit for
-    ``stall_ticks`` while its velocity error did not shrink (a drive braking a
-    heavy carriage hard is saturated too, but it gains on its command each tick).
+    ``moving_rad_s``: a simulated joint reads exactly, so one tick (an encoder with
+    counts needs as many ticks as one count takes at that speed).  A drive stalls when
+    its torque has been at its limit for ``stall_ticks`` while its velocity error did
+    not shrink (a drive braking a heavy carriage hard is saturated too, but it gains on
+    its command each tick).
     """
 
-    frozen_ticks: int = 3
+    frozen_ticks: int = 1
     moving_rad_s: float = 1e-3
     stall_ticks: int = 30
 
@@ -38,8 +40,9 @@ class JointWatch:
         self._encoders = encoders
         self._bound = None  # the kernel bound to its argument types at first use (`jit.entry`)
 
-    def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> str:
-        """A message if an encoder has frozen, else '' (`smart.kernels.servo.encoders`)."""
+    def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> tuple[int, str]:
+        """The joint whose encoder has frozen and a message, else ``(-1, '')``
+        (`smart.kernels.servo.encoders`)."""
         lim = self.limits
         args = (q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
         if self._bound is None:
@@ -48,10 +51,11 @@ class JointWatch:
             self._bound = entry(self._encoders, *args)
         j = self._bound(*args)
         if j < 0:
-            return ""
-        return (
-            f"{self.robot}: encoder of joint {self.joints[j]} frozen at {q[j]:.4f} for "
-            f"{lim.frozen_ticks} ticks while asked to move at {qd_cmd[j]:.4f}/s"
+            return -1, ""
+        ticks = f"{lim.frozen_ticks} tick" + ("s" if lim.frozen_ticks > 1 else "")
+        return j, (
+            f"{self.robot}: encoder of joint {self.joints[j]} frozen at {q[j]:.4f} for {ticks} "
+            f"while asked to move at {qd_cmd[j]:.4f}/s"
         )
 
     def stalled(self, j: int, tau: np.ndarray) -> str:

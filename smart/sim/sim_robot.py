@@ -20,7 +20,9 @@ class SimRobot:
     A command with a non-finite value is never applied: the robot holds where it
     is and ``faults`` says why.  A frozen encoder or a stalled drive (`JointWatch`)
     puts the brakes on: the robot stops and ignores commands from then on, since
-    its servo can no longer be trusted.  ``wrench_ff_W`` is the wrench (world
+    its servo can no longer be trusted, unless, for an encoder, a partner holds the same
+    part: then the world reads that joint through the partner and the part
+    (``lost_joint``, ``lost_why``) and the robot keeps servoing.  ``wrench_ff_W`` is the wrench (world
     axes, at the tool point) the servo adds by feedforward: its share of a held
     payload's weight.
 
@@ -69,6 +71,7 @@ class SimRobot:
         self.braked = ""  # why the brakes are on ('' while servoing)
         self.measuring = True  # False once an encoder is found faulty
         self.frozen: dict[int, float] = {}
+        self.lost_joint, self.lost_why = -1, ""  # a frozen encoder's joint, and what was found
         self.watch = JointWatch(name, list(model.joint_names))
         self._R_BW = np.ascontiguousarray(X_W_B.rotation.T)
         self._excess = np.zeros(6)  # the squeeze it senses, base axes (moments left out)
@@ -105,9 +108,12 @@ class SimRobot:
         qd[:] = [s[1] for s in states]
         for j, value in self.frozen.items():  # a dead encoder: no count, so no speed either
             q[j], qd[j] = value, 0.0
-        if not self.braked and (why := self.watch.encoders(q, io.qd_cmd)):
+        if self.braked or self.lost_joint >= 0:
+            return
+        j, why = self.watch.encoders(q, io.qd_cmd)
+        if j >= 0:  # the world reads it through a partner, or puts the brakes on
             self.measuring = False
-            self.brake(why)
+            self.lost_joint, self.lost_why = j, why
 
     def servo_torque(self, dt_s: float) -> np.ndarray:
         """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):

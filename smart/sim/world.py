@@ -14,7 +14,7 @@ import pinocchio as pin
 from smart.cells import CellSpec, RobotPlacement
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
-from smart.kinematics import RobotModel
+from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.objects import BoxSpec, SimObject
@@ -84,6 +84,7 @@ class World:
         self._holding: dict[str, _Holding] = {}  # changes only at a grasp or a release
         self._internal: dict[str, np.ndarray] = {}
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
+        self._read_through: dict[str, float] = {}  # a lost joint's last reading, by robot
         from smart.kernels import grasp  # here, not at the top: `smart check` never loads numba
 
         self._grasp_kernels = grasp
@@ -294,6 +295,9 @@ class World:
         checking = self.tick % self.check_every == 0
         for r in self.robots.values():
             r.read()
+        for r in self.robots.values():
+            if r.lost_joint >= 0 and not r.braked:
+                self._read_through_partner(r)
             for message in r.faults:
                 self._event(EventKind.FAULT, r.name, message)
             r.faults.clear()
@@ -310,6 +314,37 @@ class World:
             for name, g in list(self.grasps.items()):
                 if reason := g.slipped():
                     self.release(name, EventKind.SLIP, reason)
+
+    def _read_through_partner(self, r: SimRobot) -> None:
+        """A joint whose encoder froze, read through a partner holding the same part (its tool,
+        the part, the welds): the robot keeps servoing and its group comes to rest with it, instead
+        of its brakes stopping it dead under the part while the partner moves on.  With no
+        partner measuring (or once the part is let go), the brakes."""
+        g = self.grasps.get(r.name)
+        p = (
+            None
+            if g is None
+            else next(
+                (
+                    h
+                    for h in self.holders(g.obj.name)
+                    if h.robot is not r and h.robot.measuring and not h.robot.braked
+                ),
+                None,
+            )
+        )
+        if g is None or p is None:
+            self._read_through.pop(r.name, None)
+            r.brake(r.lost_why)
+            return
+        j, last = r.lost_joint, self._read_through.get(r.name)
+        if last is None:
+            r.faults.append(f"{r.lost_why}; read through {p.robot.name} and {g.obj.name} from now on")
+        pr = p.robot
+        X_W_obj = pr.X_W_B * pr.model.fk(pr.io.q) * p.X_obj_tool.inverse()
+        q_j = joint_for_tool(r.model, r.io.q, j, r.X_W_B.inverse() * (X_W_obj * g.X_obj_tool))
+        r.io.qd[j] = r.io.qd_cmd[j] if last is None else (q_j - last) / self.dt_s
+        r.io.q[j] = self._read_through[r.name] = q_j
 
     def _share_payloads(self) -> None:
         """Each holder's feedforward share of its object's weight (minimum-norm split)."""

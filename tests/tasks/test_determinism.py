@@ -84,6 +84,6 @@ def test_two_processes_give_bit_identical_summaries_and_recordings(tmp_path, nam
     for entity in c1:
         assert c1[entity] == c2[entity], entity
     if name == "a fault":
-        assert s1["faults"][0]["detected_ticks"] == 3
+        assert s1["faults"][0]["detected_ticks"] == 1
     if name == "teleoperation":
         assert s1["peak_operator_feedback_N"]["beam"] > 0.0, "the operator moved the beam"

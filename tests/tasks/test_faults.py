@@ -73,12 +73,13 @@ CASES = {
         11,
         0.085,
     ),
-    "encoder:puma_a.j2": (
+    "encoder:puma_a.j2": (  # no brakes: the joint is read through puma_b and the beam
         "stopped",
-        3,
-        "puma_a: encoder of joint j2 frozen at -0.8646 for 3 ticks while asked to move at",
-        156,
-        0.006,
+        1,
+        "puma_a: encoder of joint j2 frozen at -0.8646 for 1 tick while asked to move at -0.1259/s; "
+        "read through puma_b and beam from now on",
+        11,
+        0.07,
     ),
     "link-drop:puma_a": (
         "stopped",
@@ -123,7 +124,7 @@ CASES = {
         0.1,
     ),
 }
-BRAKED = {"stall:puma_a.j2", "encoder:puma_a.j2"}
+BRAKED = {"stall:puma_a.j2"}
 BRAKED_REST_RAD_S = (0.012, 0.04)  # the braked arm, and its partner, from 0.1 s after detection
 
 
@@ -266,15 +267,33 @@ def test_a_state_that_handles_slips_does_not_swallow_other_faults():
     assert any("unhandled fault: puma_a: wrist force/torque reading is not finite" in line for line in s.log)
 
 
-@pytest.mark.parametrize(("at_s", "ticks"), [(2.9, 100), (3.1, 7)])
+@pytest.mark.parametrize(("at_s", "ticks"), [(2.9, 98), (3.1, 5)])
 def test_an_encoder_of_a_joint_barely_asked_to_move_takes_longer_to_find(at_s, ticks):
     """In pick_place puma_a's j1 is asked for about 1 mrad/s, at the edge of what counts as
-    moving: the ticks it is not asked to move do not count."""
+    moving: the ticks it is not asked to move do not count.  Alone, it brakes."""
     from pathlib import Path
 
     program = tasklang.load(Path(__file__).resolve().parents[2] / "examples" / "pick_place.task")
     s = run(program, RunOptions(faults=(parse_fault(f"encoder:puma_a.j1@{at_s}"),)))
     (report,) = s.faults
     assert report.detected_ticks == ticks
-    assert report.event.startswith("puma_a: encoder of joint j1 frozen at -0.0001 for 3 ticks")
+    assert report.event.startswith("puma_a: encoder of joint j1 frozen at -0.0001 for 1 tick while")
+    assert report.event.endswith("; brakes on"), "no partner to read it through"
     assert s.final_state == "failed"
+
+
+def test_a_frozen_encoder_held_with_a_partner_is_read_through_it_and_the_part():
+    """What puma_a's servo is given for its frozen j2, from puma_b's joints, the beam and the
+    welds, against the joint's true angle (pybullet): within 10 µrad the whole time."""
+    gaps = []
+
+    def probe(tick, ctl):
+        w = ctl.world
+        r = w.robot("puma_a")
+        if w.t_s > AT + 0.002:
+            true = pb.getJointState(r.body, r.joint_ids[1], physicsClientId=w.client)[0]
+            gaps.append(abs(true - r.measure().q[1]))
+
+    s = _run(_at("encoder:puma_a.j2"), probe=probe)
+    assert s.faults[0].event.endswith("read through puma_b and beam from now on")
+    assert len(gaps) >= 900 and max(gaps) < 1e-5, max(gaps)
