@@ -321,18 +321,7 @@ class World:
         of its brakes stopping it dead under the part while the partner moves on.  With no
         partner measuring (or once the part is let go), the brakes."""
         g = self.grasps.get(r.name)
-        p = (
-            None
-            if g is None
-            else next(
-                (
-                    h
-                    for h in self.holders(g.obj.name)
-                    if h.robot is not r and h.robot.measuring and not h.robot.braked
-                ),
-                None,
-            )
-        )
+        p = self._measuring_partner(r, g.obj.name) if g is not None else None
         if g is None or p is None:
             self._read_through.pop(r.name, None)
             r.brake(r.lost_why)
@@ -345,6 +334,11 @@ class World:
         q_j = joint_for_tool(r.model, r.io.q, j, r.X_W_B.inverse() * (X_W_obj * g.X_obj_tool))
         r.io.qd[j] = r.io.qd_cmd[j] if last is None else (q_j - last) / self.dt_s
         r.io.q[j] = self._read_through[r.name] = q_j
+
+    def _measuring_partner(self, r: SimRobot, obj: str) -> Grasp | None:
+        """Another robot's grasp on ``obj`` whose joints are read and that servos."""
+        others = (h for h in self.holders(obj) if h.robot is not r)
+        return next((h for h in others if h.robot.measuring and not h.robot.braked), None)
 
     def _share_payloads(self) -> None:
         """Each holder's feedforward share of its object's weight (minimum-norm split)."""
