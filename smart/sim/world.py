@@ -33,6 +33,8 @@ class _Holding(NamedTuple):
     offsets_obj: np.ndarray  # k×3
     parts_W: np.ndarray  # k×6, the squeezing part of each holder's wrench
     points_W: np.ndarray  # k×3, scratch: the grasp points in the world
+    wrenches_W: np.ndarray  # k×6, scratch: what each wrist sensor reads
+    by_robot: dict[str, np.ndarray]  # each holder's row of ``parts_W``
 
 
 class Mode(Enum):
@@ -88,6 +90,7 @@ class World:
         from smart.kernels import grasp  # here, not at the top: `smart check` never loads numba
 
         self._grasp_kernels = grasp
+        self._squeeze = None  # `grasp.squeeze`, bound to its argument types at first use
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
         for obstacle in cell.obstacles:
@@ -234,19 +237,29 @@ class World:
         """
         key = (obj, self.tick)
         if self._internal_key != key:
-            grasps, offsets, parts, points = self._held(obj)
+            held = self._held(obj)
+            grasps, offsets, parts, points, wrenches = held[:5]
             read = [i for i, g in enumerate(grasps) if g.sensed]  # a weld closed this tick: not yet
-            parts[:] = 0.0
             if len(read) >= 2:
                 p, R = self.object(obj).placement_W()
-                wrenches = np.array([grasps[i].wrench_on_object_W() for i in read])
+                for i, g in enumerate(grasps):
+                    wrenches[i] = g.wrench_on_object_W()
                 if len(read) == len(grasps):
-                    self._grasp_kernels.squeeze(p, R, offsets, wrenches, points, parts)
+                    if self._squeeze is None:
+                        from smart.kernels.jit import entry
+
+                        self._squeeze = entry(
+                            self._grasp_kernels.squeeze, p, R, offsets, wrenches, points, parts
+                        )
+                    self._squeeze(p, R, offsets, wrenches, points, parts)
                 else:
                     some = np.empty((len(read), 6))
-                    self._grasp_kernels.squeeze(p, R, offsets[read], wrenches, points[read], some)
+                    self._grasp_kernels.squeeze(p, R, offsets[read], wrenches[read], points[read], some)
+                    parts[:] = 0.0
                     parts[read] = some
-            self._internal = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
+            else:
+                parts[:] = 0.0
+            self._internal = held.by_robot
             self._internal_key = key
         return self._internal
 
@@ -256,8 +269,10 @@ class World:
         if held is None:
             grasps = self.holders(obj)
             offsets = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
+            parts = np.zeros((len(grasps), 6))
+            by_robot = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
             held = self._holding[obj] = _Holding(
-                grasps, offsets, np.empty((len(grasps), 6)), np.empty_like(offsets)
+                grasps, offsets, parts, np.empty_like(offsets), np.empty((len(grasps), 6)), by_robot
             )
         return held
 
@@ -344,7 +359,8 @@ class World:
         """Each holder's feedforward share of its object's weight (minimum-norm split)."""
         load_into = self._grasp_kernels.load_into
         for name in dict.fromkeys(g.obj.name for g in self.grasps.values()):
-            held, offsets, _, _ = self._held(name)
+            holding = self._held(name)
+            held, offsets = holding.grasps, holding.offsets_obj
             p, R = self.objects[name].placement_W()
             shares = np.empty((len(held), 6))
             weight = np.array([0.0, 0.0, self.objects[name].spec.mass_kg * G, 0.0, 0.0, 0.0])
