@@ -29,6 +29,7 @@ class FtGuard:
         from smart.kernels import ft_guard  # here, not at the top: `smart check` never loads numba
 
         self._kernel = ft_guard
+        self._check = None  # the kernel bound to its argument types at first use (`jit.entry`)
 
     @property
     def faulty(self) -> bool:
@@ -38,13 +39,18 @@ class FtGuard:
     def check(self, raw: np.ndarray) -> str:
         """Take one reading; return a fault message the tick a fault is found, else ''."""
         k = self._kernel
-        found = k.check(
+        args = (
             np.asarray(raw, dtype=float),
             self.good,
             self._state,
             self.limits.jump_N,
             self.limits.persist_ticks,
         )
+        if self._check is None:
+            from smart.kernels.jit import entry
+
+            self._check = entry(k.check, *args)
+        found = self._check(*args)
         if found == k.OK:
             return ""
         what = f"jumped {self._state[2]:.0f} N in one tick" if found == k.JUMPED else "is not finite"
