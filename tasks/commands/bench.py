@@ -41,7 +41,7 @@ def add_parser(sub) -> None:
         "in a plain pybullet + Pinocchio loop, whole runs of the triple lift (recorded and not) and "
         "of the paper's demonstration with their real-time factors, and parse + check of generated "
         "1000-state tasks. Each figure is a median with its spread (p10–p90 over ticks, min–max over "
-        "runs). The default takes about four minutes.",
+        "runs). The default takes about a minute.",
     )
     p.add_argument("--ticks", type=int, default=3000, help="ticks timed per network (default 3000)")
     p.add_argument("--repeats", type=int, default=3, help="runs of each whole task (default 3)")
