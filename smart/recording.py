@@ -227,17 +227,19 @@ class Recorder:
             self.flush()
 
     def flush(self) -> None:
-        """Send the batch under way."""
+        """Send the batch under way, whole: a Ctrl-C meanwhile is raised once it is sent and
+        the next one begun (cut in the middle, the batch would be lost, or sent twice)."""
         if not self._ticks:
             return
-        times = np.round(np.array(self._times) * 1e6).astype(np.int64)
-        ended = len(self._ticks)  # a run stopped mid-tick sends the ticks it ended
-        cut = {e: int(np.searchsorted(s.at[: s.n], ended)) for e, s in self._series.items()}
-        series = [(e, s.at[: cut[e]], s.rows[: cut[e]]) for e, s in self._series.items() if cut[e]]
-        self._send("batch", times, np.array(self._ticks), series)
-        for s in self._series.values():
-            s.n = 0
-        self._times, self._ticks = [], []
+        with _interrupts_held():
+            times = np.round(np.array(self._times) * 1e6).astype(np.int64)
+            ended = len(self._ticks)  # a run stopped mid-tick sends the ticks it ended
+            cut = {e: int(np.searchsorted(s.at[: s.n], ended)) for e, s in self._series.items()}
+            series = [(e, s.at[: cut[e]], s.rows[: cut[e]]) for e, s in self._series.items() if cut[e]]
+            self._send("batch", times, np.array(self._ticks), series)
+            for s in self._series.values():
+                s.n = 0
+            self._times, self._ticks = [], []
 
     # -- what happens ---------------------------------------------------------------
     def event(self, t_s: float, tick: int, text: str, warning: bool = False) -> None:

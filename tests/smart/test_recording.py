@@ -27,3 +27,29 @@ def test_a_ctrl_c_while_the_file_is_finished_is_raised_once_every_tick_is_in_it(
     ctrl_c.join()
     ticks = sorted(t for c in read_rrd(path)["/joints/q"] if "tick" in c for t in c["tick"])
     assert ticks == list(range(TICKS))
+
+
+def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(tmp_path, monkeypatch):
+    """The Ctrl-C lands in the middle of making up the batch (before a byte of it is sent):
+    the batch is still sent, once, and the Ctrl-C raised after."""
+    import smart.recording as recording
+
+    path = tmp_path / "signals.rrd"
+    recorder = Recorder(path, flush_ticks=1000)
+    for tick in range(200):
+        recorder.signal("/joints/q", np.full(6, float(tick)))
+        recorder.end_tick(tick * 1e-3, tick)
+    real, fired = recording.np.searchsorted, []
+
+    def searchsorted(*args, **kw):
+        if not fired:
+            fired.append(True)
+            os.kill(os.getpid(), signal.SIGINT)  # the handler runs before this returns
+        return real(*args, **kw)
+
+    monkeypatch.setattr(recording.np, "searchsorted", searchsorted)
+    with pytest.raises(KeyboardInterrupt):
+        recorder.close()
+    monkeypatch.undo()
+    ticks = sorted(t for c in read_rrd(path)["/joints/q"] if "tick" in c for t in c["tick"])
+    assert fired and ticks == list(range(200))
