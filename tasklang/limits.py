@@ -21,7 +21,7 @@ from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Checker
 from tasklang.graph import behaviour_pos, holdings_on_entry, region_holdings
-from tasklang.places import Poses, places_on_entry, target_W
+from tasklang.places import Poses, declared, places_on_entry, target_W
 from tasklang.reach import Reach, need_reach
 
 PEAK = 1.875  # peak / mean speed of a minimum-jerk profile
@@ -33,7 +33,7 @@ def check_limits(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states, 
     included, from where the robots and parts may be on entering each."""
     limits = _Limits(c, reach.cell, objects, reach)
     start = {r.name: (limits.start_tool(r.name),) for r in reach.cell.robots}
-    start.update({name: (o.X_W,) for name, o in objects.items()})
+    start.update(declared(objects))
     _check_states(limits, {d.name: d for d in tree.states}, states, initial, start, frozenset())
 
 

@@ -14,6 +14,11 @@ MAX_STARTS = 6  # places kept per robot or object; more, and it counts as unknow
 Poses = dict[str, tuple[pin.SE3, ...]]  # robot (or object) → where it may be on entering a state
 
 
+def declared(objects) -> Poses:
+    """Each object where the file declares it: where it is before anything moves it."""
+    return {name: (o.X_W,) for name, o in objects.items()}
+
+
 def target_W(t: prog.ToolTarget, objects, entry: Poses) -> pin.SE3 | None:
     """A tool target's pose if it is known before the run: a pose, or a grasp point of a part
     whose one place on entering the state is known."""
@@ -90,4 +95,4 @@ def _union(a: Poses, b: Poses) -> Poses:
     return out
 
 
-__all__ = ["MAX_STARTS", "Poses", "places_on_entry", "target_W"]
+__all__ = ["MAX_STARTS", "Poses", "declared", "places_on_entry", "target_W"]

@@ -9,7 +9,6 @@ from smart.cells import CellSpec
 from smart.kinematics import RobotModel, pose_error, solve_ik
 from smart.robots import RobotDescription
 from tasklang import ast
-from tasklang import program as prog
 from tasklang.context import Checker
 
 TOLERANCE_M = 1e-4
@@ -117,21 +116,3 @@ def need_reach(c: Checker, reach: Reach, robot: str, X: pin.SE3, what: str, pos:
         p = X.translation
         where = f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m"
         c.error(pos, f"{robot} cannot reach {what} at {where}: {reach.shortfall(robot, X)}")
-
-
-def tool_pose_W(t: prog.ToolTarget, objects, carried=frozenset()) -> pin.SE3 | None:
-    """Where a tool target puts the tool before the run (None for a grasp point of a part in
-    ``carried``: where it will be is known only at run time)."""
-    if t.X_W is not None:
-        return t.X_W
-    if t.obj in carried:
-        return None
-    o = objects[t.obj]
-    X = o.X_W * o.grips[t.grip]
-    return pin.SE3(X.rotation, X.translation + [0.0, 0.0, t.above_m])
-
-
-def _positions(decl: ast.StateDecl, state: prog.State) -> list[ast.Pos]:
-    from tasklang.graph import behaviour_pos
-
-    return [behaviour_pos(decl, b) for b in state.behaviours]

@@ -16,7 +16,8 @@ from tasklang.checker import check
 from tasklang.context import Checker, Context
 from tasklang.errors import Diagnostic, TaskError
 from tasklang.parser import full_tree, parse
-from tasklang.reach import TOLERANCE_M, ReachCache, tool_pose_W
+from tasklang.places import declared, target_W
+from tasklang.reach import TOLERANCE_M, ReachCache
 from tasklang.symbols import Span, SymbolIndex, SymbolKind, index
 
 _WORD = re.compile(r"[A-Za-z0-9_.]+|->|\S")
@@ -51,7 +52,7 @@ class Analysis:
         c, ctx = self.resolved
         pose = ctx.poses.get(name)
         target = c.tool_target(pose, ctx) if pose is not None else None
-        return tool_pose_W(target, ctx.objects) if target is not None else None
+        return target_W(target, ctx.objects, declared(ctx.objects)) if target is not None else None
 
     def reaching(self, X_W: pin.SE3) -> list[str]:
         """The cell's robots that can put their tool at ``X_W`` from their start joints."""
