@@ -112,7 +112,7 @@ class Network:
         self._run_plan = None  # the compiled plan and the tick's bookkeeping, loaded at the first edit
         self._settle_kernel = None
         self._run_all = None
-        self._whole_call = None  # `_run_all` bound to the present layout's argument types
+        self._whole_call = None  # `_run_all`, bound anew to each layout's argument types (`Bound`)
         self._whole: np.ndarray | None = None  # the plan, when every module is compiled
         self._X = np.zeros(0)  # scratch lent to every kernel (`scratch_floats`), laid out with the rest
 
@@ -296,11 +296,13 @@ class Network:
         from smart.kernels.layout import ROW, events_buffer, fill_row, scratch_floats
 
         compiled = [m for m in self._order if m.compiled]
-        self._whole_call = None
         if self._run_plan is None:  # the first edit: load the kernels
             from smart.kernels.plan import run_all, run_plan, settle
 
             self._run_plan, self._settle_kernel, self._run_all = run_plan, settle, run_all
+        from smart.kernels.jit import Bound
+
+        self._whole_call = Bound(self._run_all)
         self._P = np.concatenate([m.P for m in compiled]) if compiled else np.zeros(0)
         self._S = np.concatenate([m.S for m in compiled]) if compiled else np.zeros(0)
         rows = np.zeros((len(self._order), ROW), dtype=np.int64)
@@ -488,11 +490,7 @@ class Network:
             self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._X, self._ev, t, dt, tick,
             self._a_idx, self._offsets, self._E, self._nb,
         )  # fmt: skip
-        if self._whole_call is None:
-            from smart.kernels.jit import entry
-
-            self._whole_call = entry(self._run_all, *args)
-        status = self._whole_call(*args)
+        status = self._whole_call.call(*args)
         if status:
             if self._ev[0]:
                 self._kernel_events(t)

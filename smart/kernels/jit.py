@@ -81,6 +81,22 @@ def entry(fn: F, *args) -> F:
     return fn.overloads[sig].entry_point  # type: ignore[attr-defined]
 
 
+class Bound:
+    """``fn``, called through ``call``: its first call binds it to its arguments' types
+    (`entry`), later calls go straight to that machine code.  For a call made every tick
+    whose arguments keep their types."""
+
+    __slots__ = ("call", "fn")
+
+    def __init__(self, fn: Callable) -> None:
+        self.fn = fn
+        self.call: Callable = self._first
+
+    def _first(self, *args):
+        self.call = entry(self.fn, *args)
+        return self.call(*args)
+
+
 def compiled() -> bool:
     """Whether kernels run as machine code (False with ``NUMBA_DISABLE_JIT=1``)."""
     return not config.DISABLE_JIT

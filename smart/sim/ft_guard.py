@@ -27,9 +27,10 @@ class FtGuard:
         self.good = np.where(np.isfinite(first), first, 0.0)
         self._state = np.zeros(3)  # implausible in a row, fault raised, last jump
         from smart.kernels import ft_guard  # here, not at the top: `smart check` never loads numba
+        from smart.kernels.jit import Bound
 
         self._kernel = ft_guard
-        self._check = None  # the kernel bound to its argument types at first use (`jit.entry`)
+        self._check = Bound(ft_guard.check)
 
     @property
     def faulty(self) -> bool:
@@ -46,11 +47,7 @@ class FtGuard:
             self.limits.jump_N,
             self.limits.persist_ticks,
         )
-        if self._check is None:
-            from smart.kernels.jit import entry
-
-            self._check = entry(k.check, *args)
-        found = self._check(*args)
+        found = self._check.call(*args)
         if found == k.OK:
             return ""
         what = f"jumped {self._state[2]:.0f} N in one tick" if found == k.JUMPED else "is not finite"

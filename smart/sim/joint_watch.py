@@ -35,21 +35,17 @@ class JointWatch:
         n = len(joints)
         self._prev = np.zeros(n + 1)  # last readings, and whether there were any
         self._still = np.zeros(n)
+        from smart.kernels.jit import Bound
         from smart.kernels.servo import encoders  # here, not at the top: `smart check` never loads numba
 
-        self._encoders = encoders
-        self._bound = None  # the kernel bound to its argument types at first use (`jit.entry`)
+        self._encoders = Bound(encoders)
 
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> tuple[int, str]:
         """The joint whose encoder has frozen and a message, else ``(-1, '')``
         (`smart.kernels.servo.encoders`)."""
         lim = self.limits
         args = (q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
-        if self._bound is None:
-            from smart.kernels.jit import entry
-
-            self._bound = entry(self._encoders, *args)
-        j = self._bound(*args)
+        j = self._encoders.call(*args)
         if j < 0:
             return -1, ""
         ticks = f"{lim.frozen_ticks} tick" + ("s" if lim.frozen_ticks > 1 else "")

@@ -60,9 +60,10 @@ class SimRobot:
         self.effort_scale = self._servo[4 * n : 5 * n]
         self.io = JointIO(np.zeros(n))
         from smart.kernels import servo  # here, not at the top: `smart check` never loads numba
+        from smart.kernels.jit import Bound
 
         self._kernel = servo
-        self._torque = None  # `servo.torque`, bound to its argument types at first use (`jit.entry`)
+        self._torque = Bound(servo.torque)
         self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
@@ -122,11 +123,7 @@ class SimRobot:
         q = self.io.q
         g = pin.computeGeneralizedGravity(m.model, m.data, q)
         J = m.jacobian(q) if self._ff_active else _NO_J
-        if self._torque is None:
-            from smart.kernels.jit import entry
-
-            self._torque = entry(k.torque, *self._torque_args(q, g, J, dt_s))
-        j = self._torque(*self._torque_args(q, g, J, dt_s))
+        j = self._torque.call(*self._torque_args(q, g, J, dt_s))
         if j == k.NOT_MEASURED:  # nothing to servo on: no torque, and the brakes
             self.tau[:] = 0.0
             self.brake(f"{self.name}: joint readings not finite")

@@ -88,9 +88,10 @@ class World:
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
         self._read_through: dict[str, float] = {}  # a lost joint's last reading, by robot
         from smart.kernels import grasp  # here, not at the top: `smart check` never loads numba
+        from smart.kernels.jit import Bound
 
         self._grasp_kernels = grasp
-        self._squeeze = None  # `grasp.squeeze`, bound to its argument types at first use
+        self._squeeze = Bound(grasp.squeeze)
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
         for obstacle in cell.obstacles:
@@ -238,20 +239,20 @@ class World:
         key = (obj, self.tick)
         if self._internal_key != key:
             held = self._held(obj)
-            grasps, offsets, parts, points, wrenches = held[:5]
+            grasps, offsets, parts, points, wrenches = (
+                held.grasps,
+                held.offsets_obj,
+                held.parts_W,
+                held.points_W,
+                held.wrenches_W,
+            )
             read = [i for i, g in enumerate(grasps) if g.sensed]  # a weld closed this tick: not yet
             if len(read) >= 2:
                 p, R = self.object(obj).placement_W()
                 for i, g in enumerate(grasps):
                     wrenches[i] = g.wrench_on_object_W()
                 if len(read) == len(grasps):
-                    if self._squeeze is None:
-                        from smart.kernels.jit import entry
-
-                        self._squeeze = entry(
-                            self._grasp_kernels.squeeze, p, R, offsets, wrenches, points, parts
-                        )
-                    self._squeeze(p, R, offsets, wrenches, points, parts)
+                    self._squeeze.call(p, R, offsets, wrenches, points, parts)
                 else:
                     some = np.empty((len(read), 6))
                     self._grasp_kernels.squeeze(p, R, offsets[read], wrenches[read], points[read], some)
