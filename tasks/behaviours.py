@@ -9,7 +9,7 @@ DUAL-KINs per coordinated object.  A robot the state does not mention holds.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -245,7 +245,9 @@ def _led(b: prog.Coordinated, world: Cell) -> prog.Coordinated:
     order = sorted(range(len(b.robots)), key=lambda i: dof[i] >= 6)
     if order == list(range(len(b.robots))):
         return b
-    return replace(b, robots=tuple(b.robots[i] for i in order), grips=tuple(b.grips[i] for i in order))
+    return dataclasses.replace(
+        b, robots=tuple(b.robots[i] for i in order), grips=tuple(b.grips[i] for i in order)
+    )
 
 
 def _stop(tails: Tails, robots: tuple[str, ...]) -> Timing:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from smart.cells.box import BoxSpec
 from smart.cells.load import load_cell
-from smart.cells.spec import CellSpec, RobotPlacement, Runway, catalog_robot, with_model, with_q0
+from smart.cells.spec import CellSpec, RobotPlacement, Runway, catalog_robot, with_model
 from smart.errors import UnknownNameError
 
 HERE = Path(__file__).parent
@@ -50,5 +50,4 @@ __all__ = [
     "load_cell",
     "sandia",
     "with_model",
-    "with_q0",
 ]

@@ -88,12 +88,4 @@ def with_model(cell: CellSpec, robot: str, model: str, q0: tuple[float, ...] | N
     return replace(cell, robots=tuple(new if r.name == robot else r for r in cell.robots))
 
 
-def with_q0(cell: CellSpec, q0: dict[str, np.ndarray]) -> CellSpec:
-    """The cell with some robots' start joints replaced."""
-    robots = tuple(
-        replace(r, q0=tuple(float(x) for x in q0[r.name])) if r.name in q0 else r for r in cell.robots
-    )
-    return replace(cell, robots=robots)
-
-
-__all__ = ["CellSpec", "RobotPlacement", "Runway", "catalog_robot", "with_model", "with_q0"]
+__all__ = ["CellSpec", "RobotPlacement", "Runway", "catalog_robot", "with_model"]

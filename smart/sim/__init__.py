@@ -14,7 +14,6 @@ if TYPE_CHECKING:
         cell_named,
         sandia,
         with_model,
-        with_q0,
     )
     from smart.sim.grasp import Grasp, GripSpec
     from smart.sim.objects import SimObject
@@ -38,7 +37,6 @@ _WHERE = {
     "cell_named": "smart.cells",
     "sandia": "smart.cells",
     "with_model": "smart.cells",
-    "with_q0": "smart.cells",
 }
 __getattr__, __dir__ = lazy_names(__name__, _WHERE)
 __all__ = [
@@ -57,5 +55,4 @@ __all__ = [
     "cell_named",
     "sandia",
     "with_model",
-    "with_q0",
 ]
