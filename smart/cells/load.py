@@ -55,6 +55,7 @@ class _Reader:
         self.lines = key_lines(text)
         self.extending = (*extending, path.resolve())
         self.remap: dict[str, dict[int, int]] = {}  # extending: a table's index → its index here
+        self.models: dict[str, RobotModel] = {}  # each robot's kinematics, read once
 
     def fail(self, key: Key, message: str) -> CellFileError:
         if key and key[0] in self.remap and len(key) > 1:
@@ -163,6 +164,7 @@ class _Reader:
             raise self.fail((*k, "ik_damping"), f"{what}: ik_damping must be in (0, 1], got {damping:g}")
         robot = replace(robot, ik_damping=float(damping))
         optional = self.boolean(t, (*k, "optional"), default=False)
+        self.models[name] = model
         return RobotPlacement(name, robot, X, q0, optional, ratio)
 
     def description(self, t: dict, k: Key, what: str) -> RobotDescription:
@@ -301,7 +303,7 @@ class _Reader:
                 raise self.fail((*k, "robots"), f"runway: no robot '{n}'; robots are: {', '.join(by_name)}")
         axis = self.number(t, (*k, "axis"), default=0)
         for n in names:
-            model = RobotModel(by_name[n].robot.urdf, by_name[n].robot.tool_frame, n)
+            model = self.models[n]
             if axis != int(axis) or not 0 <= axis < model.dof or not model.prismatic[int(axis)]:
                 rails = [j for j in range(model.dof) if model.prismatic[j]]
                 raise self.fail(
