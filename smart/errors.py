@@ -55,13 +55,16 @@ class CellFileError(SmartError):
         self.path, self.line, self.column, self.message = path, line, column, message
         super().__init__(f"{path}:{line}:{column}: error: {message}")
 
-    def located(self) -> str:
-        """The error, the line of the file it is on, and a caret under the key."""
+    def source_line(self) -> str:
+        """The line of the file the error is on ('' if it cannot be read)."""
         try:
             with open(self.path, encoding="utf-8", errors="replace") as f:
                 text = f.read().splitlines()
         except OSError:
-            return str(self)
-        if not 0 < self.line <= len(text):
-            return str(self)
-        return f"{self}\n    {text[self.line - 1]}\n    {' ' * (self.column - 1)}^"
+            return ""
+        return text[self.line - 1] if 0 < self.line <= len(text) else ""
+
+    def located(self) -> str:
+        """The error, the line of the file it is on, and a caret under the key."""
+        line = self.source_line()
+        return f"{self}\n    {line}\n    {' ' * (self.column - 1)}^" if line else str(self)

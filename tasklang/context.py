@@ -93,9 +93,7 @@ class Checker:
         try:
             return cell_file(path)
         except CellFileError as err:
-            lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-            src = lines[err.line - 1] if 0 < err.line <= len(lines) else ""
-            self.errors.append(Diagnostic(err.path, err.line, err.column, err.message, src))
+            self.errors.append(Diagnostic(err.path, err.line, err.column, err.message, err.source_line()))
             return CellSpec(path.stem, ())
 
     def objects(self) -> dict[str, prog.ObjectSpec]:
