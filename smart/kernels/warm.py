@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from smart.kernels import dual_kin, frame, ft_guard, grasp, kmath, obstacle, plan, servo, trajectory
-from smart.kernels.jit import cached
+from smart.kernels import bullet, dual_kin, frame, ft_guard, grasp, kmath, obstacle, plan, servo, trajectory
+from smart.kernels.jit import cached, entry
 from smart.kernels.layout import ROW, events_buffer
 from smart.trajectory import TASK_SIZE
 
@@ -29,6 +29,11 @@ _ENTRIES = (
     grasp.squeeze,
     grasp.load_into,
     obstacle.box_offsets,
+    bullet.drive,
+    bullet.sense_joints,
+    bullet.sense_weld,
+    bullet.read_joints,
+    bullet.send_torques,
 )
 
 
@@ -59,7 +64,19 @@ def warm_up() -> None:
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
+    _bind_bullet(v, i)
     row = np.zeros(ROW, dtype=np.int64)
     for fn in (frame.forward, dual_kin.forward):  # what modules run at insertion: no references yet
         row[:] = 0
         fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), np.zeros(64), ev, 0.0, 0.0)
+
+
+def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
+    """pybullet's C calls, compiled for the types a run gives them, not called (they would
+    call pybullet)."""
+    n = 0
+    entry(bullet.drive, i, n, n, i, v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, 1e-3, v, 30)
+    entry(bullet.sense_joints, i, n, n, i, v, v, v, v, v, v, 1e-3, 1, True)
+    entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
+    entry(bullet.read_joints, i, n, n, i, v, v, v)
+    entry(bullet.send_torques, i, n, n, i, v)

@@ -39,15 +39,16 @@ class FtGuard:
 
     def check(self, raw: np.ndarray) -> str:
         """Take one reading; return a fault message the tick a fault is found, else ''."""
+        return self.message(self._check.call(np.asarray(raw, dtype=float), *self.arrays))
+
+    @property
+    def arrays(self) -> tuple:
+        """What the compiled check takes after the reading: the good reading, the state, limits."""
+        return self.good, self._state, self.limits.jump_N, self.limits.persist_ticks
+
+    def message(self, found: int) -> str:
+        """The fault message for what the compiled check found ('' for nothing)."""
         k = self._kernel
-        args = (
-            np.asarray(raw, dtype=float),
-            self.good,
-            self._state,
-            self.limits.jump_N,
-            self.limits.persist_ticks,
-        )
-        found = self._check.call(*args)
         if found == k.OK:
             return ""
         what = f"jumped {self._state[2]:.0f} N in one tick" if found == k.JUMPED else "is not finite"

@@ -9,7 +9,8 @@ from math import degrees
 import numpy as np
 import pinocchio as pin
 
-from smart.errors import GraspError
+from smart.errors import GraspError, SimError
+from smart.sim.bullet_capi import BulletAPI
 from smart.sim.ft_guard import FtGuard
 from smart.sim.objects import SimObject
 from smart.sim.quiet_pybullet import pb
@@ -42,7 +43,14 @@ class Grasp:
     """
 
     def __init__(
-        self, robot: SimRobot, obj: SimObject, grasp: str, grip: GripSpec, client: int, t_s: float = 0.0
+        self,
+        robot: SimRobot,
+        obj: SimObject,
+        grasp: str,
+        grip: GripSpec,
+        client: int,
+        t_s: float = 0.0,
+        api: BulletAPI | None = None,
     ) -> None:
         X_tool = robot.tool_pose_W()
         X_goal = obj.grasp_W(grasp)
@@ -70,6 +78,16 @@ class Grasp:
             physicsClientId=client,
         )
         pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
+        self._api = api
+        if api is not None:
+            from smart.kernels import bullet
+            from smart.kernels.jit import Bound
+
+            self._bullet = bullet
+            self._buf = np.zeros(bullet.WELD_STATE_DOUBLES)
+            self._weld_wrench = Bound(bullet.weld_wrench)
+            self._sense = Bound(bullet.sense_weld)
+            self._raw = np.zeros(6)  # the last reading, before the plausibility check
         self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
         self._at_limit = 0
         self._weld = self._wrench = self._read()
@@ -85,11 +103,18 @@ class Grasp:
 
     def sense(self) -> str:
         """Read the wrist sensor after a physics step; a fault message if it is faulty."""
-        raw = self._weld = self._read()
         self.sensed = True
-        if self.sensor_fault is not None:
-            raw = self.sensor_fault(raw)
-        why = self.guard.check(raw)
+        if (api := self._api) is not None and self.sensor_fault is None:  # one compiled call
+            raw = self._weld = self._raw
+            found = self._sense.call(api.table, api.handle, self.cid, self._buf, raw, *self.guard.arrays)
+            if found == self._bullet.READ_FAILED:
+                raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
+            why = self.guard.message(found)
+        else:
+            raw = self._weld = self._read()
+            if self.sensor_fault is not None:
+                raw = self.sensor_fault(raw)
+            why = self.guard.check(raw)
         self._wrench = self.guard.good
         return why
 
@@ -99,6 +124,12 @@ class Grasp:
         self.grip = replace(self.grip, max_force_N=max_force_N)
 
     def _read(self) -> np.ndarray:
+        """The weld's wrench on the object (a new array: the last reading is kept as it was)."""
+        if (api := self._api) is not None:
+            out = np.empty(6)
+            if not self._weld_wrench.call(api.table, api.handle, self.cid, self._buf, out):
+                raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
+            return out
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
 
     def stretch(self) -> tuple[float, float]:

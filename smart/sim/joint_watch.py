@@ -43,13 +43,22 @@ class JointWatch:
     def encoders(self, q: np.ndarray, qd_cmd: np.ndarray) -> tuple[int, str]:
         """The joint whose encoder has frozen and a message, else ``(-1, '')``
         (`smart.kernels.servo.encoders`)."""
-        lim = self.limits
-        args = (q, self._prev, self._still, qd_cmd, lim.moving_rad_s, lim.frozen_ticks)
-        j = self._encoders.call(*args)
-        if j < 0:
-            return -1, ""
-        ticks = f"{lim.frozen_ticks} tick" + ("s" if lim.frozen_ticks > 1 else "")
-        return j, (
+        j = self._encoders.call(q, *self.arrays, qd_cmd, *self.encoder_limits)
+        return (j, self.frozen(j, q, qd_cmd)) if j >= 0 else (-1, "")
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The encoders' watch state: last readings (and whether there were any), ticks unchanged."""
+        return self._prev, self._still
+
+    @property
+    def encoder_limits(self) -> tuple[float, int]:
+        return self.limits.moving_rad_s, self.limits.frozen_ticks
+
+    def frozen(self, j: int, q: np.ndarray, qd_cmd: np.ndarray) -> str:
+        """The message for joint ``j``'s frozen encoder."""
+        ticks = f"{self.limits.frozen_ticks} tick" + ("s" if self.limits.frozen_ticks > 1 else "")
+        return (
             f"{self.robot}: encoder of joint {self.joints[j]} frozen at {q[j]:.4f} for {ticks} "
             f"while asked to move at {qd_cmd[j]:.4f}/s"
         )

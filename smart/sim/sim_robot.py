@@ -7,8 +7,10 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
+from smart.errors import SimError
 from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointIO, JointState
+from smart.sim.bullet_capi import BulletAPI
 from smart.sim.joint_watch import JointWatch
 from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
@@ -28,6 +30,9 @@ class SimRobot:
 
     ``frozen`` and ``effort_scale`` are where faults are injected: joints whose
     encoder keeps reporting one value, and what is left of each drive's torque.
+
+    With ``api`` (`smart.sim.bullet_capi`) the joints are read and the torques sent by
+    compiled calls on pybullet's C API, else through its Python module: the same calls.
     """
 
     def __init__(
@@ -40,6 +45,7 @@ class SimRobot:
         X_W_B: pin.SE3,
         gains: ServoGains,
         client: int,
+        api: BulletAPI | None = None,
     ) -> None:
         self.name = name
         self.model = model
@@ -64,6 +70,19 @@ class SimRobot:
 
         self._kernel = servo
         self._torque = Bound(servo.torque)
+        self._api = api
+        if api is not None:
+            from smart.kernels import bullet
+
+            self._c_body = (api.table, api.handle, body)  # what each C call starts with
+            self._joints = np.array(joint_ids, dtype=np.int64)
+            self._dofs = np.array([pb.getJointInfo(body, j, physicsClientId=client)[4] for j in joint_ids])
+            self._buf = np.zeros(bullet.JOINT_STATE_DOUBLES)
+            self._bullet = bullet
+            self._read_joints = Bound(bullet.read_joints)
+            self._sense = Bound(bullet.sense_joints)
+            self._drive = Bound(bullet.drive)
+            self._send_torques = Bound(bullet.send_torques)
         self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
         self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
@@ -74,6 +93,8 @@ class SimRobot:
         self.frozen: dict[int, float] = {}
         self.lost_joint, self.lost_why = -1, ""  # a frozen encoder's joint, and what was found
         self.watch = JointWatch(name, list(model.joint_names))
+        self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
+        self._stall_ticks = self.watch.limits.stall_ticks
         self._R_BW = np.ascontiguousarray(X_W_B.rotation.T)
         self._excess = np.zeros(6)  # the squeeze it senses, base axes (moments left out)
         model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
@@ -102,61 +123,66 @@ class SimRobot:
 
     # -- the simulator side ------------------------------------------------------
     def read(self) -> None:
-        states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
         io = self.io
         q, qd = io.q, io.qd
-        q[:] = [s[0] for s in states]
-        qd[:] = [s[1] for s in states]
+        watching = not (self.braked or self.lost_joint >= 0)
+        if self._api is not None and not self.frozen:  # the usual case: one compiled call
+            head = (*self._c_body, self._joints, self._buf)
+            j = self._sense.call(*head, q, qd, *self._watch, io.qd_cmd, *self._limits, watching)
+            if j == -1:
+                return
+            if j == self._bullet.READ_FAILED:
+                raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
+            self._lost(j, self.watch.frozen(j, q, io.qd_cmd))
+            return
+        if self._api is not None:
+            if not self._read_joints.call(*self._c_body, self._joints, self._buf, q, qd):
+                raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
+        else:
+            states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
+            q[:] = [s[0] for s in states]
+            qd[:] = [s[1] for s in states]
         for j, value in self.frozen.items():  # a dead encoder: no count, so no speed either
             q[j], qd[j] = value, 0.0
-        if self.braked or self.lost_joint >= 0:
-            return
-        j, why = self.watch.encoders(q, io.qd_cmd)
-        if j >= 0:  # the world reads it through a partner, or puts the brakes on
-            self.measuring = False
-            self.lost_joint, self.lost_why = j, why
+        if watching:
+            j, why = self.watch.encoders(q, io.qd_cmd)
+            if j >= 0:
+                self._lost(j, why)
+
+    def _lost(self, j: int, why: str) -> None:
+        """Joint ``j``'s encoder is not to be trusted: the world reads it through a partner, or
+        puts the brakes on."""
+        self.measuring = False
+        self.lost_joint, self.lost_why = j, why
 
     def servo_torque(self, dt_s: float) -> np.ndarray:
         """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):
-        Pinocchio's gravity (and Jacobian, for the payload share) at the measured joints."""
-        m, k = self.model, self._kernel
-        q = self.io.q
+        Pinocchio's gravity (and Jacobian, for the payload share) at the measured joints; with
+        pybullet's C API, sent too."""
+        m, io = self.model, self.io
+        q = io.q
         g = pin.computeGeneralizedGravity(m.model, m.data, q)
         J = m.jacobian(q) if self._ff_active else _NO_J
-        j = self._torque.call(*self._torque_args(q, g, J, dt_s))
+        args = (q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff, g, J, self._wrench_B, m.q_min, m.q_max, self._servo)
+        if self._api is not None:
+            j = self._drive.call(*self._c_body, self._dofs, *args, dt_s, self.tau, self._stall_ticks)
+        else:
+            j = self._torque.call(*args, dt_s, self.tau, self._stall_ticks)
+        if j == -1:
+            return self.tau
+        k = self._kernel
         if j == k.NOT_MEASURED:  # nothing to servo on: no torque, and the brakes
             self.tau[:] = 0.0
             self.brake(f"{self.name}: joint readings not finite")
+            if self._api is not None:
+                self._send_torques.call(*self._c_body, self._dofs, self.tau)
             return self.tau
         if j == k.NOT_FINITE:  # a hold where the joints are is finite: they read finite
             self.faults.append(f"{self.name}: non-finite command refused; holding")
             self.io.hold()
             return self.servo_torque(dt_s)
-        if j >= 0:
-            self.brake(self.watch.stalled(j, self.tau))
+        self.brake(self.watch.stalled(j, self.tau))
         return self.tau
-
-    def _torque_args(self, q, g, J, dt_s: float) -> tuple:
-        """What `servo_torque` passes the kernel: the types it is bound to (a Jacobian or none, a
-        wrench or none: the same types either way)."""
-        m, io = self.model, self.io
-        ticks = self.watch.limits.stall_ticks
-        return (
-            q,
-            io.qd,
-            io.qd_cmd,
-            io.q_ref,
-            io.tau_ff,
-            g,
-            J,
-            self._wrench_B,
-            m.q_min,
-            m.q_max,
-            self._servo,
-            dt_s,
-            self.tau,
-            ticks,
-        )
 
     @property
     def wrench_ff_W(self) -> np.ndarray:
@@ -182,15 +208,15 @@ class SimRobot:
         )
 
     def apply(self, dt_s: float) -> None:
+        """Servo for the next physics step (nothing once the brakes are on)."""
         if self.braked:
             return
-        pb.setJointMotorControlArray(
-            self.body,
-            self.joint_ids,
-            pb.TORQUE_CONTROL,
-            forces=self.servo_torque(dt_s).tolist(),
-            physicsClientId=self._client,
-        )
+        tau = self.servo_torque(dt_s)
+        if self._api is None:
+            forces = tau.tolist()
+            pb.setJointMotorControlArray(
+                self.body, self.joint_ids, pb.TORQUE_CONTROL, forces=forces, physicsClientId=self._client
+            )
 
     def tool_pose_W(self) -> pin.SE3:
         """The tool frame in the world, as pybullet has it."""

@@ -16,6 +16,7 @@ from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
+from smart.sim.bullet_capi import open_api
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.objects import BoxSpec, SimObject
 from smart.sim.quiet_pybullet import pb
@@ -49,6 +50,10 @@ class World:
 
     Deterministic in ``DIRECT`` mode: the same calls in the same order give
     bit-identical runs.  Use it as a context manager, or call ``close()``.
+
+    The robots' per-tick calls go through pybullet's C API (`smart.sim.bullet_capi`), or,
+    with ``compiled_io=False`` or where that API cannot be opened (``api_why`` says why),
+    through its Python module: the same calls, the same run.
     """
 
     def __init__(
@@ -59,6 +64,7 @@ class World:
         dt_s: float = 1e-3,
         payload_feedforward: bool = True,
         servo_ratio: float = 0.1,
+        compiled_io: bool = True,
     ) -> None:
         self.cell = cell
         self.dt_s = dt_s
@@ -72,6 +78,7 @@ class World:
             raise SimError(f"pybullet could not open a {mode.value} connection (no display for GUI?)")
         self._tmp = tempfile.TemporaryDirectory(prefix="smart-cell-")
         c = self.client
+        self.api, self.api_why = open_api(c) if compiled_io else (None, "asked for pybullet's Python calls")
         pb.setGravity(0.0, 0.0, -G, physicsClientId=c)
         pb.setPhysicsEngineParameter(
             fixedTimeStep=dt_s, numSolverIterations=50, deterministicOverlappingPairs=1, physicsClientId=c
@@ -135,7 +142,7 @@ class World:
             body, joint_ids, pb.VELOCITY_CONTROL, forces=[0.0] * len(joint_ids), physicsClientId=c
         )
         gains = ServoGains.sized(model, q0, self.dt_s, ratio=placement.servo_ratio or servo_ratio)
-        return SimRobot(placement.name, model, body, joint_ids, tool_link, X, gains, c)
+        return SimRobot(placement.name, model, body, joint_ids, tool_link, X, gains, c, self.api)
 
     def add_object(self, spec: BoxSpec) -> SimObject:
         if spec.name in self.objects or spec.name in self.robots:
@@ -196,7 +203,8 @@ class World:
         if robot in self.grasps:
             raise GraspError(f"{robot} already holds '{self.grasps[robot].obj.name}'; release it first")
         joining = any(h.t_s < self.t_s for h in self.holders(obj))  # grips of this tick close together
-        g = Grasp(self.robot(robot), self.object(obj), grasp, grip or GripSpec(), self.client, self.t_s)
+        grip = grip or GripSpec()
+        g = Grasp(self.robot(robot), self.object(obj), grasp, grip, self.client, self.t_s, self.api)
         self.grasps[robot] = g
         self.grasp_revision += 1
         self._internal_key = None
@@ -309,14 +317,16 @@ class World:
         """After it: joints and wrist sensors read (and their watchdogs), grasps announced,
         slips found; the clock moves on."""
         checking = self.tick % self.check_every == 0
-        for r in self.robots.values():
+        robots = self.robots.values()
+        for r in robots:
             r.read()
-        for r in self.robots.values():
+        for r in robots:
             if r.lost_joint >= 0 and not r.braked:
                 self._read_through_partner(r)
-            for message in r.faults:
-                self._event(EventKind.FAULT, r.name, message)
-            r.faults.clear()
+            if r.faults:
+                for message in r.faults:
+                    self._event(EventKind.FAULT, r.name, message)
+                r.faults.clear()
         for name, g in self.grasps.items():
             if why := g.sense():
                 self._event(EventKind.FAULT, name, f"{name}: {why}")

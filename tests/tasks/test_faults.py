@@ -14,6 +14,7 @@ from task_sources import gripping_the_beam
 import tasklang
 from smart.faults import parse_fault
 from smart.sim.quiet_pybullet import pb
+from smart.sim.sim_robot import SimRobot
 from tasks.runner import RunOptions, format_summary, run
 
 CARRY = (
@@ -137,17 +138,20 @@ def _at(fault: str) -> str:
 
 @pytest.fixture
 def torques(monkeypatch):
-    """Every torque sent to pybullet, checked as it goes (a spy: the real call is made)."""
+    """Every torque a servoing robot sends to pybullet (through its C API: the torque the
+    servo leaves in ``tau`` is the one sent), checked as it goes (a spy: the real call is made)."""
     sent = {"n": 0, "bad": 0}
-    real = pb.setJointMotorControlArray
+    real = SimRobot.apply
 
-    def spy(*args, **kw):
-        forces = kw.get("forces", ())
-        sent["n"] += 1
-        sent["bad"] += not np.isfinite(np.asarray(forces, dtype=float)).all()
-        return real(*args, **kw)
+    def spy(robot, dt_s):
+        servoing = not robot.braked
+        real(robot, dt_s)
+        if servoing:
+            assert robot._api is not None, "the robots send their torques through pybullet's C API"
+            sent["n"] += 1
+            sent["bad"] += not np.isfinite(robot.tau).all()
 
-    monkeypatch.setattr(pb, "setJointMotorControlArray", spy)
+    monkeypatch.setattr(SimRobot, "apply", spy)
     return sent
 
 

@@ -1,0 +1,124 @@
+"""The robot side's calls into pybullet, compiled: the C calls its Python module makes for
+``getJointStates``, ``setJointMotorControlArray(TORQUE_CONTROL)`` and ``getConstraintState``,
+made on the connection's C handle (`smart.sim.bullet_capi` finds it and lays out ``api``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smart.kernels.ccall import int1, int2, int3, int4, ptr2, ptr3
+from smart.kernels.ft_guard import check
+from smart.kernels.jit import kernel
+from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
+
+# ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
+SUBMIT, STATUS_TYPE, REQUEST_STATE, JOINT_STATE, CONTROL_INIT, SET_FORCE, WELD_INIT, WELD_STATE = range(8)
+STATE_OK, WELD_OK = 8, 9
+TORQUE_MODE = 1  # pybullet.TORQUE_CONTROL
+JOINT_STATE_DOUBLES = 9  # b3JointSensorState: q, q̇, reaction wrench (6), motor torque
+WELD_STATE_DOUBLES = 7  # b3UserConstraintState: the weld's wrench (6), its rows (an int)
+
+
+@kernel
+def read_joints(api, handle: int, body: int, joints, buf, q, qd) -> bool:
+    """Each of ``joints``' angle and speed, into ``q`` and ``qd``; False (nothing read) when
+    pybullet does not answer with the body's state.  ``buf``: `JOINT_STATE_DOUBLES` floats."""
+    status = ptr2(api[SUBMIT], handle, ptr2(api[REQUEST_STATE], handle, np.int32(body)))
+    if int1(api[STATUS_TYPE], status) != api[STATE_OK]:
+        return False
+    at = np.int64(buf.ctypes.data)
+    for j in range(q.shape[0]):
+        int4(api[JOINT_STATE], handle, status, np.int32(joints[j]), at)
+        q[j] = buf[0]
+        qd[j] = buf[1]
+    return True
+
+
+@kernel
+def send_torques(api, handle: int, body: int, dofs, tau) -> None:
+    """Torque control of ``tau`` on the body's velocity coordinates ``dofs``, for the next step."""
+    command = ptr3(api[CONTROL_INIT], handle, np.int32(body), np.int32(TORQUE_MODE))
+    for j in range(tau.shape[0]):
+        int3(api[SET_FORCE], command, np.int32(dofs[j]), tau[j])
+    ptr2(api[SUBMIT], handle, command)
+
+
+@kernel
+def weld_wrench(api, handle: int, weld: int, buf, out) -> bool:
+    """The wrench (force, moment) weld ``weld`` applied in the last step, negated into ``out``:
+    the gripper's on the object; False (``out`` unchanged) when pybullet does not answer.
+    ``buf``: `WELD_STATE_DOUBLES` floats."""
+    status = ptr2(api[SUBMIT], handle, ptr2(api[WELD_INIT], handle, np.int32(weld)))
+    if int1(api[STATUS_TYPE], status) != api[WELD_OK]:
+        return False
+    if int2(api[WELD_STATE], status, np.int64(buf.ctypes.data)) == 0:
+        return False
+    for i in range(6):
+        out[i] = -buf[i]
+    return True
+
+
+READ_FAILED = -4  # what `sense_joints` returns when pybullet did not answer
+
+
+@kernel
+def sense_joints(
+    api,
+    handle: int,
+    body: int,
+    joints,
+    buf,
+    q,
+    qd,
+    prev,
+    still,
+    qd_cmd,
+    moving_rad_s: float,
+    frozen_ticks: int,
+    watching: bool,
+) -> int:
+    """`read_joints`, then, when ``watching``, the encoders' watch (`smart.kernels.servo.encoders`):
+    the joint whose encoder froze (-1: none), or `READ_FAILED`."""
+    if not read_joints(api, handle, body, joints, buf, q, qd):
+        return READ_FAILED
+    if not watching:
+        return -1
+    return encoders(q, prev, still, qd_cmd, moving_rad_s, frozen_ticks)
+
+
+@kernel
+def drive(
+    api,
+    handle: int,
+    body: int,
+    dofs,
+    q,
+    qd,
+    cmd_qd,
+    cmd_q_ref,
+    tau_ff,
+    g,
+    J,
+    wrench_B,
+    q_min,
+    q_max,
+    servo,
+    dt_s: float,
+    tau,
+    stall_ticks: int,
+) -> int:
+    """The servo's torque (`smart.kernels.servo.torque`, which says what it returns), sent to
+    the body unless the torque law refused the readings or the command."""
+    j = torque(q, qd, cmd_qd, cmd_q_ref, tau_ff, g, J, wrench_B, q_min, q_max, servo, dt_s, tau, stall_ticks)
+    if j != NOT_FINITE and j != NOT_MEASURED:
+        send_torques(api, handle, body, dofs, tau)
+    return j
+
+
+@kernel
+def sense_weld(api, handle: int, weld: int, buf, raw, good, state, jump_N: float, persist_ticks: int) -> int:
+    """`weld_wrench` into ``raw``, then the wrist sensor's plausibility check
+    (`smart.kernels.ft_guard.check`, which says what it returns), or `READ_FAILED`."""
+    if not weld_wrench(api, handle, weld, buf, raw):
+        return READ_FAILED
+    return check(raw, good, state, jump_N, persist_ticks)
