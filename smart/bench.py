@@ -48,10 +48,11 @@ def tick_samples_us(n_robots: int, ticks: int = 2000, warmup: int = 200) -> tupl
 TRIPLE = ("puma_a", "puma_b", "par_a"), ("left", "right", "middle")
 
 
-def lift_samples_ns(seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+def lift_samples_ns(seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, str]:
     """The triple lift's carry in the simulated cell, each tick's wall time (ns): pybullet's
     step alone, the whole physics step (servos, grasps, pybullet), network and physics; then the
-    same motion in a plain hand-written pybullet + Pinocchio loop, and how far off it tracked (mm)."""
+    same motion in a plain hand-written pybullet + Pinocchio loop, and how far off it tracked (mm);
+    then how the robots called pybullet."""
     from smart.sim.lift import Lift, LiftPlan
     from smart.sim.plain_loop import PlainLoop
 
@@ -60,6 +61,7 @@ def lift_samples_ns(seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     with Lift(LiftPlan(*TRIPLE)) as lift:
         lift.build()
         net, world = lift.network, lift.world
+        io = "pybullet's C API" if world.api is not None else f"pybullet's Python module: {world.api_why}"
         bare, phys, whole = np.empty(ticks), np.empty(ticks), np.empty(ticks)
         for i in range(ticks):  # World.step, its pybullet step timed alone
             t0 = clock()
@@ -80,4 +82,4 @@ def lift_samples_ns(seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray,
             loop.tick()
             plain[i] = clock() - t0
         off_mm = loop.tracking_mm()
-    return bare, phys, whole, plain, off_mm
+    return bare, phys, whole, plain, off_mm, io

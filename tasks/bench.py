@@ -86,12 +86,12 @@ def controller_step(ticks: int) -> Figure:
 def lift_ticks(seconds: float) -> list[Figure]:
     """The triple lift's carry in the cell: physics step, the framework's whole tick, and the same
     motion in a plain hand-written pybullet + Pinocchio loop."""
-    bare, phys, whole, plain, off_mm = lift_samples_ns(seconds)
+    bare, phys, whole, plain, off_mm, io = lift_samples_ns(seconds)
     ratio = float(np.median(whole) / np.median(plain))
     world_x, full_x = (float(np.median(x / bare)) for x in (phys, whole))
     return [
         _per_tick("bare physics step, same scene", bare / 1e3, "pybullet's stepSimulation alone"),
-        _per_tick("physics step (servos, grasps, pybullet)", phys / 1e3, "triple lift"),
+        _per_tick("physics step (servos, grasps, pybullet)", phys / 1e3, f"triple lift; {io}"),
         Figure("physics step / bare physics", "×", world_x, world_x, world_x, "goal ≤ 1.25"),
         _per_tick("network + physics, one tick", whole / 1e3, "triple lift carry"),
         Figure("full tick / bare physics", "×", full_x, full_x, full_x, "goal ≤ 1.5"),

@@ -119,6 +119,7 @@ def test_bench_prints_one_table_of_medians_with_their_spread(capsys):
         assert float(rows[name][0]) > 0
     tick = rows["network tick, 3 robots, 2 DUAL-KIN"]
     assert tick[1] == "µs" and rows["framework / plain loop"][1] == "×"
+    assert " ".join(rows["physics step (servos, grasps, pybullet)"]).endswith("pybullet's C API"), "says how"
     assert float(tick[2]) <= float(tick[0]) <= float(tick[4]), "the median lies within its spread"
 
 
