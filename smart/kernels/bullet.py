@@ -6,14 +6,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from smart.kernels.ccall import int1, int2, int3, int4, ptr2, ptr3
+from smart.kernels.ccall import f64_at, int1, int2, int3, int4, int8, ptr2, ptr3
 from smart.kernels.ft_guard import check
+from smart.kernels.grasp import squeeze_excess
 from smart.kernels.jit import kernel
 from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
 
 # ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
 SUBMIT, STATUS_TYPE, REQUEST_STATE, JOINT_STATE, CONTROL_INIT, SET_FORCE, WELD_INIT, WELD_STATE = range(8)
-STATE_OK, WELD_OK = 8, 9
+ACTUAL_STATE, STATE_OK, WELD_OK = 8, 9, 10
 TORQUE_MODE = 1  # pybullet.TORQUE_CONTROL
 JOINT_STATE_DOUBLES = 9  # b3JointSensorState: q, q̇, reaction wrench (6), motor torque
 WELD_STATE_DOUBLES = 7  # b3UserConstraintState: the weld's wrench (6), its rows (an int)
@@ -122,3 +123,47 @@ def sense_weld(api, handle: int, weld: int, buf, raw, good, state, jump_N: float
     if not weld_wrench(api, handle, weld, buf, raw):
         return READ_FAILED
     return check(raw, good, state, jump_N, persist_ticks)
+
+
+@kernel
+def read_pose(api, handle: int, body: int, where, p, R) -> bool:
+    """A body's base position into ``p`` and its rotation into ``R`` (3×3), as
+    ``getBasePositionAndOrientation`` and ``getMatrixFromQuaternion`` give them (Bullet's
+    ``btMatrix3x3(q)``, operation for operation); False when pybullet does not answer.
+    ``where``: one int64, for the address of the body's state."""
+    status = ptr2(api[SUBMIT], handle, ptr2(api[REQUEST_STATE], handle, np.int32(body)))
+    if int1(api[STATUS_TYPE], status) != api[STATE_OK]:
+        return False
+    null = np.int64(0)
+    if int8(api[ACTUAL_STATE], status, null, null, null, null, np.int64(where.ctypes.data), null, null) == 0:
+        return False
+    at = where[0]
+    for i in range(3):
+        p[i] = f64_at(at, np.int64(i))
+    x, y, z, w = (
+        f64_at(at, np.int64(3)),
+        f64_at(at, np.int64(4)),
+        f64_at(at, np.int64(5)),
+        f64_at(at, np.int64(6)),
+    )
+    s = 2.0 / (x * x + y * y + z * z + w * w)
+    xs, ys, zs = x * s, y * s, z * s
+    wx, wy, wz = w * xs, w * ys, w * zs
+    xx, xy, xz = x * xs, x * ys, x * zs
+    yy, yz, zz = y * ys, y * zs, z * zs
+    R[0, 0], R[0, 1], R[0, 2] = 1.0 - (yy + zz), xy - wz, xz + wy
+    R[1, 0], R[1, 1], R[1, 2] = xy + wz, 1.0 - (xx + zz), yz - wx
+    R[2, 0], R[2, 1], R[2, 2] = xz - wy, yz + wx, 1.0 - (xx + yy)
+    return True
+
+
+@kernel
+def held_squeeze(
+    api, handle: int, body: int, where, p, R, offsets, wrenches, points, parts, R_BW, excess
+) -> bool:
+    """The held object's pose (`read_pose`), then the squeeze on each holder and its load in its
+    base axes (`smart.kernels.grasp.squeeze_excess`); False when pybullet does not answer."""
+    if not read_pose(api, handle, body, where, p, R):
+        return False
+    squeeze_excess(p, R, offsets, wrenches, points, parts, R_BW, excess)
+    return True

@@ -3,8 +3,9 @@
 The address is an argument (an ``int64``), not a constant compiled in, so the machine code
 is cached on disk like every other kernel's.  Arguments are passed as C passes them on
 x86-64 and arm64: an ``int64`` as a pointer or a 64-bit integer, an ``int32`` as ``int``,
-a ``float64`` as ``double``.  ``ptr_call`` returns a pointer (as ``int64``), ``int_call`` an
-``int``.  With ``NUMBA_DISABLE_JIT=1`` the same calls go through ctypes.
+a ``float64`` as ``double``.  ``ptrN`` (N arguments) returns a pointer (as ``int64``), ``intN``
+an ``int``; ``f64_at`` reads a double a C function pointed to.  With ``NUMBA_DISABLE_JIT=1``
+the same calls go through ctypes.
 """
 
 from __future__ import annotations
@@ -55,7 +56,22 @@ if not config.DISABLE_JIT:
     def _int4(typingctx, address, a, b, c, d):
         return types.int32(types.int64, a, b, c, d), _codegen
 
-    ptr1, ptr2, ptr3, int1, int2, int3, int4 = _ptr1, _ptr2, _ptr3, _int1, _int2, _int3, _int4
+    @intrinsic
+    def _int8(typingctx, address, a, b, c, d, e, f, g, h):
+        return types.int32(types.int64, a, b, c, d, e, f, g, h), _codegen
+
+    @intrinsic
+    def _f64_at(typingctx, address, index):
+        """The double at ``address`` + 8 · ``index`` (memory a C function pointed to)."""
+
+        def codegen(context, builder, signature, args):
+            at = builder.inttoptr(args[0], ir.DoubleType().as_pointer())
+            return builder.load(builder.gep(at, [args[1]]))
+
+        return types.float64(types.int64, types.int64), codegen
+
+    ptr1, ptr2, ptr3, int1, int2, int3, int4, int8 = _ptr1, _ptr2, _ptr3, _int1, _int2, _int3, _int4, _int8
+    f64_at = _f64_at
 
 else:
 
@@ -78,4 +94,7 @@ else:
         return call
 
     ptr1 = ptr2 = ptr3 = _caller(ctypes.c_int64)
-    int1 = int2 = int3 = int4 = _caller(ctypes.c_int32)
+    int1 = int2 = int3 = int4 = int8 = _caller(ctypes.c_int32)
+
+    def f64_at(address, index):
+        return ctypes.c_double.from_address(int(address) + 8 * int(index)).value

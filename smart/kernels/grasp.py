@@ -24,3 +24,24 @@ def squeeze(obj_p, obj_R, offsets, wrenches, points, out) -> None:
         for j in range(3):
             points[i, j] += obj_p[j]
     internal_into(points, wrenches, out)
+
+
+@kernel
+def excess_into(parts, R_BW, out) -> None:
+    """Each holder's load from the squeeze (rows of ``out``): minus its internal force
+    (``parts``, world axes) in its base axes (``R_BW``, k×3×3); moments left out."""
+    for i in range(parts.shape[0]):
+        for r in range(3):
+            acc = 0.0
+            for c in range(3):
+                acc += R_BW[i, r, c] * parts[i, c]
+            out[i, r] = -acc
+        for r in range(3, 6):
+            out[i, r] = 0.0
+
+
+@kernel
+def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess) -> None:
+    """`squeeze`, then `excess_into`: what every holder's wrist sensing needs once a tick."""
+    squeeze(obj_p, obj_R, offsets, wrenches, points, parts)
+    excess_into(parts, R_BW, excess)

@@ -28,12 +28,15 @@ _ENTRIES = (
     ft_guard.check,
     grasp.squeeze,
     grasp.load_into,
+    grasp.squeeze_excess,
+    grasp.excess_into,
     obstacle.box_offsets,
     bullet.drive,
     bullet.sense_joints,
     bullet.sense_weld,
     bullet.read_joints,
     bullet.send_torques,
+    bullet.held_squeeze,
 )
 
 
@@ -62,6 +65,17 @@ def warm_up() -> None:
     servo.finite(v, v)
     points = np.zeros((2, 3))
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
+    grasp.squeeze_excess(
+        p,
+        R,
+        points,
+        np.zeros((2, 6)),
+        np.zeros((2, 3)),
+        np.zeros((2, 6)),
+        np.zeros((2, 3, 3)),
+        np.zeros((2, 6)),
+    )
+    grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
     _bind_bullet(v, i)
@@ -80,3 +94,12 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
     entry(bullet.read_joints, i, n, n, i, v, v, v)
     entry(bullet.send_torques, i, n, n, i, v)
+    k2 = (
+        np.zeros((2, 3)),
+        np.zeros((2, 6)),
+        np.zeros((2, 3)),
+        np.zeros((2, 6)),
+        np.zeros((2, 3, 3)),
+        np.zeros((2, 6)),
+    )
+    entry(bullet.held_squeeze, i, n, n, i, np.zeros(3), np.eye(3), *k2)

@@ -34,6 +34,7 @@ FUNCTIONS = (
     "b3JointControlSetDesiredForceTorque",
     "b3InitGetUserConstraintStateCommand",
     "b3GetStatusUserConstraintState",
+    "b3GetStatusActualState",
 )
 STATE_OK, CONSTRAINT_OK = len(FUNCTIONS), len(FUNCTIONS) + 1
 CONTROL_MODE_TORQUE = 1  # pybullet.TORQUE_CONTROL

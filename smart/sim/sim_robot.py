@@ -85,7 +85,7 @@ class SimRobot:
             self._send_torques = Bound(bullet.send_torques)
         self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
         self.wrench_ff_W = np.zeros(6)
-        self.wrist: Callable[[], np.ndarray] | None = None  # internal wrench it applies, world axes
+        self.squeeze_B: Callable[[], np.ndarray] | None = None  # its load from a squeeze, base axes
         self.tau = np.zeros(n)
         self.faults: list[str] = []  # since the world last collected them
         self.braked = ""  # why the brakes are on ('' while servoing)
@@ -95,9 +95,7 @@ class SimRobot:
         self.watch = JointWatch(name, list(model.joint_names))
         self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
         self._stall_ticks = self.watch.limits.stall_ticks
-        self._R_BW = np.ascontiguousarray(X_W_B.rotation.T)
-        self._excess = np.zeros(6)  # the squeeze it senses, base axes (moments left out)
-        model.model.gravity.linear = self._R_BW @ np.array([0.0, 0.0, -9.81])
+        model.model.gravity.linear = X_W_B.rotation.T @ np.array([0.0, 0.0, -9.81])
         self.read()
         self.hold_here()
 
@@ -114,12 +112,7 @@ class SimRobot:
 
         Internal moments are left out: they come from the wrist's own compliance, and
         yielding to them would let the held object's orientation wander."""
-        if self.wrist is None:
-            return None
-        out = self._excess
-        np.dot(self._R_BW, self.wrist()[:3], out=out[:3])
-        out[:3] *= -1.0
-        return out
+        return None if self.squeeze_B is None else self.squeeze_B()
 
     # -- the simulator side ------------------------------------------------------
     def read(self) -> None:

@@ -36,6 +36,9 @@ class _Holding(NamedTuple):
     points_W: np.ndarray  # k×3, scratch: the grasp points in the world
     wrenches_W: np.ndarray  # k×6, scratch: what each wrist sensor reads
     by_robot: dict[str, np.ndarray]  # each holder's row of ``parts_W``
+    R_BW: np.ndarray  # k×3×3, each holder's base axes from world axes
+    excess_B: np.ndarray  # k×6, each holder's load from the squeeze, its base axes (no moments)
+    excess_by_robot: dict[str, np.ndarray]  # each holder's row of ``excess_B``
 
 
 class Mode(Enum):
@@ -98,7 +101,13 @@ class World:
         from smart.kernels.jit import Bound
 
         self._grasp_kernels = grasp
-        self._squeeze = Bound(grasp.squeeze)
+        self._squeeze = Bound(grasp.squeeze_excess)
+        self._excess: dict[str, np.ndarray] = {}
+        if self.api is not None:
+            from smart.kernels import bullet
+
+            self._held_squeeze = Bound(bullet.held_squeeze)
+            self._where, self._pose = np.zeros(1, dtype=np.int64), (np.zeros(3), np.zeros((3, 3)))
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
         for obstacle in cell.obstacles:
@@ -209,7 +218,7 @@ class World:
         self.grasp_revision += 1
         self._internal_key = None
         self._holding.clear()
-        g.robot.wrist = lambda: self.internal_wrench_W(robot)
+        g.robot.squeeze_B = lambda: self.load_excess_B(robot)
         settle = JOIN_SETTLE_S if joining else 0.0
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
         if self.payload_feedforward:
@@ -229,7 +238,7 @@ class World:
             if link not in (r.joint_ids[-1], r.tool_link):  # the arm touches the part again
                 pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
         g.robot.wrench_ff_W = np.zeros(6)
-        g.robot.wrist = None
+        g.robot.squeeze_B = None
         g.robot.let_go()
         if self.payload_feedforward:  # the others take the share it carried, at once
             self._share_payloads()
@@ -256,21 +265,41 @@ class World:
             )
             read = [i for i, g in enumerate(grasps) if g.sensed]  # a weld closed this tick: not yet
             if len(read) >= 2:
-                p, R = self.object(obj).placement_W()
                 for i, g in enumerate(grasps):
                     wrenches[i] = g.wrench_on_object_W()
-                if len(read) == len(grasps):
-                    self._squeeze.call(p, R, offsets, wrenches, points, parts)
-                else:
-                    some = np.empty((len(read), 6))
-                    self._grasp_kernels.squeeze(p, R, offsets[read], wrenches[read], points[read], some)
-                    parts[:] = 0.0
-                    parts[read] = some
+            if len(read) >= 2 and len(read) == len(grasps):
+                self._squeeze_all(obj, held)
+            elif len(read) >= 2:
+                p, R = self.object(obj).placement_W()
+                some = np.empty((len(read), 6))
+                self._grasp_kernels.squeeze(p, R, offsets[read], wrenches[read], points[read], some)
+                parts[:] = 0.0
+                parts[read] = some
+                self._grasp_kernels.excess_into(parts, held.R_BW, held.excess_B)
             else:
                 parts[:] = 0.0
-            self._internal = held.by_robot
+                held.excess_B[:] = 0.0
+            self._internal, self._excess = held.by_robot, held.excess_by_robot
             self._internal_key = key
         return self._internal
+
+    def _squeeze_all(self, obj: str, held: _Holding) -> None:
+        """The squeeze on ``obj`` with every holder's wrist read, and each one's load from it:
+        one compiled call, the object's pose read through pybullet's C API (or its module)."""
+        body, args = self.objects[obj].body, (held.offsets_obj, held.wrenches_W, held.points_W)
+        outs = (held.parts_W, held.R_BW, held.excess_B)
+        if (api := self.api) is not None:
+            p, R = self._pose
+            if not self._held_squeeze.call(api.table, api.handle, body, self._where, p, R, *args, *outs):
+                raise SimError(f"object '{obj}': pybullet did not answer with its pose")
+        else:
+            p, R = self.objects[obj].placement_W()
+            self._squeeze.call(p, R, *args, *outs)
+
+    def load_excess_B(self, robot: str) -> np.ndarray:
+        """The load the squeeze puts on ``robot``, its base axes (`internal_wrenches_W`)."""
+        self.internal_wrenches_W(self.grasps[robot].obj.name)
+        return self._excess[robot]
 
     def _held(self, obj: str) -> _Holding:
         """Who holds ``obj`` and where, kept until the next grasp or release."""
@@ -278,10 +307,13 @@ class World:
         if held is None:
             grasps = self.holders(obj)
             offsets = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
-            parts = np.zeros((len(grasps), 6))
+            parts, excess = np.zeros((len(grasps), 6)), np.zeros((len(grasps), 6))
             by_robot = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
+            R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
+            excess_by = {g.robot.name: excess[i] for i, g in enumerate(grasps)}
+            wrenches = np.empty((len(grasps), 6))
             held = self._holding[obj] = _Holding(
-                grasps, offsets, parts, np.empty_like(offsets), np.empty((len(grasps), 6)), by_robot
+                grasps, offsets, parts, np.empty_like(offsets), wrenches, by_robot, R_BW, excess, excess_by
             )
         return held
 
