@@ -73,6 +73,7 @@ def sense_joints(
     qd,
     prev,
     still,
+    watched,
     qd_cmd,
     moving_rad_s: float,
     frozen_ticks: int,
@@ -84,7 +85,7 @@ def sense_joints(
         return READ_FAILED
     if not watching:
         return -1
-    return encoders(q, prev, still, qd_cmd, moving_rad_s, frozen_ticks)
+    return encoders(q, prev, still, watched, qd_cmd, moving_rad_s, frozen_ticks)
 
 
 @kernel

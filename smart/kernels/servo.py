@@ -13,24 +13,27 @@ from smart.kernels.jit import kernel
 
 
 @kernel
-def drives(saturated, err, counts, err_prev, has_prev, stall_ticks: int) -> int:
-    """Count, per joint, the ticks its drive has been at its limit while its velocity error did
-    not shrink; the joint whose count reaches ``stall_ticks`` (-1: none).  ``has_prev[0]``:
-    whether ``err_prev`` holds last tick's errors."""
-    n = err.shape[0]
+def drives(saturated, qd, tau, counts, qd_prev, has_prev, stall_ticks: int) -> int:
+    """Count, per joint, the ticks its drive has been at its limit without gaining: its joint
+    not speeding up the way the drive pushes (a drive overpowered by its load, or blocked; a
+    drive braking a heavy carriage at its limit slows it, tick by tick); the joint whose count
+    reaches ``stall_ticks`` (-1: none).  ``has_prev[0]``: whether ``qd_prev`` holds last
+    tick's speeds."""
+    n = qd.shape[0]
     any_sat = False
     for j in range(n):
         any_sat = any_sat or saturated[j]
     if not any_sat:  # the usual case
         for j in range(n):
             counts[j] = 0.0
-        has_prev[0] = 0.0
+            qd_prev[j] = qd[j]
+        has_prev[0] = 1.0
         return -1
     best, at = -1.0, -1
     for j in range(n):
-        losing = saturated[j] and (has_prev[0] == 0.0 or err[j] >= err_prev[j])
+        losing = saturated[j] and (has_prev[0] == 0.0 or (qd[j] - qd_prev[j]) * tau[j] <= 0.0)
         counts[j] = counts[j] + 1.0 if losing else 0.0
-        err_prev[j] = err[j]
+        qd_prev[j] = qd[j]
         if counts[j] > best:
             best, at = counts[j], j
     has_prev[0] = 1.0
@@ -46,12 +49,13 @@ def torque(
     q, qd, cmd_qd, cmd_q_ref, tau_ff, g, J, wrench_B, q_min, q_max, servo, dt_s, tau, stall_ticks: int
 ) -> int:
     """``τ = g(q) + K_d (q̇_cmd − q̇) + K_i ∫ (clip(q_ref) − q) + τ_ff + Jᵀ h``, clipped at each
-    joint's effort (times what a faulty drive keeps), into ``tau``; the joint whose drive has
+    joint's effort (times what a faulty drive keeps; a drive switched off, effort 0, gives
+    none), into ``tau``; the joint whose drive has
     stalled (-1: none); `NOT_MEASURED` or `NOT_FINITE` (nothing changed) for joint readings or
     a command with a value that is not finite.  ``wrench_B`` (``h``, base axes) is skipped when
     empty.  ``servo`` (`smart.sim.sim_robot` lays it out): ``K_d``, ``K_i``, the integral, the
-    efforts, what each drive keeps, then the drives' watchdog (ticks saturated, last errors, has
-    errors)."""
+    efforts, what each drive keeps, then the drives' watchdog (ticks saturated without gaining,
+    last speeds, has speeds)."""
     n = q.shape[0]
     if not finite(q, qd):
         return NOT_MEASURED
@@ -60,7 +64,6 @@ def torque(
     K_d, K_i, integral = servo[:n], servo[n : 2 * n], servo[2 * n : 3 * n]
     effort, keeps = servo[3 * n : 4 * n], servo[4 * n : 5 * n]
     saturated = np.empty(n, dtype=np.bool_)
-    err = np.empty(n)
     for j in range(n):
         integral[j] += dt_s * (min(max(cmd_q_ref[j], q_min[j]), q_max[j]) - q[j])
         t = g[j] + K_d[j] * (cmd_qd[j] - qd[j]) + K_i[j] * integral[j] + tau_ff[j]
@@ -68,25 +71,26 @@ def torque(
             for i in range(6):
                 t += J[i, j] * wrench_B[i]
         cap = effort[j] * keeps[j]
-        saturated[j] = abs(t) >= cap
+        saturated[j] = cap > 0.0 and abs(t) >= cap  # a drive switched off is not watched
         tau[j] = min(max(t, -cap), cap)
-        err[j] = abs(cmd_qd[j] - qd[j])
     return drives(
-        saturated, err, servo[5 * n : 6 * n], servo[6 * n : 7 * n], servo[7 * n : 7 * n + 1], stall_ticks
+        saturated, qd, tau, servo[5 * n : 6 * n], servo[6 * n : 7 * n], servo[7 * n : 7 * n + 1], stall_ticks
     )
 
 
 @kernel
-def encoders(q, prev, still, qd_cmd, moving_rad_s: float, frozen_ticks: int) -> int:
-    """Count, per joint, the ticks its reading has not changed by a single bit while it is
-    asked to move; the joint whose count reaches ``frozen_ticks`` (-1: none).  ``prev``: last
-    tick's readings, then this tick's; ``prev[n]`` whether there were any."""
+def encoders(q, prev, still, watched, qd_cmd, moving_rad_s: float, frozen_ticks: int) -> int:
+    """Count, per joint watched (``watched`` not 0: a joint its brake holds is not), the ticks
+    its reading has not changed by a single bit while it is asked to move; the joint whose
+    count reaches ``frozen_ticks`` (-1: none).  ``prev``: last tick's readings, then this
+    tick's; ``prev[n]`` whether there were any."""
     n = q.shape[0]
     first = prev[n] == 0.0
     at, best = -1, 0.0
     for j in range(n):
         same = not first and q[j] == prev[j]
-        still[j] = still[j] + 1.0 if same and abs(qd_cmd[j]) > moving_rad_s else 0.0
+        asked = abs(qd_cmd[j]) > moving_rad_s and watched[j] != 0.0
+        still[j] = still[j] + 1.0 if same and asked else 0.0
         if still[j] > best:
             at, best = j, still[j]
         prev[j] = q[j]

@@ -61,7 +61,7 @@ def warm_up() -> None:
     kmath.gap(p, R, p, R)
     servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, np.zeros(1), 1e-3, v, 30)
     ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)
-    servo.encoders(v, np.zeros(1), v, v, 1e-3, 3)
+    servo.encoders(v, np.zeros(1), v, v, v, 1e-3, 3)
     servo.finite(v, v)
     points = np.zeros((2, 3))
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
@@ -90,7 +90,7 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     call pybullet)."""
     n = 0
     entry(bullet.drive, i, n, n, i, v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, 1e-3, v, 30)
-    entry(bullet.sense_joints, i, n, n, i, v, v, v, v, v, v, 1e-3, 1, True)
+    entry(bullet.sense_joints, i, n, n, i, v, v, v, v, v, v, v, 1e-3, 1, True)
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
     entry(bullet.read_joints, i, n, n, i, v, v, v)
     entry(bullet.send_torques, i, n, n, i, v)

@@ -140,7 +140,9 @@ class RobotJoints(Module):
     never reaches the robot: it holds and raises a fault.  The update is
     `smart.kernels.robot_joints`.  Running in a network, it is bound to the robot's
     `JointIO`: the update reads the joints the robot measured and leaves its command
-    where the robot's servo reads it; `prepare` senses the squeeze before it.
+    where the robot's servo reads it; `prepare` senses the squeeze before it.  A joint the
+    robot reports it cannot move (``robot.locked``: joint → where, a stalled drive's) is
+    held there as at a limit: the group stops along what the joint allows.
     """
 
     KIND = "ROBOT-JOINTS"
@@ -174,6 +176,8 @@ class RobotJoints(Module):
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
         self._sense = getattr(robot, "load_excess_B", None) if K_d is not None else None
         self._servo_K_d = np.array(K_d if K_d is not None else [1.0] * n)
+        # Joints the robot cannot move (a stalled drive), and where: held there as at a limit.
+        self._locked: Mapping[int, float] = getattr(robot, "locked", {})
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotJointsConstants) -> None:
@@ -232,12 +236,15 @@ class RobotJoints(Module):
         io.bind(self._q, self._qd, *self._out, io.tau_ff)
 
     def measurement(self):
-        """`prepare` when the robot can sense a squeeze, else nothing to measure: the robot
-        writes its joints where the update reads them."""
-        return self.prepare if self._sense is not None else None
+        """`prepare` when the robot can sense a squeeze or lose a joint, else nothing to
+        measure: the robot writes its joints where the update reads them."""
+        return self.prepare if self._sense is not None or hasattr(self.robot, "locked") else None
 
     def prepare(self) -> None:
-        """The squeeze the robot senses, and its Jacobian where it is."""
+        """The joints the robot cannot move held where they are; the squeeze the robot senses,
+        and its Jacobian where it is."""
+        for j in self._locked:
+            self.restrict(j, -np.inf, np.inf)
         w = self._sense() if self._sense is not None and self.constants.admittance_rate_per_s > 0.0 else None
         self.S[self._s[_HAS_W]] = w is not None
         if w is not None:
@@ -306,6 +313,8 @@ class RobotJoints(Module):
         m = self.robot.model
         lo = self._state(_Q_MIN)
         hi = self._state(_Q_MAX)
+        if joint in self._locked:  # it cannot move: only where it is
+            lower = upper = self._locked[joint]
         lo[joint] = min(max(lower, m.q_min[joint]), m.q_max[joint])
         hi[joint] = max(min(upper, m.q_max[joint]), lo[joint])
 

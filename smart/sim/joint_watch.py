@@ -15,14 +15,18 @@ class WatchLimits:
     ``frozen_ticks`` while the joint is asked to move faster than
     ``moving_rad_s``: a simulated joint reads exactly, so one tick (an encoder with
     counts needs as many ticks as one count takes at that speed).  A drive stalls when
-    its torque has been at its limit for ``stall_ticks`` while its velocity error did
-    not shrink (a drive braking a heavy carriage hard is saturated too, but it gains on
-    its command each tick).
+    its torque has been at its limit for ``stall_ticks`` while its joint did not speed up
+    the way it pushes (a drive braking a heavy carriage hard is at its limit too, but it
+    slows the carriage each tick).  A stalled joint's brake engages once the joint is still
+    (slower than ``still_rad_s``: a brake catching a joint that moves with its group
+    strikes the part they hold), at most ``brake_within_ticks`` after the stall is found.
     """
 
     frozen_ticks: int = 1
     moving_rad_s: float = 1e-3
-    stall_ticks: int = 30
+    stall_ticks: int = 10
+    still_rad_s: float = 0.01
+    brake_within_ticks: int = 50
 
 
 class JointWatch:
@@ -35,6 +39,7 @@ class JointWatch:
         n = len(joints)
         self._prev = np.zeros(n + 1)  # last readings, and whether there were any
         self._still = np.zeros(n)
+        self._watched = np.ones(n)  # 0 for a joint its brake holds
         from smart.kernels.jit import Bound
         from smart.kernels.servo import encoders  # here, not at the top: `smart check` never loads numba
 
@@ -47,9 +52,14 @@ class JointWatch:
         return (j, self.frozen(j, q, qd_cmd)) if j >= 0 else (-1, "")
 
     @property
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """The encoders' watch state: last readings (and whether there were any), ticks unchanged."""
-        return self._prev, self._still
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The encoders' watch state: last readings (and whether there were any), ticks
+        unchanged, and which joints are watched."""
+        return self._prev, self._still, self._watched
+
+    def unwatch(self, j: int) -> None:
+        """Joint ``j``'s brake holds it: an unchanged reading is no fault."""
+        self._watched[j] = 0.0
 
     @property
     def encoder_limits(self) -> tuple[float, int]:

@@ -20,11 +20,14 @@ class SimRobot:
     """Measures joints after each physics step and realises the last command with its servo.
 
     A command with a non-finite value is never applied: the robot holds where it
-    is and ``faults`` says why.  A frozen encoder or a stalled drive (`JointWatch`)
-    puts the brakes on: the robot stops and ignores commands from then on, since
-    its servo can no longer be trusted, unless, for an encoder, a partner holds the same
-    part: then the world reads that joint through the partner and the part
-    (``lost_joint``, ``lost_why``) and the robot keeps servoing.  ``wrench_ff_W`` is the wrench (world
+    is and ``faults`` says why.  A frozen encoder (`JointWatch`) puts the brakes on: the
+    robot stops and ignores commands from then on, since its servo can no longer be
+    trusted, unless a partner holds the same part: then the world reads that joint through
+    the partner and the part (``lost_joint``, ``lost_why``) and the robot keeps servoing.
+    A stalled drive leaves its joint to the network as at a limit, where it is
+    (``locked``: ROBOT-JOINTS holds it there, so a group stops along what the joint
+    allows), and that joint's brake engages once the joint is still; the other joints
+    keep servoing.  ``wrench_ff_W`` is the wrench (world
     axes, at the tool point) the servo adds by feedforward: its share of a held
     payload's weight.
 
@@ -92,6 +95,8 @@ class SimRobot:
         self.measuring = True  # False once an encoder is found faulty
         self.frozen: dict[int, float] = {}
         self.lost_joint, self.lost_why = -1, ""  # a frozen encoder's joint, and what was found
+        self.locked: dict[int, float] = {}  # joints a stalled drive left where they are
+        self._stall: tuple[int, int] | None = None  # a stalled joint whose brake is due, ticks left
         self.watch = JointWatch(name, list(model.joint_names))
         self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
         self._stall_ticks = self.watch.limits.stall_ticks
@@ -116,6 +121,12 @@ class SimRobot:
 
     # -- the simulator side ------------------------------------------------------
     def read(self) -> None:
+        """The joints after a physics step, watched; a stalled joint's brake when it is still."""
+        self._read()
+        if self._stall is not None:
+            self._settle_stall()
+
+    def _read(self) -> None:
         io = self.io
         q, qd = io.q, io.qd
         watching = not (self.braked or self.lost_joint >= 0)
@@ -174,8 +185,32 @@ class SimRobot:
             self.faults.append(f"{self.name}: non-finite command refused; holding")
             self.io.hold()
             return self.servo_torque(dt_s)
-        self.brake(self.watch.stalled(j, self.tau))
+        self._stalled(j)
         return self.tau
+
+    def _stalled(self, j: int) -> None:
+        """Joint ``j``'s drive cannot keep up: held where it is, its brake due once it is still."""
+        self.faults.append(f"{self.watch.stalled(j, self.tau)}; held there, its brake on once it is still")
+        self.locked[j] = float(self.io.q[j])
+        self._stall = (j, self.watch.limits.brake_within_ticks)
+
+    def _settle_stall(self) -> None:
+        j, left = self._stall  # type: ignore[misc]
+        if abs(self.io.qd[j]) >= self.watch.limits.still_rad_s and left > 1:
+            self._stall = (j, left - 1)
+            return
+        self._stall = None
+        self._servo[3 * self.model.dof + j] = 0.0  # its drive off: no torque, no watch
+        self.watch.unwatch(j)
+        self.locked[j] = float(self.io.q[j])
+        pb.setJointMotorControl2(
+            self.body,
+            self.joint_ids[j],
+            pb.VELOCITY_CONTROL,
+            targetVelocity=0.0,
+            force=float(self.model.effort[j]),
+            physicsClientId=self._client,
+        )
 
     @property
     def wrench_ff_W(self) -> np.ndarray:

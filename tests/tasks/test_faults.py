@@ -1,6 +1,7 @@
 """Faults injected into a coordinated carry: each is found by its own detector in the number of
 ticks the README states, raised as an event the task handles, and what follows is what the README
-says (brakes on, or the robots held and coming to rest); no NaN ever reaches pybullet.
+says (the robots held and coming to rest, a stalled joint's brake on once it is still); no NaN
+ever reaches pybullet.
 
 Runs are bit-identical, so every figure is asserted at the README's value (`figures.readme`):
 detection ticks exactly, the peak squeeze within its rounding and 3 %."""
@@ -53,12 +54,13 @@ CASES = {
         24,
         0.02,  # the robot that lost the beam; its partner still holds one end of it
     ),
-    "stall:puma_a.j2": (
+    "stall:puma_a.j2": (  # held where it is, then its brake: the group stops along it
         "stopped",
-        30,
-        "puma_a: joint j2 stalled: its drive has been at its torque limit (150.0) for 30 ticks; brakes on",
-        290,
-        0.006,
+        11,
+        "puma_a: joint j2 stalled: its drive has been at its torque limit (150.0) for 10 ticks; "
+        "held there, its brake on once it is still",
+        104,
+        0.07,
     ),
     "ft-nan:puma_a": (
         "stopped",
@@ -125,8 +127,8 @@ CASES = {
         0.1,
     ),
 }
-BRAKED = {"stall:puma_a.j2"}
-BRAKED_REST_RAD_S = (0.012, 0.04)  # the braked arm, and its partner, from 0.1 s after detection
+LOCKED = {"stall:puma_a.j2": ("puma_a", 1)}  # the robot and joint a fault leaves to its brake
+LOCKED_REST_RAD_S = 1e-4  # that joint, from 0.1 s after detection
 
 
 def _at(fault: str) -> str:
@@ -161,7 +163,7 @@ class Watch:
 
     def __init__(self) -> None:
         self.t_s: list[float] = []
-        self.speed: dict[str, list[float]] = {}
+        self.speed: dict[str, list[np.ndarray]] = {}
         self.internal_N: list[float] = []
 
     def __call__(self, tick, ctl) -> None:
@@ -169,7 +171,7 @@ class Watch:
         self.t_s.append(w.t_s)
         for name, r in w.robots.items():
             qd = [s[1] for s in pb.getJointStates(r.body, r.joint_ids, physicsClientId=w.client)]
-            self.speed.setdefault(name, []).append(float(np.abs(qd).max()))
+            self.speed.setdefault(name, []).append(np.abs(qd))
         self.internal_N.append(w.internal_force_N("beam"))
         self.failed = dict(ctl.network.failed)
         self.waves_finite = all(
@@ -177,9 +179,14 @@ class Watch:
         )
         self.held = {r: g.obj.name for r, g in w.grasps.items()}
         self.braked = {r: x.braked for r, x in w.robots.items() if x.braked}
+        self.locked = {r: sorted(x.locked) for r, x in w.robots.items() if x.locked}
 
-    def fastest(self, robot: str, from_s: float) -> float:
-        return max(v for t, v in zip(self.t_s, self.speed[robot], strict=True) if t >= from_s)
+    def fastest(self, robot: str, from_s: float, joint: int | None = None) -> float:
+        """The fastest any joint of ``robot`` (or ``joint``) moved from ``from_s`` (rad/s)."""
+        at = slice(None) if joint is None else joint
+        return max(
+            float(np.max(v[at])) for t, v in zip(self.t_s, self.speed[robot], strict=True) if t >= from_s
+        )
 
 
 def _run(*faults: str, rerun: str | None = None, probe=None):
@@ -221,12 +228,13 @@ def test_a_fault_is_found_by_its_detector_handled_and_the_robots_held(fault, tor
     holders = ("puma_a",) if spec.kind.value == "slip" else ("puma_a", "puma_b")
     for robot in holders:
         assert watch.fastest(robot, report.detected_s + 0.5) <= rest_rad_s, robot
-    if fault in BRAKED:
-        assert watch.braked == {"puma_a": report.event.removesuffix("; brakes on")}
-        for robot, bound in zip(("puma_a", "puma_b"), BRAKED_REST_RAD_S, strict=True):
-            assert watch.fastest(robot, report.detected_s + 0.1) <= bound, robot
+    assert watch.braked == {}, "no arm braked whole: it would stop dead under the part"
+    if fault in LOCKED:
+        robot, joint = LOCKED[fault]
+        assert watch.locked == {robot: [joint]}
+        assert watch.fastest(robot, report.detected_s + 0.1, joint) <= LOCKED_REST_RAD_S, "its brake holds it"
     else:
-        assert watch.braked == {}
+        assert watch.locked == {}
     if spec.kind.value == "slip":
         assert watch.held == {"puma_b": "beam"}, "the slipped grip is let go; the other holds on"
     if spec.kind.value in ("raise", "nan"):

@@ -59,18 +59,37 @@ def test_a_frozen_encoder_is_found_within_its_tick_limit_and_the_brakes_hold_the
         assert np.abs(_true_q(w, r) - q_braked).max() < 2e-3
 
 
-def test_a_stalled_drive_is_found_after_its_tick_limit_and_the_brakes_stop_the_sag():
+def test_a_stalled_drive_is_found_after_its_tick_limit_and_its_brake_holds_the_joint_once_still():
     with World(sandia().with_robots(["puma_a"])) as w:
         r, net = _moving(w)
         _tick(w, net, 500)
         r.effort_scale[1] = 0.1  # the shoulder keeps 10 % of its torque: gravity wins
         k, faults = _until_fault(w, net, 60)
         assert k == WatchLimits().stall_ticks
-        assert "puma_a: joint j2 stalled: its drive has been at its torque limit" in faults[0].message
+        assert faults[0].message.startswith(
+            "puma_a: joint j2 stalled: its drive has been at its torque limit"
+        )
+        assert faults[0].message.endswith("; held there, its brake on once it is still")
         assert np.abs(r.tau[1]) == pytest.approx(0.1 * r.model.effort[1])
+        assert list(r.locked) == [1] and not r.braked, "the other joints keep servoing"
+        _tick(w, net, WatchLimits().brake_within_ticks)
+        assert r.tau[1] == 0.0, "its drive off: the brake holds it"
         q_braked = _true_q(w, r)
         _tick(w, net, 500)
-        assert np.abs(_true_q(w, r) - q_braked).max() < 2e-3
+        assert abs(_true_q(w, r)[1] - q_braked[1]) < 2e-3
+        assert r.locked[1] == pytest.approx(q_braked[1], abs=1e-3), "held about where its brake caught it"
+
+
+def test_a_drive_at_its_limit_that_gains_on_its_load_is_no_stall():
+    """A drive slowing a heavy joint at its torque limit is winning, tick by tick."""
+    from smart.kernels.servo import drives
+
+    counts, prev, has = np.zeros(2), np.zeros(2), np.zeros(1)
+    sat, tau = np.array([True, False]), np.array([-100.0, 5.0])
+    found = [drives(sat, np.array([1.0 - 0.01 * k, 0.0]), tau, counts, prev, has, 10) for k in range(30)]
+    assert found == [-1] * 30, "slowing the way it pushes"
+    found = [drives(sat, np.array([0.01 * k, 0.0]), tau, counts, prev, has, 10) for k in range(30)]
+    assert found.index(0) == 10 and found.count(0) == 1, "speeding up against it: found once, at 10"
 
 
 def test_no_joint_fault_in_a_normal_move():
