@@ -7,9 +7,9 @@ robots is as much as a quarter of the physics step.  The compiled robot side
 welds and settings are still made through the Python module.
 
 The client's handle is the one pybullet keeps for a connection id (a table internal to
-the module, found through the module's symbol table); every address is checked on
-this connection before use (`open_api`), and where any check fails the robot side
-uses the Python module, with the same results.
+the module, found through the module's symbol table); the handle is checked on this
+connection before use (`open_api`: a probe body read back through it), and where the table
+or a function is missing the robot side uses the Python module, with the same results.
 """
 
 from __future__ import annotations
@@ -37,7 +37,6 @@ FUNCTIONS = (
     "b3GetStatusActualState",
 )
 STATE_OK, CONSTRAINT_OK = len(FUNCTIONS), len(FUNCTIONS) + 1
-CONTROL_MODE_TORQUE = 1  # pybullet.TORQUE_CONTROL
 _CLIENTS = "sPhysicsClients1"  # pybullet.c: the handle of each connection id
 _ANCHOR = "b3ConnectPhysicsDirect"  # exported: where the module was loaded
 
@@ -151,6 +150,8 @@ def _status_codes(lib: ctypes.CDLL, handle: int, client: int) -> tuple[int, int]
         # A weld's read answers with its own status; one made and removed here gives it.
         zero = [0.0, 0.0, 0.0]
         cid = pb.createConstraint(probe, -1, -1, -1, pb.JOINT_FIXED, zero, zero, zero, physicsClientId=client)
+        if cid < 0:
+            return None
         lib.b3InitGetUserConstraintStateCommand.restype = V
         lib.b3InitGetUserConstraintStateCommand.argtypes = [V, ctypes.c_int]
         status = submit(handle, lib.b3InitGetUserConstraintStateCommand(handle, cid))
