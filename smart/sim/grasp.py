@@ -118,6 +118,10 @@ class Grasp:
         self._wrench = self.guard.good
         return why
 
+    def forget_api(self) -> None:
+        """From now on through pybullet's Python module (the connection is closing)."""
+        self._api = None
+
     def weaken(self, max_force_N: float) -> None:
         """Lower the grip strength (a gripper losing pressure)."""
         pb.changeConstraint(self.cid, maxForce=max_force_N, physicsClientId=self._client)

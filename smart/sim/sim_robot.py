@@ -235,6 +235,10 @@ class SimRobot:
             physicsClientId=self._client,
         )
 
+    def forget_api(self) -> None:
+        """From now on through pybullet's Python module (the connection is closing)."""
+        self._api = None
+
     def apply(self, dt_s: float) -> None:
         """Servo for the next physics step (nothing once the brakes are on)."""
         if self.braked:

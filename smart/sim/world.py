@@ -423,6 +423,11 @@ class World:
         return out
 
     def close(self) -> None:
+        """Disconnect.  The robots and grasps forget the C handle first: a call after this
+        goes to pybullet's module, which says it is not connected."""
+        for holder in (*self.robots.values(), *self.grasps.values()):
+            holder.forget_api()
+        self.api = None
         if self.client >= 0:
             pb.disconnect(physicsClientId=self.client)
             self.client = -1

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from smart.kernels import bullet
 from smart.sim.bullet_capi import open_api
@@ -104,3 +105,10 @@ def test_the_c_calls_run_as_python_too():
         assert r.returncode == 0, r.stderr
         runs.append(json.loads(r.stdout))
     assert runs[0] == runs[1]
+
+
+def test_a_world_used_after_it_closed_says_so_instead_of_crashing():
+    lift = Lift(TWO)
+    lift.world.close()
+    with pytest.raises(pb.error, match="Not connected"):
+        lift.world.step()
