@@ -93,6 +93,9 @@ class Grasp:
         self._weld = self._wrench = self._read()
         self.sensed = False  # its wrist has not been read after a physics step: no reading yet
         self.guard = FtGuard(self._wrench)
+        self._wrench = self.guard.good  # the last plausible reading, updated in place
+        if api is not None:  # what the compiled read and check take, every tick
+            self._c_weld = (api.table, api.handle, self.cid, self._buf, self._raw, *self.guard.arrays)
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
             pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
 
@@ -104,9 +107,11 @@ class Grasp:
     def sense(self) -> str:
         """Read the wrist sensor after a physics step; a fault message if it is faulty."""
         self.sensed = True
-        if (api := self._api) is not None and self.sensor_fault is None:  # one compiled call
-            raw = self._weld = self._raw
-            found = self._sense.call(api.table, api.handle, self.cid, self._buf, raw, *self.guard.arrays)
+        if self._api is not None and self.sensor_fault is None:  # one compiled call
+            self._weld = self._raw
+            found = self._sense.call(*self._c_weld)
+            if found == 0:  # plausible
+                return ""
             if found == self._bullet.READ_FAILED:
                 raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
             why = self.guard.message(found)
@@ -115,7 +120,6 @@ class Grasp:
             if self.sensor_fault is not None:
                 raw = self.sensor_fault(raw)
             why = self.guard.check(raw)
-        self._wrench = self.guard.good
         return why
 
     def forget_api(self) -> None:

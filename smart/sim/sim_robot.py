@@ -81,6 +81,7 @@ class SimRobot:
             self._joints = np.array(joint_ids, dtype=np.int64)
             self._dofs = np.array([pb.getJointInfo(body, j, physicsClientId=client)[4] for j in joint_ids])
             self._buf = np.zeros(bullet.JOINT_STATE_DOUBLES)
+            self._c_read = (*self._c_body, self._joints, self._buf)
             self._bullet = bullet
             self._read_joints = Bound(bullet.read_joints)
             self._sense = Bound(bullet.sense_joints)
@@ -131,8 +132,7 @@ class SimRobot:
         q, qd = io.q, io.qd
         watching = not (self.braked or self.lost_joint >= 0)
         if self._api is not None and not self.frozen:  # the usual case: one compiled call
-            head = (*self._c_body, self._joints, self._buf)
-            j = self._sense.call(*head, q, qd, *self._watch, io.qd_cmd, *self._limits, watching)
+            j = self._sense.call(*self._c_read, q, qd, *self._watch, io.qd_cmd, *self._limits, watching)
             if j == -1:
                 return
             if j == self._bullet.READ_FAILED:
