@@ -8,16 +8,19 @@ import numpy as np
 
 from smart.kernels.ccall import f64_at, int1, int2, int3, int4, int8, ptr2, ptr3
 from smart.kernels.ft_guard import check
-from smart.kernels.grasp import squeeze_excess
+from smart.kernels.grasp import shares_into, squeeze_excess
 from smart.kernels.jit import kernel
+from smart.kernels.kmath import gap
 from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
 
 # ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
 SUBMIT, STATUS_TYPE, REQUEST_STATE, JOINT_STATE, CONTROL_INIT, SET_FORCE, WELD_INIT, WELD_STATE = range(8)
-ACTUAL_STATE, STATE_OK, WELD_OK = 8, 9, 10
+ACTUAL_STATE, COMPUTE_FK, LINK_STATE, STATE_OK, WELD_OK = 8, 9, 10, 11, 12
 TORQUE_MODE = 1  # pybullet.TORQUE_CONTROL
 JOINT_STATE_DOUBLES = 9  # b3JointSensorState: q, q̇, reaction wrench (6), motor torque
 WELD_STATE_DOUBLES = 7  # b3UserConstraintState: the weld's wrench (6), its rows (an int)
+LINK_STATE_DOUBLES = 33  # b3LinkState: the link frame's position from 14, its x, y, z, w from 17
+WELD_GAP_SCRATCH = 12  # `weld_gap`'s room: where the weld holds the tool
 
 
 @kernel
@@ -141,12 +144,15 @@ def read_pose(api, handle: int, body: int, where, p, R) -> bool:
     at = where[0]
     for i in range(3):
         p[i] = f64_at(at, np.int64(i))
-    x, y, z, w = (
-        f64_at(at, np.int64(3)),
-        f64_at(at, np.int64(4)),
-        f64_at(at, np.int64(5)),
-        f64_at(at, np.int64(6)),
-    )
+    x, y, z = f64_at(at, np.int64(3)), f64_at(at, np.int64(4)), f64_at(at, np.int64(5))
+    quaternion_matrix(x, y, z, f64_at(at, np.int64(6)), R)
+    return True
+
+
+@kernel
+def quaternion_matrix(x: float, y: float, z: float, w: float, R) -> None:
+    """The rotation of quaternion ``(x, y, z, w)`` into ``R``, as Bullet's ``btMatrix3x3(q)``
+    makes it, operation for operation (so as pybullet's ``getMatrixFromQuaternion`` does)."""
     s = 2.0 / (x * x + y * y + z * z + w * w)
     xs, ys, zs = x * s, y * s, z * s
     wx, wy, wz = w * xs, w * ys, w * zs
@@ -155,6 +161,55 @@ def read_pose(api, handle: int, body: int, where, p, R) -> bool:
     R[0, 0], R[0, 1], R[0, 2] = 1.0 - (yy + zz), xy - wz, xz + wy
     R[1, 0], R[1, 1], R[1, 2] = xy + wz, 1.0 - (xx + zz), yz - wx
     R[2, 0], R[2, 1], R[2, 2] = xz - wy, yz + wx, 1.0 - (xx + yy)
+
+
+@kernel
+def read_link_pose(api, handle: int, body: int, link: int, buf, p, R) -> bool:
+    """A link frame's pose in the world (``getLinkState(computeForwardKinematics=True)``'s
+    link frame) into ``p`` and ``R``; False when pybullet does not answer.  ``buf``:
+    `LINK_STATE_DOUBLES` floats."""
+    command = ptr2(api[REQUEST_STATE], handle, np.int32(body))
+    int2(api[COMPUTE_FK], command, np.int32(1))
+    status = ptr2(api[SUBMIT], handle, command)
+    if int1(api[STATUS_TYPE], status) != api[STATE_OK]:
+        return False
+    if int4(api[LINK_STATE], handle, status, np.int32(link), np.int64(buf.ctypes.data)) == 0:
+        return False
+    for i in range(3):
+        p[i] = buf[14 + i]
+    quaternion_matrix(buf[17], buf[18], buf[19], buf[20], R)
+    return True
+
+
+@kernel
+def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
+    """How far a weld has been pulled apart: the tool at ``p_t``, ``R_t`` from where the weld
+    holds it on the object at ``p_o``, ``R_o`` (``p_ot``, ``R_ot``: the tool in the object's
+    frame), into ``out``: the distance (m) and the angle (rad).  ``T``: `WELD_GAP_SCRATCH`."""
+    p_g, R_g = T[0:3], T[3:12].reshape(3, 3)
+    for i in range(3):
+        acc = p_o[i]
+        for k in range(3):
+            acc += R_o[i, k] * p_ot[k]
+        p_g[i] = acc
+        for j in range(3):
+            acc = 0.0
+            for k in range(3):
+                acc += R_o[i, k] * R_ot[k, j]
+            R_g[i, j] = acc
+    out[0], out[1] = gap(p_t, R_t, p_g, R_g)
+
+
+@kernel
+def weld_stretch(api, handle: int, body: int, link: int, obj: int, where, buf, p_ot, R_ot, T, out) -> bool:
+    """`weld_gap` of robot ``body``'s tool ``link`` welded to object ``obj``, their poses read
+    through the C API; False when pybullet does not answer.  ``T``: 24 + `WELD_GAP_SCRATCH`."""
+    p_t, R_t, p_o, R_o = T[0:3], T[3:12].reshape(3, 3), T[12:15], T[15:24].reshape(3, 3)
+    if not read_link_pose(api, handle, body, link, buf, p_t, R_t):
+        return False
+    if not read_pose(api, handle, obj, where, p_o, R_o):
+        return False
+    weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T[24:], out)
     return True
 
 
@@ -167,4 +222,16 @@ def held_squeeze(
     if not read_pose(api, handle, body, where, p, R):
         return False
     squeeze_excess(p, R, offsets, wrenches, points, parts, R_BW, excess)
+    return True
+
+
+@kernel
+def held_shares(
+    api, handle: int, body: int, where, p, R, offsets, weight, points, shares, R_BW, shares_B
+) -> bool:
+    """The held object's pose (`read_pose`), then each holder's share of its weight
+    (`smart.kernels.grasp.shares_into`); False when pybullet does not answer."""
+    if not read_pose(api, handle, body, where, p, R):
+        return False
+    shares_into(p, R, offsets, weight, points, shares, R_BW, shares_B)
     return True

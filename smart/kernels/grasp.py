@@ -45,3 +45,25 @@ def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess)
     """`squeeze`, then `excess_into`: what every holder's wrist sensing needs once a tick."""
     squeeze(obj_p, obj_R, offsets, wrenches, points, parts)
     excess_into(parts, R_BW, excess)
+
+
+@kernel
+def shares_into(obj_p, obj_R, offsets, weight, points, shares, R_BW, shares_B) -> None:
+    """Each holder's share of the object's ``weight`` (world axes, about its centre; rows of
+    ``shares``: the minimum-norm split, no internal force), and the same in its base axes
+    (``R_BW``, k×3×3) into ``shares_B``; holders at ``offsets`` (object frame), ``points``
+    scratch."""
+    for i in range(offsets.shape[0]):
+        rotate(obj_R, offsets[i], points[i])
+        for j in range(3):
+            points[i, j] += obj_p[j]
+    load_into(points, obj_p, weight, shares)
+    for i in range(shares.shape[0]):
+        for r in range(3):
+            f = 0.0
+            m = 0.0
+            for c in range(3):
+                f += R_BW[i, r, c] * shares[i, c]
+                m += R_BW[i, r, c] * shares[i, 3 + c]
+            shares_B[i, r] = f
+            shares_B[i, 3 + r] = m

@@ -30,6 +30,7 @@ _ENTRIES = (
     grasp.load_into,
     grasp.squeeze_excess,
     grasp.excess_into,
+    grasp.shares_into,
     obstacle.box_offsets,
     bullet.drive,
     bullet.sense_joints,
@@ -37,6 +38,9 @@ _ENTRIES = (
     bullet.read_joints,
     bullet.send_torques,
     bullet.held_squeeze,
+    bullet.weld_stretch,
+    bullet.weld_gap,
+    bullet.held_shares,
 )
 
 
@@ -103,3 +107,10 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
         np.zeros((2, 6)),
     )
     entry(bullet.held_squeeze, i, n, n, i, np.zeros(3), np.eye(3), *k2)
+    p, R = np.zeros(3), np.eye(3)
+    k3, k6 = np.zeros((2, 3)), np.zeros((2, 6))
+    shares = (k3, np.zeros(6), k3.copy(), k6, np.zeros((2, 3, 3)), k6.copy())
+    entry(bullet.held_shares, i, n, n, i, p, R, *shares)
+    grasp.shares_into(p, R, *shares)
+    entry(bullet.weld_stretch, i, n, n, n, n, i, v, p, R, v, v)
+    bullet.weld_gap(p, R, p, R, p, R, np.zeros(bullet.WELD_GAP_SCRATCH), np.zeros(2))

@@ -35,6 +35,8 @@ FUNCTIONS = (
     "b3InitGetUserConstraintStateCommand",
     "b3GetStatusUserConstraintState",
     "b3GetStatusActualState",
+    "b3RequestActualStateCommandComputeForwardKinematics",
+    "b3GetLinkState",
 )
 STATE_OK, CONSTRAINT_OK = len(FUNCTIONS), len(FUNCTIONS) + 1
 _CLIENTS = "sPhysicsClients1"  # pybullet.c: the handle of each connection id

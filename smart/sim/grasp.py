@@ -94,6 +94,7 @@ class Grasp:
         self.sensed = False  # its wrist has not been read after a physics step: no reading yet
         self.guard = FtGuard(self._wrench)
         self._wrench = self.guard.good  # the last plausible reading, updated in place
+        self._init_stretch(api)
         if api is not None:  # what the compiled read and check take, every tick
             self._c_weld = (api.table, api.handle, self.cid, self._buf, self._raw, *self.guard.arrays)
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
@@ -122,6 +123,22 @@ class Grasp:
             why = self.guard.check(raw)
         return why
 
+    def _init_stretch(self, api: BulletAPI | None) -> None:
+        """What `stretch` works with: the weld in the object frame, room, the compiled calls."""
+        from smart.kernels import bullet
+        from smart.kernels.jit import Bound
+
+        self._p_ot = np.ascontiguousarray(self.X_obj_tool.translation)
+        self._R_ot = np.ascontiguousarray(self.X_obj_tool.rotation)
+        self._gap, self._gap_scratch = np.zeros(2), np.zeros(bullet.WELD_GAP_SCRATCH)
+        self._weld_gap = Bound(bullet.weld_gap)
+        if api is not None:
+            r, room = self.robot, np.zeros(24 + bullet.WELD_GAP_SCRATCH)
+            head = (api.table, api.handle, r.body, r.tool_link, self.obj.body)
+            buffers = (np.zeros(1, dtype=np.int64), np.zeros(bullet.LINK_STATE_DOUBLES))
+            self._c_stretch = (*head, *buffers, self._p_ot, self._R_ot, room, self._gap)
+            self._stretch = Bound(bullet.weld_stretch)
+
     def forget_api(self) -> None:
         """From now on through pybullet's Python module (the connection is closing)."""
         self._api = None
@@ -141,8 +158,18 @@ class Grasp:
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
 
     def stretch(self) -> tuple[float, float]:
-        """How far the weld has been pulled apart (m, degrees)."""
-        return _distance(self.robot.tool_pose_W(), self.obj.pose_W() * self.X_obj_tool)
+        """How far the weld has been pulled apart (m, degrees): the tool from where the weld
+        holds it on the object, both as pybullet has them (`smart.kernels.bullet.weld_gap`)."""
+        out = self._gap
+        if self._api is not None:
+            if not self._stretch.call(*self._c_stretch):
+                raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
+        else:
+            X_t = self.robot.tool_pose_W()
+            p_o, R_o = self.obj.placement_W()
+            p_t, R_t = np.ascontiguousarray(X_t.translation), np.ascontiguousarray(X_t.rotation)
+            self._weld_gap.call(p_t, R_t, p_o, R_o, self._p_ot, self._R_ot, self._gap_scratch, out)
+        return float(out[0]), degrees(float(out[1]))
 
     def slipped(self) -> str:
         """Why the part is slipping ('' while it holds): stretched past ``slip_m`` or
@@ -164,5 +191,9 @@ class Grasp:
 
 
 def _distance(X_a: pin.SE3, X_b: pin.SE3) -> tuple[float, float]:
-    d = X_a.actInv(X_b)
-    return float(np.linalg.norm(d.translation)), degrees(float(np.linalg.norm(pin.log3(d.rotation))))
+    """How far pose ``b`` is from pose ``a`` (m, degrees), as `smart.kernels.kmath.gap` has it."""
+    from smart.kernels.kmath import gap
+
+    arrays = (np.ascontiguousarray(a) for X in (X_a, X_b) for a in (X.translation, X.rotation))
+    m, rad = gap(*arrays)
+    return float(m), degrees(float(rad))

@@ -216,6 +216,13 @@ class SimRobot:
     def wrench_ff_W(self) -> np.ndarray:
         return self._wrench_ff_W
 
+    def take_share(self, w_W: np.ndarray, w_B: np.ndarray) -> None:
+        """Its share of a held payload: ``w_W`` (world axes) and the same in base axes, ``w_B``
+        (kept as given: the world updates them in place)."""
+        self._wrench_ff_W = w_W
+        self._ff_active = bool(w_W.any())
+        self._wrench_B = w_B if self._ff_active else _NONE
+
     @wrench_ff_W.setter
     def wrench_ff_W(self, w: np.ndarray) -> None:
         self._wrench_ff_W = np.asarray(w, dtype=float)

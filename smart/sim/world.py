@@ -39,6 +39,9 @@ class _Holding(NamedTuple):
     R_BW: np.ndarray  # k×3×3, each holder's base axes from world axes
     excess_B: np.ndarray  # k×6, each holder's load from the squeeze, its base axes (no moments)
     excess_by_robot: dict[str, np.ndarray]  # each holder's row of ``excess_B``
+    weight_W: np.ndarray  # 6, the object's weight as a wrench at its centre
+    shares_W: np.ndarray  # k×6, each holder's share of it (world axes)
+    shares_B: np.ndarray  # k×6, the same in each holder's base axes
 
 
 class Mode(Enum):
@@ -102,11 +105,13 @@ class World:
 
         self._grasp_kernels = grasp
         self._squeeze = Bound(grasp.squeeze_excess)
+        self._shares = Bound(grasp.shares_into)
         self._excess: dict[str, np.ndarray] = {}
         if self.api is not None:
             from smart.kernels import bullet
 
             self._held_squeeze = Bound(bullet.held_squeeze)
+            self._held_shares = Bound(bullet.held_shares)
             self._where, self._pose = np.zeros(1, dtype=np.int64), (np.zeros(3), np.zeros((3, 3)))
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
@@ -312,8 +317,20 @@ class World:
             R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
             excess_by = {g.robot.name: excess[i] for i, g in enumerate(grasps)}
             wrenches = np.empty((len(grasps), 6))
+            weight = np.array([0.0, 0.0, self.objects[obj].spec.mass_kg * G, 0.0, 0.0, 0.0])
+            shares = (np.zeros((len(grasps), 6)), np.zeros((len(grasps), 6)))
             held = self._holding[obj] = _Holding(
-                grasps, offsets, parts, np.empty_like(offsets), wrenches, by_robot, R_BW, excess, excess_by
+                grasps,
+                offsets,
+                parts,
+                np.empty_like(offsets),
+                wrenches,
+                by_robot,
+                R_BW,
+                excess,
+                excess_by,
+                weight,
+                *shares,
             )
         return held
 
@@ -399,17 +416,21 @@ class World:
         return next((h for h in others if h.robot.measuring and not h.robot.braked), None)
 
     def _share_payloads(self) -> None:
-        """Each holder's feedforward share of its object's weight (minimum-norm split)."""
-        load_into = self._grasp_kernels.load_into
+        """Each holder's feedforward share of its object's weight (minimum-norm split): one
+        compiled call an object, its pose read through pybullet's C API (or its module)."""
         for name in dict.fromkeys(g.obj.name for g in self.grasps.values()):
-            holding = self._held(name)
-            held, offsets = holding.grasps, holding.offsets_obj
-            p, R = self.objects[name].placement_W()
-            shares = np.empty((len(held), 6))
-            weight = np.array([0.0, 0.0, self.objects[name].spec.mass_kg * G, 0.0, 0.0, 0.0])
-            load_into(p + offsets @ R.T, p, weight, shares)
-            for g, h in zip(held, shares, strict=True):
-                g.robot.wrench_ff_W = h
+            h = self._held(name)
+            args = (h.offsets_obj, h.weight_W, h.points_W, h.shares_W, h.R_BW, h.shares_B)
+            if (api := self.api) is not None:
+                p, R = self._pose
+                if not self._held_shares.call(
+                    api.table, api.handle, self.objects[name].body, self._where, p, R, *args
+                ):
+                    raise SimError(f"object '{name}': pybullet did not answer with its pose")
+            else:
+                self._shares.call(*self.objects[name].placement_W(), *args)
+            for i, g in enumerate(h.grasps):
+                g.robot.take_share(h.shares_W[i], h.shares_B[i])
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))

@@ -112,3 +112,19 @@ def test_a_world_used_after_it_closed_says_so_instead_of_crashing():
     lift.world.close()
     with pytest.raises(pb.error, match="Not connected"):
         lift.world.step()
+
+
+def test_a_weld_stretch_read_through_the_c_api_is_the_python_modules_to_the_last_bit():
+    stretches = []
+    for compiled_io in (True, False):
+        with Lift(TWO, compiled_io=compiled_io) as lift:
+            lift.build()
+            g = lift.world.grasps["puma_a"]
+            got = []
+            for _ in range(300):
+                lift.network.step()
+                lift.world.step()
+                got.append(g.stretch())
+            stretches.append(got)
+    assert stretches[0] == stretches[1]
+    assert 0.0 < max(m for m, _ in stretches[0]) < 1e-3, "a weld stretches, a little"
