@@ -87,8 +87,7 @@ class SimRobot:
             self._sense = Bound(bullet.sense_joints)
             self._drive = Bound(bullet.drive)
             self._send_torques = Bound(bullet.send_torques)
-        self._R6_BW = np.kron(np.eye(2), X_W_B.rotation.T)
-        self.wrench_ff_W = np.zeros(6)
+        self.drop_share()
         self.squeeze_B: Callable[[], np.ndarray] | None = None  # its load from a squeeze, base axes
         self.tau = np.zeros(n)
         self.faults: list[str] = []  # since the world last collected them
@@ -140,7 +139,7 @@ class SimRobot:
             self._lost(j, self.watch.frozen(j, q, io.qd_cmd))
             return
         if self._api is not None:
-            if not self._read_joints.call(*self._c_body, self._joints, self._buf, q, qd):
+            if not self._read_joints.call(*self._c_read, q, qd):
                 raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
         else:
             states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
@@ -195,6 +194,7 @@ class SimRobot:
         self._stall = (j, self.watch.limits.brake_within_ticks)
 
     def _settle_stall(self) -> None:
+        """A stalled joint's brake, once the joint is still or its time is up."""
         j, left = self._stall  # type: ignore[misc]
         if abs(self.io.qd[j]) >= self.watch.limits.still_rad_s and left > 1:
             self._stall = (j, left - 1)
@@ -223,11 +223,9 @@ class SimRobot:
         self._ff_active = bool(w_W.any())
         self._wrench_B = w_B if self._ff_active else _NONE
 
-    @wrench_ff_W.setter
-    def wrench_ff_W(self, w: np.ndarray) -> None:
-        self._wrench_ff_W = np.asarray(w, dtype=float)
-        self._ff_active = bool(self._wrench_ff_W.any())
-        self._wrench_B = self._R6_BW @ self._wrench_ff_W if self._ff_active else _NONE
+    def drop_share(self) -> None:
+        """No share of a payload (it holds nothing)."""
+        self._wrench_ff_W, self._ff_active, self._wrench_B = np.zeros(6), False, _NONE
 
     def brake(self, why: str) -> None:
         """Engage the brakes (each holds up to the joint's rated torque) and stop servoing."""

@@ -6,7 +6,6 @@ import tempfile
 from enum import Enum
 from math import sqrt
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -18,30 +17,13 @@ from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
 from smart.sim.bullet_capi import open_api
 from smart.sim.grasp import Grasp, GripSpec
+from smart.sim.held import G, HeldObject
 from smart.sim.objects import BoxSpec, SimObject
 from smart.sim.quiet_pybullet import pb
 from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
 JOIN_SETTLE_S = 0.3  # a robot joining others that hold a part is reported grasped this much later
-G = 9.81  # m/s², as pybullet's gravity is set
-
-
-class _Holding(NamedTuple):
-    """Who holds an object, where (object frame), and room for the squeeze on each."""
-
-    grasps: list[Grasp]
-    offsets_obj: np.ndarray  # k×3
-    parts_W: np.ndarray  # k×6, the squeezing part of each holder's wrench
-    points_W: np.ndarray  # k×3, scratch: the grasp points in the world
-    wrenches_W: np.ndarray  # k×6, scratch: what each wrist sensor reads
-    by_robot: dict[str, np.ndarray]  # each holder's row of ``parts_W``
-    R_BW: np.ndarray  # k×3×3, each holder's base axes from world axes
-    excess_B: np.ndarray  # k×6, each holder's load from the squeeze, its base axes (no moments)
-    excess_by_robot: dict[str, np.ndarray]  # each holder's row of ``excess_B``
-    weight_W: np.ndarray  # 6, the object's weight as a wrench at its centre
-    shares_W: np.ndarray  # k×6, each holder's share of it (world axes)
-    shares_B: np.ndarray  # k×6, the same in each holder's base axes
 
 
 class Mode(Enum):
@@ -95,24 +77,9 @@ class World:
         self.objects: dict[str, SimObject] = {}
         self.grasps: dict[str, Grasp] = {}
         self.grasp_revision = 0  # counts grasps and releases: who holds what changed
-        self._internal_key: tuple[str, int] | None = None
-        self._holding: dict[str, _Holding] = {}  # changes only at a grasp or a release
-        self._internal: dict[str, np.ndarray] = {}
+        self._held: dict[str, HeldObject] = {}  # by object; changes only at a grasp or a release
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
         self._read_through: dict[str, float] = {}  # a lost joint's last reading, by robot
-        from smart.kernels import grasp  # here, not at the top: `smart check` never loads numba
-        from smart.kernels.jit import Bound
-
-        self._grasp_kernels = grasp
-        self._squeeze = Bound(grasp.squeeze_excess)
-        self._shares = Bound(grasp.shares_into)
-        self._excess: dict[str, np.ndarray] = {}
-        if self.api is not None:
-            from smart.kernels import bullet
-
-            self._held_squeeze = Bound(bullet.held_squeeze)
-            self._held_shares = Bound(bullet.held_shares)
-            self._where, self._pose = np.zeros(1, dtype=np.int64), (np.zeros(3), np.zeros((3, 3)))
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
         for obstacle in cell.obstacles:
@@ -221,8 +188,7 @@ class World:
         g = Grasp(self.robot(robot), self.object(obj), grasp, grip, self.client, self.t_s, self.api)
         self.grasps[robot] = g
         self.grasp_revision += 1
-        self._internal_key = None
-        self._holding.clear()
+        self._held.clear()
         g.robot.squeeze_B = lambda: self.load_excess_B(robot)
         settle = JOIN_SETTLE_S if joining else 0.0
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
@@ -236,13 +202,12 @@ class World:
             return
         g.release()
         self.grasp_revision += 1
-        self._internal_key = None
-        self._holding.clear()
+        self._held.clear()
         r = g.robot
         for link in range(-1, pb.getNumJoints(r.body, physicsClientId=self.client)):
             if link not in (r.joint_ids[-1], r.tool_link):  # the arm touches the part again
                 pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
-        g.robot.wrench_ff_W = np.zeros(6)
+        g.robot.drop_share()
         g.robot.squeeze_B = None
         g.robot.let_go()
         if self.payload_feedforward:  # the others take the share it carried, at once
@@ -254,89 +219,20 @@ class World:
         return [g for g in self.grasps.values() if g.obj.name == obj]
 
     def internal_wrenches_W(self, obj: str) -> dict[str, np.ndarray]:
-        """Per holder, the part of its wrench on ``obj`` that only squeezes (world axes, at its grasp).
-
-        Computed once a tick from every holder's wrist sensor; zero with a single holder.
-        """
-        key = (obj, self.tick)
-        if self._internal_key != key:
-            held = self._held(obj)
-            grasps, offsets, parts, points, wrenches = (
-                held.grasps,
-                held.offsets_obj,
-                held.parts_W,
-                held.points_W,
-                held.wrenches_W,
-            )
-            read = [i for i, g in enumerate(grasps) if g.sensed]  # a weld closed this tick: not yet
-            if len(read) >= 2:
-                for i, g in enumerate(grasps):
-                    wrenches[i] = g.wrench_on_object_W()
-            if len(read) >= 2 and len(read) == len(grasps):
-                self._squeeze_all(obj, held)
-            elif len(read) >= 2:
-                p, R = self.object(obj).placement_W()
-                some = np.empty((len(read), 6))
-                self._grasp_kernels.squeeze(p, R, offsets[read], wrenches[read], points[read], some)
-                parts[:] = 0.0
-                parts[read] = some
-                self._grasp_kernels.excess_into(parts, held.R_BW, held.excess_B)
-            else:
-                parts[:] = 0.0
-                held.excess_B[:] = 0.0
-            self._internal, self._excess = held.by_robot, held.excess_by_robot
-            self._internal_key = key
-        return self._internal
-
-    def _squeeze_all(self, obj: str, held: _Holding) -> None:
-        """The squeeze on ``obj`` with every holder's wrist read, and each one's load from it:
-        one compiled call, the object's pose read through pybullet's C API (or its module)."""
-        body, args = self.objects[obj].body, (held.offsets_obj, held.wrenches_W, held.points_W)
-        outs = (held.parts_W, held.R_BW, held.excess_B)
-        if (api := self.api) is not None:
-            p, R = self._pose
-            if not self._held_squeeze.call(api.table, api.handle, body, self._where, p, R, *args, *outs):
-                raise SimError(f"object '{obj}': pybullet did not answer with its pose")
-        else:
-            p, R = self.objects[obj].placement_W()
-            self._squeeze.call(p, R, *args, *outs)
+        """Per holder, the part of its wrench on ``obj`` that only squeezes (world axes, at its
+        grasp; `HeldObject.internal_W`)."""
+        return self.held(obj).internal_W(self.tick)
 
     def load_excess_B(self, robot: str) -> np.ndarray:
-        """The load the squeeze puts on ``robot``, its base axes (`internal_wrenches_W`)."""
-        self.internal_wrenches_W(self.grasps[robot].obj.name)
-        return self._excess[robot]
+        """The load the squeeze puts on ``robot``, its base axes (`HeldObject.excess_B`)."""
+        return self.held(self.grasps[robot].obj.name).excess_B(robot, self.tick)
 
-    def _held(self, obj: str) -> _Holding:
+    def held(self, obj: str) -> HeldObject:
         """Who holds ``obj`` and where, kept until the next grasp or release."""
-        held = self._holding.get(obj)
+        held = self._held.get(obj)
         if held is None:
-            grasps = self.holders(obj)
-            offsets = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
-            parts, excess = np.zeros((len(grasps), 6)), np.zeros((len(grasps), 6))
-            by_robot = {g.robot.name: parts[i] for i, g in enumerate(grasps)}
-            R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
-            excess_by = {g.robot.name: excess[i] for i, g in enumerate(grasps)}
-            wrenches = np.empty((len(grasps), 6))
-            weight = np.array([0.0, 0.0, self.objects[obj].spec.mass_kg * G, 0.0, 0.0, 0.0])
-            shares = (np.zeros((len(grasps), 6)), np.zeros((len(grasps), 6)))
-            held = self._holding[obj] = _Holding(
-                grasps,
-                offsets,
-                parts,
-                np.empty_like(offsets),
-                wrenches,
-                by_robot,
-                R_BW,
-                excess,
-                excess_by,
-                weight,
-                *shares,
-            )
+            held = self._held[obj] = HeldObject(self.object(obj), self.holders(obj), self.api)
         return held
-
-    def internal_wrench_W(self, robot: str) -> np.ndarray:
-        g = self.grasps[robot]
-        return self.internal_wrenches_W(g.obj.name)[robot]
 
     def internal_force_N(self, obj: str) -> float:
         """The largest internal force at any grasp of ``obj`` (0 with fewer than two holders)."""
@@ -416,21 +312,9 @@ class World:
         return next((h for h in others if h.robot.measuring and not h.robot.braked), None)
 
     def _share_payloads(self) -> None:
-        """Each holder's feedforward share of its object's weight (minimum-norm split): one
-        compiled call an object, its pose read through pybullet's C API (or its module)."""
+        """Each holder's feedforward share of its object's weight (`HeldObject.share_payload`)."""
         for name in dict.fromkeys(g.obj.name for g in self.grasps.values()):
-            h = self._held(name)
-            args = (h.offsets_obj, h.weight_W, h.points_W, h.shares_W, h.R_BW, h.shares_B)
-            if (api := self.api) is not None:
-                p, R = self._pose
-                if not self._held_shares.call(
-                    api.table, api.handle, self.objects[name].body, self._where, p, R, *args
-                ):
-                    raise SimError(f"object '{name}': pybullet did not answer with its pose")
-            else:
-                self._shares.call(*self.objects[name].placement_W(), *args)
-            for i, g in enumerate(h.grasps):
-                g.robot.take_share(h.shares_W[i], h.shares_B[i])
+            self.held(name).share_payload()
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))
@@ -446,7 +330,7 @@ class World:
     def close(self) -> None:
         """Disconnect.  The robots and grasps forget the C handle first: a call after this
         goes to pybullet's module, which says it is not connected."""
-        for holder in (*self.robots.values(), *self.grasps.values()):
+        for holder in (*self.robots.values(), *self.grasps.values(), *self._held.values()):
             holder.forget_api()
         self.api = None
         if self.client >= 0:

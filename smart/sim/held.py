@@ -1,0 +1,104 @@
+"""An object held by one robot or several: the squeeze on it, each holder's load from that
+squeeze, and each holder's share of its weight, from the holders' wrist sensors."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smart.errors import SimError
+from smart.sim.bullet_capi import BulletAPI
+from smart.sim.grasp import Grasp
+from smart.sim.objects import SimObject
+
+G = 9.81  # m/s², as pybullet's gravity is set
+
+
+class HeldObject:
+    """Who holds ``obj`` and where (object frame), kept until the next grasp or release.
+
+    The arithmetic is compiled (`smart.kernels.grasp`); the object's pose is read through
+    pybullet's C API when the world has one (`smart.kernels.bullet`), else its module.
+    """
+
+    def __init__(self, obj: SimObject, grasps: list[Grasp], api: BulletAPI | None) -> None:
+        from smart.kernels import bullet, grasp  # here, not at the top: `smart check` never loads numba
+        from smart.kernels.jit import Bound
+
+        k = len(grasps)
+        self.obj, self.grasps, self._api = obj, grasps, api
+        self._kernels = grasp
+        self.offsets_obj = np.array([g.X_obj_tool.translation for g in grasps]).reshape(-1, 3)
+        self.parts_W = np.zeros((k, 6))  # the squeezing part of each holder's wrench
+        self.by_robot = {g.robot.name: self.parts_W[i] for i, g in enumerate(grasps)}
+        self._R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
+        self._excess_B = np.zeros((k, 6))  # each holder's load from the squeeze, base axes
+        self._excess_by = {g.robot.name: self._excess_B[i] for i, g in enumerate(grasps)}
+        self._points, self._wrenches = np.empty((k, 3)), np.empty((k, 6))  # scratch
+        self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
+        self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))
+        self._tick = -1  # the tick the squeeze was last found in
+        self._squeeze, self._shares = Bound(grasp.squeeze_excess), Bound(grasp.shares_into)
+        if api is not None:
+            self._c_pose = (
+                api.table,
+                api.handle,
+                obj.body,
+                np.zeros(1, dtype=np.int64),
+                np.zeros(3),
+                np.eye(3),
+            )
+            self._held_squeeze, self._held_shares = Bound(bullet.held_squeeze), Bound(bullet.held_shares)
+
+    def forget_api(self) -> None:
+        self._api = None
+
+    def internal_W(self, tick: int) -> dict[str, np.ndarray]:
+        """Per holder, the part of its wrench on the object that only squeezes (world axes, at
+        its grasp): found once a tick from every holder's wrist sensor; zero with a single
+        holder, or for a weld that closed this tick (no reading yet)."""
+        if tick != self._tick:
+            self._find_squeeze()
+            self._tick = tick
+        return self.by_robot
+
+    def excess_B(self, robot: str, tick: int) -> np.ndarray:
+        """The load the squeeze puts on ``robot``, its base axes, moments left out."""
+        self.internal_W(tick)
+        return self._excess_by[robot]
+
+    def _find_squeeze(self) -> None:
+        grasps, parts = self.grasps, self.parts_W
+        read = [i for i, g in enumerate(grasps) if g.sensed]
+        if len(read) < 2:
+            parts[:] = 0.0
+            self._excess_B[:] = 0.0
+            return
+        for i, g in enumerate(grasps):
+            self._wrenches[i] = g.wrench_on_object_W()
+        args = (self.offsets_obj, self._wrenches, self._points, parts, self._R_BW, self._excess_B)
+        if len(read) == len(grasps) and self._api is not None:
+            if not self._held_squeeze.call(*self._c_pose, *args):
+                raise SimError(f"object '{self.obj.name}': pybullet did not answer with its pose")
+        elif len(read) == len(grasps):
+            self._squeeze.call(*self.obj.placement_W(), *args)
+        else:
+            p, R = self.obj.placement_W()
+            some = np.empty((len(read), 6))
+            self._kernels.squeeze(
+                p, R, self.offsets_obj[read], self._wrenches[read], self._points[read], some
+            )
+            parts[:] = 0.0
+            parts[read] = some
+            self._kernels.excess_into(parts, self._R_BW, self._excess_B)
+
+    def share_payload(self) -> None:
+        """Each holder's feedforward share of the object's weight (minimum-norm split), given
+        to its robot."""
+        args = (self.offsets_obj, self._weight, self._points, self._shares_W, self._R_BW, self._shares_B)
+        if self._api is not None:
+            if not self._held_shares.call(*self._c_pose, *args):
+                raise SimError(f"object '{self.obj.name}': pybullet did not answer with its pose")
+        else:
+            self._shares.call(*self.obj.placement_W(), *args)
+        for i, g in enumerate(self.grasps):
+            g.robot.take_share(self._shares_W[i], self._shares_B[i])
