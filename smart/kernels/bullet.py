@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from smart.kernels.ccall import f64_at, int1, int2, int3, int4, int8, ptr2, ptr3
+from smart.kernels.ccall import f64_at, int_call, ptr_call
 from smart.kernels.ft_guard import check
 from smart.kernels.grasp import shares_into, squeeze_excess
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import gap
+from smart.kernels.kmath import gap, mat3, rotate
 from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
 
 # ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
@@ -24,15 +24,26 @@ WELD_GAP_SCRATCH = 12  # `weld_gap`'s room: where the weld holds the tool
 
 
 @kernel
+def state_of(api, handle: int, body: int, links: bool) -> int:
+    """A body's state as pybullet answers it (a status, 0 if it does not), with its links'
+    world poses computed if ``links``."""
+    command = ptr_call(api[REQUEST_STATE], handle, np.int32(body))
+    if links:
+        int_call(api[COMPUTE_FK], command, np.int32(1))
+    status = ptr_call(api[SUBMIT], handle, command)
+    return status if int_call(api[STATUS_TYPE], status) == api[STATE_OK] else 0
+
+
+@kernel
 def read_joints(api, handle: int, body: int, joints, buf, q, qd) -> bool:
     """Each of ``joints``' angle and speed, into ``q`` and ``qd``; False (nothing read) when
     pybullet does not answer with the body's state.  ``buf``: `JOINT_STATE_DOUBLES` floats."""
-    status = ptr2(api[SUBMIT], handle, ptr2(api[REQUEST_STATE], handle, np.int32(body)))
-    if int1(api[STATUS_TYPE], status) != api[STATE_OK]:
+    status = state_of(api, handle, body, False)
+    if status == 0:
         return False
     at = np.int64(buf.ctypes.data)
     for j in range(q.shape[0]):
-        int4(api[JOINT_STATE], handle, status, np.int32(joints[j]), at)
+        int_call(api[JOINT_STATE], handle, status, np.int32(joints[j]), at)
         q[j] = buf[0]
         qd[j] = buf[1]
     return True
@@ -41,10 +52,10 @@ def read_joints(api, handle: int, body: int, joints, buf, q, qd) -> bool:
 @kernel
 def send_torques(api, handle: int, body: int, dofs, tau) -> None:
     """Torque control of ``tau`` on the body's velocity coordinates ``dofs``, for the next step."""
-    command = ptr3(api[CONTROL_INIT], handle, np.int32(body), np.int32(TORQUE_MODE))
+    command = ptr_call(api[CONTROL_INIT], handle, np.int32(body), np.int32(TORQUE_MODE))
     for j in range(tau.shape[0]):
-        int3(api[SET_FORCE], command, np.int32(dofs[j]), tau[j])
-    ptr2(api[SUBMIT], handle, command)
+        int_call(api[SET_FORCE], command, np.int32(dofs[j]), tau[j])
+    ptr_call(api[SUBMIT], handle, command)
 
 
 @kernel
@@ -52,10 +63,10 @@ def weld_wrench(api, handle: int, weld: int, buf, out) -> bool:
     """The wrench (force, moment) weld ``weld`` applied in the last step, negated into ``out``:
     the gripper's on the object; False (``out`` unchanged) when pybullet does not answer.
     ``buf``: `WELD_STATE_DOUBLES` floats."""
-    status = ptr2(api[SUBMIT], handle, ptr2(api[WELD_INIT], handle, np.int32(weld)))
-    if int1(api[STATUS_TYPE], status) != api[WELD_OK]:
+    status = ptr_call(api[SUBMIT], handle, ptr_call(api[WELD_INIT], handle, np.int32(weld)))
+    if int_call(api[STATUS_TYPE], status) != api[WELD_OK]:
         return False
-    if int2(api[WELD_STATE], status, np.int64(buf.ctypes.data)) == 0:
+    if int_call(api[WELD_STATE], status, np.int64(buf.ctypes.data)) == 0:
         return False
     for i in range(6):
         out[i] = -buf[i]
@@ -135,11 +146,14 @@ def read_pose(api, handle: int, body: int, where, p, R) -> bool:
     ``getBasePositionAndOrientation`` and ``getMatrixFromQuaternion`` give them (Bullet's
     ``btMatrix3x3(q)``, operation for operation); False when pybullet does not answer.
     ``where``: one int64, for the address of the body's state."""
-    status = ptr2(api[SUBMIT], handle, ptr2(api[REQUEST_STATE], handle, np.int32(body)))
-    if int1(api[STATUS_TYPE], status) != api[STATE_OK]:
+    status = state_of(api, handle, body, False)
+    if status == 0:
         return False
     null = np.int64(0)
-    if int8(api[ACTUAL_STATE], status, null, null, null, null, np.int64(where.ctypes.data), null, null) == 0:
+    if (
+        int_call(api[ACTUAL_STATE], status, null, null, null, null, np.int64(where.ctypes.data), null, null)
+        == 0
+    ):
         return False
     at = where[0]
     for i in range(3):
@@ -168,12 +182,10 @@ def read_link_pose(api, handle: int, body: int, link: int, buf, p, R) -> bool:
     """A link frame's pose in the world (``getLinkState(computeForwardKinematics=True)``'s
     link frame) into ``p`` and ``R``; False when pybullet does not answer.  ``buf``:
     `LINK_STATE_DOUBLES` floats."""
-    command = ptr2(api[REQUEST_STATE], handle, np.int32(body))
-    int2(api[COMPUTE_FK], command, np.int32(1))
-    status = ptr2(api[SUBMIT], handle, command)
-    if int1(api[STATUS_TYPE], status) != api[STATE_OK]:
+    status = state_of(api, handle, body, True)
+    if status == 0:
         return False
-    if int4(api[LINK_STATE], handle, status, np.int32(link), np.int64(buf.ctypes.data)) == 0:
+    if int_call(api[LINK_STATE], handle, status, np.int32(link), np.int64(buf.ctypes.data)) == 0:
         return False
     for i in range(3):
         p[i] = buf[14 + i]
@@ -187,16 +199,10 @@ def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
     holds it on the object at ``p_o``, ``R_o`` (``p_ot``, ``R_ot``: the tool in the object's
     frame), into ``out``: the distance (m) and the angle (rad).  ``T``: `WELD_GAP_SCRATCH`."""
     p_g, R_g = T[0:3], T[3:12].reshape(3, 3)
+    rotate(R_o, p_ot, p_g)
     for i in range(3):
-        acc = p_o[i]
-        for k in range(3):
-            acc += R_o[i, k] * p_ot[k]
-        p_g[i] = acc
-        for j in range(3):
-            acc = 0.0
-            for k in range(3):
-                acc += R_o[i, k] * R_ot[k, j]
-            R_g[i, j] = acc
+        p_g[i] += p_o[i]
+    mat3(R_o, R_ot, R_g)
     out[0], out[1] = gap(p_t, R_t, p_g, R_g)
 
 

@@ -3,8 +3,8 @@
 The address is an argument (an ``int64``), not a constant compiled in, so the machine code
 is cached on disk like every other kernel's.  Arguments are passed as C passes them on
 x86-64 and arm64: an ``int64`` as a pointer or a 64-bit integer, an ``int32`` as ``int``,
-a ``float64`` as ``double``.  ``ptrN`` (N arguments) returns a pointer (as ``int64``), ``intN``
-an ``int``; ``f64_at`` reads a double a C function pointed to.  With ``NUMBA_DISABLE_JIT=1``
+a ``float64`` as ``double``.  ``ptr_call`` returns a pointer (as ``int64``), ``int_call`` an
+``int``; ``f64_at`` reads a double a C function pointed to.  With ``NUMBA_DISABLE_JIT=1``
 the same calls go through ctypes.
 """
 
@@ -19,49 +19,28 @@ from numba.core import config
 
 if not config.DISABLE_JIT:
     from llvmlite import ir
+    from numba.core import cgutils
     from numba.extending import intrinsic
 
-    def _codegen(context, builder, signature, args):
-        arg_types = [context.get_value_type(t) for t in signature.args[1:]]
-        fn_type = ir.FunctionType(context.get_value_type(signature.return_type), arg_types)
-        fn = builder.inttoptr(args[0], fn_type.as_pointer())
-        return builder.call(fn, args[1:])
+    def _calling(returns):
+        """An intrinsic ``(address, *args)`` calling the C function at ``address`` with ``args``
+        and returning ``returns``."""
 
-    # numba's intrinsics take a fixed number of arguments: one of each arity used.
-    @intrinsic
-    def _ptr1(typingctx, address, a):
-        return types.int64(types.int64, a), _codegen
+        def typer(typingctx, address, *args):
+            def codegen(context, builder, signature, values):
+                arg_types = [context.get_value_type(t) for t in args]
+                fn_type = ir.FunctionType(context.get_value_type(returns), arg_types)
+                fn = builder.inttoptr(values[0], fn_type.as_pointer())
+                return builder.call(fn, cgutils.unpack_tuple(builder, values[1]))
 
-    @intrinsic
-    def _ptr2(typingctx, address, a, b):
-        return types.int64(types.int64, a, b), _codegen
+            return returns(types.int64, types.StarArgTuple.from_types(args)), codegen
 
-    @intrinsic
-    def _ptr3(typingctx, address, a, b, c):
-        return types.int64(types.int64, a, b, c), _codegen
+        return intrinsic(typer)
+
+    ptr_call, int_call = _calling(types.int64), _calling(types.int32)
 
     @intrinsic
-    def _int1(typingctx, address, a):
-        return types.int32(types.int64, a), _codegen
-
-    @intrinsic
-    def _int2(typingctx, address, a, b):
-        return types.int32(types.int64, a, b), _codegen
-
-    @intrinsic
-    def _int3(typingctx, address, a, b, c):
-        return types.int32(types.int64, a, b, c), _codegen
-
-    @intrinsic
-    def _int4(typingctx, address, a, b, c, d):
-        return types.int32(types.int64, a, b, c, d), _codegen
-
-    @intrinsic
-    def _int8(typingctx, address, a, b, c, d, e, f, g, h):
-        return types.int32(types.int64, a, b, c, d, e, f, g, h), _codegen
-
-    @intrinsic
-    def _f64_at(typingctx, address, index):
+    def f64_at(typingctx, address, index):
         """The double at ``address`` + 8 · ``index`` (memory a C function pointed to)."""
 
         def codegen(context, builder, signature, args):
@@ -69,9 +48,6 @@ if not config.DISABLE_JIT:
             return builder.load(builder.gep(at, [args[1]]))
 
         return types.float64(types.int64, types.int64), codegen
-
-    ptr1, ptr2, ptr3, int1, int2, int3, int4, int8 = _ptr1, _ptr2, _ptr3, _int1, _int2, _int3, _int4, _int8
-    f64_at = _f64_at
 
 else:
 
@@ -93,8 +69,7 @@ else:
 
         return call
 
-    ptr1 = ptr2 = ptr3 = _caller(ctypes.c_int64)
-    int1 = int2 = int3 = int4 = int8 = _caller(ctypes.c_int32)
+    ptr_call, int_call = _caller(ctypes.c_int64), _caller(ctypes.c_int32)
 
     def f64_at(address, index):
         return ctypes.c_double.from_address(int(address) + 8 * int(index)).value

@@ -16,13 +16,20 @@ load_into = kernel(_gm.load_into)
 
 
 @kernel
-def squeeze(obj_p, obj_R, offsets, wrenches, points, out) -> None:
-    """The internal part of each holder's wrench (rows of ``out``): holders at ``offsets``
-    (k×3, object frame) on the object at ``obj_p``, ``obj_R``, applying ``wrenches`` (k×6)."""
+def points_into(obj_p, obj_R, offsets, points) -> None:
+    """Where the holders at ``offsets`` (k×3, object frame) are in the world, the object at
+    ``obj_p``, ``obj_R``."""
     for i in range(offsets.shape[0]):
         rotate(obj_R, offsets[i], points[i])
         for j in range(3):
             points[i, j] += obj_p[j]
+
+
+@kernel
+def squeeze(obj_p, obj_R, offsets, wrenches, points, out) -> None:
+    """The internal part of each holder's wrench (rows of ``out``): holders at ``offsets``
+    (k×3, object frame) on the object at ``obj_p``, ``obj_R``, applying ``wrenches`` (k×6)."""
+    points_into(obj_p, obj_R, offsets, points)
     internal_into(points, wrenches, out)
 
 
@@ -31,13 +38,10 @@ def excess_into(parts, R_BW, out) -> None:
     """Each holder's load from the squeeze (rows of ``out``): minus its internal force
     (``parts``, world axes) in its base axes (``R_BW``, k×3×3); moments left out."""
     for i in range(parts.shape[0]):
+        rotate(R_BW[i], parts[i, :3], out[i, :3])
         for r in range(3):
-            acc = 0.0
-            for c in range(3):
-                acc += R_BW[i, r, c] * parts[i, c]
-            out[i, r] = -acc
-        for r in range(3, 6):
-            out[i, r] = 0.0
+            out[i, r] = -out[i, r]
+            out[i, 3 + r] = 0.0
 
 
 @kernel
@@ -53,17 +57,8 @@ def shares_into(obj_p, obj_R, offsets, weight, points, shares, R_BW, shares_B) -
     ``shares``: the minimum-norm split, no internal force), and the same in its base axes
     (``R_BW``, k×3×3) into ``shares_B``; holders at ``offsets`` (object frame), ``points``
     scratch."""
-    for i in range(offsets.shape[0]):
-        rotate(obj_R, offsets[i], points[i])
-        for j in range(3):
-            points[i, j] += obj_p[j]
+    points_into(obj_p, obj_R, offsets, points)
     load_into(points, obj_p, weight, shares)
     for i in range(shares.shape[0]):
-        for r in range(3):
-            f = 0.0
-            m = 0.0
-            for c in range(3):
-                f += R_BW[i, r, c] * shares[i, c]
-                m += R_BW[i, r, c] * shares[i, 3 + c]
-            shares_B[i, r] = f
-            shares_B[i, 3 + r] = m
+        rotate(R_BW[i], shares[i, :3], shares_B[i, :3])
+        rotate(R_BW[i], shares[i, 3:], shares_B[i, 3:])

@@ -35,7 +35,6 @@ _ENTRIES = (
     bullet.drive,
     bullet.sense_joints,
     bullet.sense_weld,
-    bullet.read_joints,
     bullet.send_torques,
     bullet.held_squeeze,
     bullet.weld_stretch,
@@ -69,16 +68,7 @@ def warm_up() -> None:
     servo.finite(v, v)
     points = np.zeros((2, 3))
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
-    grasp.squeeze_excess(
-        p,
-        R,
-        points,
-        np.zeros((2, 6)),
-        np.zeros((2, 3)),
-        np.zeros((2, 6)),
-        np.zeros((2, 3, 3)),
-        np.zeros((2, 6)),
-    )
+    grasp.squeeze_excess(p, R, *_held_by_two())
     grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
@@ -89,16 +79,10 @@ def warm_up() -> None:
         fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), np.zeros(64), ev, 0.0, 0.0)
 
 
-def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
-    """pybullet's C calls, compiled for the types a run gives them, not called (they would
-    call pybullet)."""
-    n = 0
-    entry(bullet.drive, i, n, n, i, v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, 1e-3, v, 30)
-    entry(bullet.sense_joints, i, n, n, i, v, v, v, v, v, v, v, 1e-3, 1, True)
-    entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
-    entry(bullet.read_joints, i, n, n, i, v, v, v)
-    entry(bullet.send_torques, i, n, n, i, v)
-    k2 = (
+def _held_by_two() -> tuple[np.ndarray, ...]:
+    """A held object's arrays, two holders: offsets, wrenches (or the weight), points, parts
+    (or shares), the holders' base axes, their loads (or shares) in them."""
+    return (
         np.zeros((2, 3)),
         np.zeros((2, 6)),
         np.zeros((2, 3)),
@@ -106,10 +90,20 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
         np.zeros((2, 3, 3)),
         np.zeros((2, 6)),
     )
-    entry(bullet.held_squeeze, i, n, n, i, np.zeros(3), np.eye(3), *k2)
+
+
+def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
+    """pybullet's C calls, compiled for the types a run gives them, not called (they would
+    call pybullet)."""
+    n = 0
     p, R = np.zeros(3), np.eye(3)
-    k3, k6 = np.zeros((2, 3)), np.zeros((2, 6))
-    shares = (k3, np.zeros(6), k3.copy(), k6, np.zeros((2, 3, 3)), k6.copy())
+    entry(bullet.drive, i, n, n, i, v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, 1e-3, v, 30)
+    entry(bullet.sense_joints, i, n, n, i, v, v, v, v, v, v, v, 1e-3, 1, True)
+    entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
+    entry(bullet.send_torques, i, n, n, i, v)
+    entry(bullet.held_squeeze, i, n, n, i, p, R, *_held_by_two())
+    shares = list(_held_by_two())
+    shares[1] = np.zeros(6)  # the weight: one wrench
     entry(bullet.held_shares, i, n, n, i, p, R, *shares)
     grasp.shares_into(p, R, *shares)
     entry(bullet.weld_stretch, i, n, n, n, n, i, v, p, R, v, v)

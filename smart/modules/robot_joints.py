@@ -177,7 +177,7 @@ class RobotJoints(Module):
         self._sense = getattr(robot, "load_excess_B", None) if K_d is not None else None
         self._servo_K_d = np.array(K_d if K_d is not None else [1.0] * n)
         # Joints the robot cannot move (a stalled drive), and where: held there as at a limit.
-        self._locked: Mapping[int, float] = getattr(robot, "locked", {})
+        self._locked: Mapping[int, float] | None = getattr(robot, "locked", None)
         self.set_constants(constants)
 
     def set_constants(self, constants: RobotJointsConstants) -> None:
@@ -238,12 +238,12 @@ class RobotJoints(Module):
     def measurement(self):
         """`prepare` when the robot can sense a squeeze or lose a joint, else nothing to
         measure: the robot writes its joints where the update reads them."""
-        return self.prepare if self._sense is not None or hasattr(self.robot, "locked") else None
+        return self.prepare if self._sense is not None or self._locked is not None else None
 
     def prepare(self) -> None:
         """The joints the robot cannot move held where they are; the squeeze the robot senses,
         and its Jacobian where it is."""
-        for j in self._locked:
+        for j in self._locked or ():
             self.restrict(j, -np.inf, np.inf)
         w = self._sense() if self._sense is not None and self.constants.admittance_rate_per_s > 0.0 else None
         self.S[self._s[_HAS_W]] = w is not None
@@ -313,7 +313,7 @@ class RobotJoints(Module):
         m = self.robot.model
         lo = self._state(_Q_MIN)
         hi = self._state(_Q_MAX)
-        if joint in self._locked:  # it cannot move: only where it is
+        if self._locked and joint in self._locked:  # it cannot move: only where it is
             lower = upper = self._locked[joint]
         lo[joint] = min(max(lower, m.q_min[joint]), m.q_max[joint])
         hi[joint] = max(min(upper, m.q_max[joint]), lo[joint])

@@ -78,25 +78,14 @@ class Grasp:
             physicsClientId=client,
         )
         pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
-        self._api = api
-        if api is not None:
-            from smart.kernels import bullet
-            from smart.kernels.jit import Bound
-
-            self._bullet = bullet
-            self._buf = np.zeros(bullet.WELD_STATE_DOUBLES)
-            self._weld_wrench = Bound(bullet.weld_wrench)
-            self._sense = Bound(bullet.sense_weld)
-            self._raw = np.zeros(6)  # the last reading, before the plausibility check
+        self._api: BulletAPI | None = None  # `_bind` sets it: the first reading, by the module
         self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
         self._at_limit = 0
-        self._weld = self._wrench = self._read()
+        self._weld = self._read()
         self.sensed = False  # its wrist has not been read after a physics step: no reading yet
-        self.guard = FtGuard(self._wrench)
+        self.guard = FtGuard(self._weld)
         self._wrench = self.guard.good  # the last plausible reading, updated in place
-        self._init_stretch(api)
-        if api is not None:  # what the compiled read and check take, every tick
-            self._c_weld = (api.table, api.handle, self.cid, self._buf, self._raw, *self.guard.arrays)
+        self._bind(api)
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
             pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
 
@@ -114,7 +103,7 @@ class Grasp:
             if found == 0:  # plausible
                 return ""
             if found == self._bullet.READ_FAILED:
-                raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
+                raise self._unanswered()
             why = self.guard.message(found)
         else:
             raw = self._weld = self._read()
@@ -123,21 +112,31 @@ class Grasp:
             why = self.guard.check(raw)
         return why
 
-    def _init_stretch(self, api: BulletAPI | None) -> None:
-        """What `stretch` works with: the weld in the object frame, room, the compiled calls."""
+    def _bind(self, api: BulletAPI | None) -> None:
+        """What the compiled calls take, every tick: the weld's read and check, and its
+        stretch (the weld in the object frame, room); with ``api``, through pybullet's C API."""
         from smart.kernels import bullet
         from smart.kernels.jit import Bound
 
+        self._bullet = bullet
         self._p_ot = np.ascontiguousarray(self.X_obj_tool.translation)
         self._R_ot = np.ascontiguousarray(self.X_obj_tool.rotation)
         self._gap, self._gap_scratch = np.zeros(2), np.zeros(bullet.WELD_GAP_SCRATCH)
         self._weld_gap = Bound(bullet.weld_gap)
-        if api is not None:
-            r, room = self.robot, np.zeros(24 + bullet.WELD_GAP_SCRATCH)
-            head = (api.table, api.handle, r.body, r.tool_link, self.obj.body)
-            buffers = (np.zeros(1, dtype=np.int64), np.zeros(bullet.LINK_STATE_DOUBLES))
-            self._c_stretch = (*head, *buffers, self._p_ot, self._R_ot, room, self._gap)
-            self._stretch = Bound(bullet.weld_stretch)
+        self._api = api
+        if api is None:
+            return
+        r, self._buf, self._raw = self.robot, np.zeros(bullet.WELD_STATE_DOUBLES), np.zeros(6)
+        self._weld_wrench, self._sense = Bound(bullet.weld_wrench), Bound(bullet.sense_weld)
+        self._c_weld = (api.table, api.handle, self.cid, self._buf, self._raw, *self.guard.arrays)
+        room = np.zeros(24 + bullet.WELD_GAP_SCRATCH)
+        head = (api.table, api.handle, r.body, r.tool_link, self.obj.body)
+        buffers = (np.zeros(1, dtype=np.int64), np.zeros(bullet.LINK_STATE_DOUBLES))
+        self._c_stretch = (*head, *buffers, self._p_ot, self._R_ot, room, self._gap)
+        self._stretch = Bound(bullet.weld_stretch)
+
+    def _unanswered(self) -> SimError:
+        return SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
 
     def forget_api(self) -> None:
         """From now on through pybullet's Python module (the connection is closing)."""
@@ -153,7 +152,7 @@ class Grasp:
         if (api := self._api) is not None:
             out = np.empty(6)
             if not self._weld_wrench.call(api.table, api.handle, self.cid, self._buf, out):
-                raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
+                raise self._unanswered()
             return out
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
 
@@ -163,7 +162,7 @@ class Grasp:
         out = self._gap
         if self._api is not None:
             if not self._stretch.call(*self._c_stretch):
-                raise SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
+                raise self._unanswered()
         else:
             X_t = self.robot.tool_pose_W()
             p_o, R_o = self.obj.placement_W()

@@ -52,6 +52,9 @@ class HeldObject:
     def forget_api(self) -> None:
         self._api = None
 
+    def _unanswered(self) -> SimError:
+        return SimError(f"object '{self.obj.name}': pybullet did not answer with its pose")
+
     def internal_W(self, tick: int) -> dict[str, np.ndarray]:
         """Per holder, the part of its wrench on the object that only squeezes (world axes, at
         its grasp): found once a tick from every holder's wrist sensor; zero with a single
@@ -78,7 +81,7 @@ class HeldObject:
         args = (self.offsets_obj, self._wrenches, self._points, parts, self._R_BW, self._excess_B)
         if len(read) == len(grasps) and self._api is not None:
             if not self._held_squeeze.call(*self._c_pose, *args):
-                raise SimError(f"object '{self.obj.name}': pybullet did not answer with its pose")
+                raise self._unanswered()
         elif len(read) == len(grasps):
             self._squeeze.call(*self.obj.placement_W(), *args)
         else:
@@ -97,7 +100,7 @@ class HeldObject:
         args = (self.offsets_obj, self._weight, self._points, self._shares_W, self._R_BW, self._shares_B)
         if self._api is not None:
             if not self._held_shares.call(*self._c_pose, *args):
-                raise SimError(f"object '{self.obj.name}': pybullet did not answer with its pose")
+                raise self._unanswered()
         else:
             self._shares.call(*self.obj.placement_W(), *args)
         for i, g in enumerate(self.grasps):

@@ -83,7 +83,6 @@ class SimRobot:
             self._buf = np.zeros(bullet.JOINT_STATE_DOUBLES)
             self._c_read = (*self._c_body, self._joints, self._buf)
             self._bullet = bullet
-            self._read_joints = Bound(bullet.read_joints)
             self._sense = Bound(bullet.sense_joints)
             self._drive = Bound(bullet.drive)
             self._send_torques = Bound(bullet.send_torques)
@@ -130,17 +129,23 @@ class SimRobot:
         io = self.io
         q, qd = io.q, io.qd
         watching = not (self.braked or self.lost_joint >= 0)
-        if self._api is not None and not self.frozen:  # the usual case: one compiled call
-            j = self._sense.call(*self._c_read, q, qd, *self._watch, io.qd_cmd, *self._limits, watching)
-            if j == -1:
-                return
+        if self._api is not None:  # one compiled call; the watch in it unless an encoder is dead
+            args = (
+                *self._c_read,
+                q,
+                qd,
+                *self._watch,
+                io.qd_cmd,
+                *self._limits,
+                watching and not self.frozen,
+            )
+            j = self._sense.call(*args)
             if j == self._bullet.READ_FAILED:
                 raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
-            self._lost(j, self.watch.frozen(j, q, io.qd_cmd))
-            return
-        if self._api is not None:
-            if not self._read_joints.call(*self._c_read, q, qd):
-                raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
+            if not self.frozen:
+                if j >= 0:
+                    self._lost(j, self.watch.frozen(j, q, io.qd_cmd))
+                return
         else:
             states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
             q[:] = [s[0] for s in states]
