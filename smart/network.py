@@ -328,6 +328,13 @@ class Network:
         self._segments = segments
         whole = len(segments) == 1 and segments[0].__class__ is np.ndarray
         self._whole = segments[0] if whole else None
+        if self._whole is not None:  # what `_step_whole` passes, as one argument
+            from smart.kernels.plan import NetArrays
+
+            self._net_arrays = NetArrays(
+                self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._X, self._ev,
+                self._a_idx, self._offsets, self._E,
+            )  # fmt: skip
 
     def _hooks(self) -> None:
         """What the compiled modules need from outside each tick (measurements), and give back
@@ -484,13 +491,9 @@ class Network:
         return self._finish(tick)
 
     def _step_whole(self, t: float, dt: float, tick: int) -> list[Event]:
-        """`step` for a network of compiled modules only: one call for the tick (the kernel bound
-        to its arguments' types once per layout: numba's dispatch on 15 arguments cost more)."""
-        args = (
-            self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._X, self._ev, t, dt, tick,
-            self._a_idx, self._offsets, self._E, self._nb,
-        )  # fmt: skip
-        status = self._whole_call.call(*args)
+        """`step` for a network of compiled modules only: one call for the tick, its arrays one
+        argument (`smart.kernels.plan.NetArrays`)."""
+        status = self._whole_call.call(self._net_arrays, t, dt, tick, self._nb)
         if status:
             if self._ev[0]:
                 self._kernel_events(t)

@@ -45,14 +45,16 @@ class JointIO:
     The robot's ROBOT-JOINTS module binds them (`bind`) to its own state in the network's
     arrays, so that its compiled update reads the measurement and leaves the command where the
     robot finds them, with no copies between; until then they are the robot's own.
+    ``revision`` counts the bindings: whoever keeps the arrays knows when to look again.
     """
 
-    __slots__ = ("q", "q_ref", "qd", "qd_cmd", "tau_ff")
+    __slots__ = ("q", "q_ref", "qd", "qd_cmd", "revision", "tau_ff")
 
     def __init__(self, q0: np.ndarray) -> None:
         n = len(q0)
         self.q, self.qd = np.array(q0, dtype=float), np.zeros(n)
         self.qd_cmd, self.q_ref, self.tau_ff = np.zeros(n), np.array(q0, dtype=float), np.zeros(n)
+        self.revision = 0
 
     def bind(self, q, qd, qd_cmd, q_ref, tau_ff) -> None:
         """Use these arrays from now on (each ``n`` floats), with the values held now."""
@@ -60,6 +62,7 @@ class JointIO:
             new[:] = old
         tau_ff[:] = self.tau_ff
         self.q, self.qd, self.qd_cmd, self.q_ref, self.tau_ff = q, qd, qd_cmd, q_ref, tau_ff
+        self.revision += 1
 
     def hold(self) -> None:
         """Command a hold where the joints are (no speed, no feedforward)."""

@@ -12,6 +12,7 @@ from smart.kernels.grasp import shares_into, squeeze_excess
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import gap, mat3, rotate
 from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
+from smart.kernels.views import mat
 
 # ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
 SUBMIT, STATUS_TYPE, REQUEST_STATE, JOINT_STATE, CONTROL_INIT, SET_FORCE, WELD_INIT, WELD_STATE = range(8)
@@ -78,56 +79,41 @@ READ_FAILED = -4  # what `sense_joints` returns when pybullet did not answer
 
 @kernel
 def sense_joints(
-    api,
-    handle: int,
-    body: int,
-    joints,
-    buf,
-    q,
-    qd,
-    prev,
-    still,
-    watched,
-    qd_cmd,
-    moving_rad_s: float,
-    frozen_ticks: int,
-    watching: bool,
+    api, handle: int, body: int, r, moving_rad_s: float, frozen_ticks: int, watching: bool
 ) -> int:
-    """`read_joints`, then, when ``watching``, the encoders' watch (`smart.kernels.servo.encoders`):
-    the joint whose encoder froze (-1: none), or `READ_FAILED`."""
-    if not read_joints(api, handle, body, joints, buf, q, qd):
+    """`read_joints` of robot ``r`` (a `smart.kernels.robot_io.RobotIO`), then, when
+    ``watching``, the encoders' watch (`smart.kernels.servo.encoders`): the joint whose encoder
+    froze (-1: none), or `READ_FAILED`."""
+    if not read_joints(api, handle, body, r.joints, r.buf, r.q, r.qd):
         return READ_FAILED
     if not watching:
         return -1
-    return encoders(q, prev, still, watched, qd_cmd, moving_rad_s, frozen_ticks)
+    return encoders(r.q, r.prev, r.still, r.watched, r.qd_cmd, moving_rad_s, frozen_ticks)
 
 
 @kernel
-def drive(
-    api,
-    handle: int,
-    body: int,
-    dofs,
-    q,
-    qd,
-    cmd_qd,
-    cmd_q_ref,
-    tau_ff,
-    g,
-    J,
-    wrench_B,
-    q_min,
-    q_max,
-    servo,
-    dt_s: float,
-    tau,
-    stall_ticks: int,
-) -> int:
-    """The servo's torque (`smart.kernels.servo.torque`, which says what it returns), sent to
-    the body unless the torque law refused the readings or the command."""
-    j = torque(q, qd, cmd_qd, cmd_q_ref, tau_ff, g, J, wrench_B, q_min, q_max, servo, dt_s, tau, stall_ticks)
+def drive(api, handle: int, body: int, r, J, dt_s: float, stall_ticks: int) -> int:
+    """The servo's torque for robot ``r`` (a `smart.kernels.robot_io.RobotIO`; ``J``: its
+    Jacobian, for the payload share; `smart.kernels.servo.torque`, which says what it returns),
+    sent to the body unless the torque law refused the readings or the command."""
+    j = torque(
+        r.q,
+        r.qd,
+        r.qd_cmd,
+        r.q_ref,
+        r.tau_ff,
+        r.g,
+        J,
+        r.wrench_B,
+        r.q_min,
+        r.q_max,
+        r.servo,
+        dt_s,
+        r.tau,
+        stall_ticks,
+    )
     if j != NOT_FINITE and j != NOT_MEASURED:
-        send_torques(api, handle, body, dofs, tau)
+        send_torques(api, handle, body, r.dofs, r.tau)
     return j
 
 
@@ -198,7 +184,7 @@ def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
     """How far a weld has been pulled apart: the tool at ``p_t``, ``R_t`` from where the weld
     holds it on the object at ``p_o``, ``R_o`` (``p_ot``, ``R_ot``: the tool in the object's
     frame), into ``out``: the distance (m) and the angle (rad).  ``T``: `WELD_GAP_SCRATCH`."""
-    p_g, R_g = T[0:3], T[3:12].reshape(3, 3)
+    p_g, R_g = T[0:3], mat(T, 3, 3, 3)
     rotate(R_o, p_ot, p_g)
     for i in range(3):
         p_g[i] += p_o[i]
@@ -210,7 +196,7 @@ def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
 def weld_stretch(api, handle: int, body: int, link: int, obj: int, where, buf, p_ot, R_ot, T, out) -> bool:
     """`weld_gap` of robot ``body``'s tool ``link`` welded to object ``obj``, their poses read
     through the C API; False when pybullet does not answer.  ``T``: 24 + `WELD_GAP_SCRATCH`."""
-    p_t, R_t, p_o, R_o = T[0:3], T[3:12].reshape(3, 3), T[12:15], T[15:24].reshape(3, 3)
+    p_t, R_t, p_o, R_o = T[0:3], mat(T, 3, 3, 3), T[12:15], mat(T, 15, 3, 3)
     if not read_link_pose(api, handle, body, link, buf, p_t, R_t):
         return False
     if not read_pose(api, handle, obj, where, p_o, R_o):

@@ -16,6 +16,7 @@ from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import PLUS_SCRATCH, minus, plus
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
+from smart.kernels.views import mat
 from smart.modules.kbi import (
     ANCHOR_P,
     BODY_P,
@@ -66,8 +67,8 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     Wu, Wd = P[p + W_UP : p + W_UP + 6], P[p + W_DOWN : p + W_DOWN + 6]
     ua, ub, us = r[_UP + PORT_A], r[_UP + PORT_B], r[_UP + PORT_SLOT]
     da, db, ds = r[_DOWN + PORT_A], r[_DOWN + PORT_B], r[_DOWN + PORT_SLOT]
-    body_p, body_R = S[s + BODY_P : s + BODY_P + 3], S[s + BODY_R : s + BODY_R + 9].reshape(3, 3)
-    anchor_p, anchor_R = S[s + ANCHOR_P : s + ANCHOR_P + 3], S[s + ANCHOR_R : s + ANCHOR_R + 9].reshape(3, 3)
+    body_p, body_R = S[s + BODY_P : s + BODY_P + 3], mat(S, s + BODY_R, 3, 3)
+    anchor_p, anchor_R = S[s + ANCHOR_P : s + ANCHOR_P + 3], mat(S, s + ANCHOR_R, 3, 3)
     V, e, offset = S[s + VEL : s + VEL + 6], S[s + STRETCH : s + STRETCH + 6], S[s + OFFSET : s + OFFSET + 6]
     h = 0.5 * dt_s
     T = X  # the update's intermediate values (`SCRATCH` floats)
@@ -83,7 +84,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
         keep = max(0.0, 1.0 - decay * dt_s)
         for i in range(6):
             offset[i] *= keep
-        plus(R[us + 1 : us + 4], R[us + 4 : us + 13].reshape(3, 3), offset, anchor_p, anchor_R, scratch)
+        plus(R[us + 1 : us + 4], mat(R, us + 4, 3, 3), offset, anchor_p, anchor_R, scratch)
         minus(anchor_p, anchor_R, body_p, body_R, e, scratch)
         for i in range(6):
             u0[i] = R[us + 13 + i] - decay * offset[i]

@@ -17,6 +17,7 @@ from smart.kernels.jit import kernel
 from smart.kernels.kmath import mat3, rotate
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
 from smart.kernels.obstacle import box_offsets
+from smart.kernels.views import mat
 from smart.modules.keep_out import (
     BLOCKING,
     CLEARANCE,
@@ -40,17 +41,17 @@ def nearest(P, p: int, x_cmd, R_cmd, n_out) -> float:
     """The part's gap to the obstacle at the commanded pose, and the obstacle's outward normal
     there (into ``n_out``)."""
     R_part, x_part = np.empty((3, 3)), np.empty(3)
-    mat3(R_cmd, P[p + PART + 3 : p + PART + 12].reshape(3, 3), R_part)
+    mat3(R_cmd, mat(P, p + PART + 3, 3, 3), R_part)
     rotate(R_cmd, P[p + PART : p + PART + 3], x_part)
     for i in range(3):
         x_part[i] += x_cmd[i]
     points = np.empty((N_CORNERS, 3))
-    corners = P[p + CORNERS : p + CORNERS + 3 * N_CORNERS].reshape(N_CORNERS, 3)
+    corners = mat(P, p + CORNERS, N_CORNERS, 3)
     for k in range(N_CORNERS):
         rotate(R_part, corners[k], points[k])
         for i in range(3):
             points[k, i] += x_part[i]
-    o_p, o_R = P[p + OBSTACLE : p + OBSTACLE + 3], P[p + OBSTACLE + 3 : p + OBSTACLE + 12].reshape(3, 3)
+    o_p, o_R = P[p + OBSTACLE : p + OBSTACLE + 3], mat(P, p + OBSTACLE + 3, 3, 3)
     half = P[p + OBSTACLE + 12 : p + OBSTACLE + 15]
     local, off = np.empty((N_CORNERS, 3)), np.empty((N_CORNERS, 3))
     box_offsets(points, o_p, o_R, half, local, off)
@@ -86,7 +87,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     blocking = False
     if R[us] != 0.0:
         n = np.empty(3)
-        gap = nearest(P, p, R[us + 1 : us + 4], R[us + 4 : us + 13].reshape(3, 3), n)
+        gap = nearest(P, p, R[us + 1 : us + 4], mat(R, us + 4, 3, 3), n)
         S[s + GAP] = gap
         v_n = 0.0
         for i in range(3):

@@ -14,6 +14,7 @@ from math import atan2, cos, sin, sqrt
 import numpy as np
 
 from smart.kernels.jit import kernel
+from smart.kernels.views import mat
 
 _SMALL = 1e-9
 
@@ -149,9 +150,9 @@ PLUS_SCRATCH, MINUS_SCRATCH = 18, 9  # the room `plus` and `minus` need in ``T``
 def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: np.ndarray, T) -> None:
     """The pose ``(p, R)`` displaced by the world-axes twist ``d`` (translation, rotation
     vector): ``p + d_v``, ``exp(d_ω) R``.  The outputs may be the inputs."""
-    E = T[0:9].reshape(3, 3)
+    E = mat(T, 0, 3, 3)
     exp3(d[3:6], E)
-    tmp = T[9:18].reshape(3, 3)
+    tmp = mat(T, 9, 3, 3)
     mat3(E, R, tmp)
     copy3(tmp, R_out)
     for i in range(3):
@@ -161,7 +162,7 @@ def plus(p: np.ndarray, R: np.ndarray, d: np.ndarray, p_out: np.ndarray, R_out: 
 @kernel
 def minus(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray, out: np.ndarray, T) -> None:
     """The world-axes displacement that carries pose ``b`` onto pose ``a``."""
-    tmp = T[0:9].reshape(3, 3)
+    tmp = mat(T, 0, 3, 3)
     rot_rel(Ra, Rb, tmp)
     log3(tmp, out[3:6])
     for i in range(3):
@@ -174,7 +175,7 @@ def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray, T) -> None
     defined at singularities; ``T`` holds ``m·(m + k)`` floats."""
     m, n = J.shape
     k = rhs.shape[1]
-    A = T[0 : m * m].reshape(m, m)
+    A = mat(T, 0, m, m)
     for i in range(m):
         for j in range(i, m):  # symmetric: each product once, the same sums
             acc = 0.0
@@ -182,7 +183,7 @@ def dls(J: np.ndarray, rhs: np.ndarray, lam2: float, out: np.ndarray, T) -> None
                 acc += J[i, x] * J[j, x]
             A[i, j] = A[j, i] = acc
         A[i, i] += lam2
-    B = T[m * m : m * (m + k)].reshape(m, k)
+    B = mat(T, m * m, m, k)
     for i in range(m):
         for j in range(k):
             B[i, j] = rhs[i, j]

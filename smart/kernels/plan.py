@@ -23,6 +23,7 @@ from smart.kernels import (
     wall,
 )
 from smart.kernels.base import event
+from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.jit import kernel
 from smart.kernels.layout import (
     DIV,
@@ -83,15 +84,34 @@ def run_plan(plan, M, W, R, P, S, X, ev, t_s, dt_s, tick) -> None:
                     W[r[o + PORT_B] + x] = np.nan
 
 
+class NetArraysType(BundleType):
+    pass
+
+
+class NetArrays(Bundle):
+    """A network's arrays for `run_all`: the plan, the rows, waves, references, parameters,
+    state, scratch and events (`run_plan`'s), then what `settle` takes."""
+
+    FIELDS = ("plan", "M", "W", "R", "P", "S", "X", "ev", "a_idx", "offsets", "E")
+
+
 @kernel
-def run_all(plan, M, W, R, P, S, X, ev, t_s, dt_s, tick, a_idx, offsets, E, nb) -> int:
-    """A network of compiled modules only: the plan and, if no module raised an event, the
-    tick's bookkeeping, in one call.  0: done; else the caller handles the events, then calls
-    `settle` (again, if a wave was not finite)."""
-    run_plan(plan, M, W, R, P, S, X, ev, t_s, dt_s, tick)
-    if ev[0] != 0.0:
+def _make(*arrays):
+    return NetArrays(*arrays)
+
+
+declare(NetArrays, NetArraysType, _make)
+
+
+@kernel
+def run_all(net, t_s, dt_s, tick, nb) -> int:
+    """A network of compiled modules only (``net``: its `NetArrays`): the plan and, if no module
+    raised an event, the tick's bookkeeping, in one call.  0: done; else the caller handles the
+    events, then calls `settle` (again, if a wave was not finite)."""
+    run_plan(net.plan, net.M, net.W, net.R, net.P, net.S, net.X, net.ev, t_s, dt_s, tick)
+    if net.ev[0] != 0.0:
         return 1
-    return 0 if settle(W, a_idx, offsets, E, nb, dt_s) else -1
+    return 0 if settle(net.W, net.a_idx, net.offsets, net.E, nb, dt_s) else -1
 
 
 @kernel

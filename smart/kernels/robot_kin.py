@@ -13,6 +13,7 @@ from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import MINUS_SCRATCH, dls, minus, solve
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
+from smart.kernels.views import mat
 from smart.modules import robot_kin as _declared
 
 p_layout, s_layout = kernel(_declared.p_layout), kernel(_declared.s_layout)
@@ -39,20 +40,20 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     lam2 = P[p + pLAM2]
     q_min, q_max = P[p + pQ_MIN : p + pQ_MIN + n], P[p + pQ_MAX : p + pQ_MAX + n]
     q = S[s + sQ : s + sQ + n]
-    H = S[s + sH : s + sH + 12].reshape(3, 4)  # the tool pose, [R | p]
+    H = mat(S, s + sH, 3, 4)  # the tool pose, [R | p]
     T = X  # the update's intermediate values (`scratch_size` floats)
-    X_R, X_p, a1, err = T[0:9].reshape(3, 3), T[9:12], T[12:18], T[18:24]
+    X_R, X_p, a1, err = mat(T, 0, 3, 3), T[9:12], T[12:18], T[18:24]
     m = 24 + 6 * n  # J̃ from 24, then the n×n system and its right-hand side
-    Jn, M = T[24:m].reshape(6, n), T[m : m + n * n].reshape(n, n)
-    y = T[m + n * n : m + n * n + n].reshape(n, 1)
+    Jn, M = mat(T, 24, 6, n), mat(T, m, n, n)
+    y = mat(T, m + n * n, n, 1)
     k = m + n * n + n  # the IK step's right-hand side and result, then what `dls` needs
-    rhs, step = T[k : k + 12].reshape(6, 2), T[k + 12 : k + 12 + 2 * n].reshape(n, 2)
+    rhs, step = mat(T, k, 6, 2), mat(T, k + 12, n, 2)
     scratch = T[k + 12 + 2 * n :]
     for i in range(3):
         X_p[i] = H[i, 3]
         for j in range(3):
             X_R[i, j] = H[i, j]
-    J = S[s + sJ : s + sJ + 6 * n].reshape(6, n)
+    J = mat(S, s + sJ, 6, n)
     ta, tb, ts = r[_TASK + PORT_A], r[_TASK + PORT_B], r[_TASK + PORT_SLOT]
     ja, jb, js = r[_JOINT + PORT_A], r[_JOINT + PORT_B], r[_JOINT + PORT_SLOT]
     prev = S[s + sPREV : s + sPREV + 6]
@@ -86,7 +87,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
         W[tb + i] = acc - a1[i]
     if R[ts] == 0.0:
         return
-    minus(R[ts + 1 : ts + 4], R[ts + 4 : ts + 13].reshape(3, 3), X_p, X_R, err, scratch)
+    minus(R[ts + 1 : ts + 4], mat(R, ts + 4, 3, 3), X_p, X_R, err, scratch)
     for i in range(6):
         rhs[i, 0], rhs[i, 1] = err[i], R[ts + 13 + i]
     dls(J, rhs, lam2, step, scratch)

@@ -14,6 +14,7 @@ from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import PLUS_SCRATCH, plus
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORTS, S_OFF
+from smart.kernels.views import mat
 from smart.modules.teleop import (
     ACCEL,
     DEADBAND,
@@ -78,7 +79,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     slowed(P, p, feedback, v_cmd[3:], 1, v[3:])
     for i in range(6):  # the port moves at v, as a PATH does
         W[b + i] = SQRT2 * P[p + W_OUT + i] * v[i] - W[a + i]
-    X_p, X_R = S[s + POSE : s + POSE + 3], S[s + POSE + 3 : s + POSE + 12].reshape(3, 3)
+    X_p, X_R = S[s + POSE : s + POSE + 3], mat(S, s + POSE + 3, 3, 3)
     move = room[6:12]
     for i in range(6):
         move[i] = v[i] * dt_s

@@ -14,6 +14,7 @@ import numpy as np
 
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import copy3, exp3, mat3, rotate
+from smart.kernels.views import mat
 from smart.trajectory import JOINT, MIN_JERK, OFFSET, STOP
 
 
@@ -53,9 +54,9 @@ def sample(T: np.ndarray, t_s: float, out: np.ndarray, scratch: np.ndarray) -> N
             out[i] = T[4 + i] + s * dq
             out[n + i] = rate * dq
         return
-    R = out[3:12].reshape(3, 3)
-    R0 = T[6:15].reshape(3, 3)
-    tmp = scratch[0:9].reshape(3, 3)
+    R = mat(out, 3, 3, 3)
+    R0 = mat(T, 6, 3, 3)
+    tmp = mat(scratch, 0, 3, 3)
     w = scratch[9:12]
     if kind == STOP:
         tau = min(max(t_s / duration, 0.0), 1.0)
@@ -85,7 +86,7 @@ def sample(T: np.ndarray, t_s: float, out: np.ndarray, scratch: np.ndarray) -> N
     if kind == OFFSET:  # a point rigidly attached: X = X_base · offset, v = v_base + ω × r
         r = scratch[12:15]
         rotate(R, T[21:24], r)
-        mat3(R, T[24:33].reshape(3, 3), tmp)
+        mat3(R, mat(T, 24, 3, 3), tmp)
         copy3(tmp, R)
         om = out[15:18]
         out[12] += om[1] * r[2] - om[2] * r[1]

@@ -10,6 +10,7 @@ import numpy as np
 from smart.kernels import bullet, dual_kin, frame, ft_guard, grasp, kmath, obstacle, plan, servo, trajectory
 from smart.kernels.jit import cached, entry
 from smart.kernels.layout import ROW, events_buffer
+from smart.kernels.robot_io import RobotIO
 from smart.trajectory import TASK_SIZE
 
 _ENTRIES = (
@@ -53,7 +54,7 @@ def warm_up() -> None:
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
     plan.run_plan(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0)
-    plan.run_all(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0, i, i, v, 0)
+    plan.run_all(plan.NetArrays(i, rows, v, v, v, v, v, ev, i, i, v), 0.0, 1e-3, 0, 0)
     plan.settle(v, i, i, v, 0, 1e-3)
     T = np.zeros(TASK_SIZE)
     T[1] = 1.0
@@ -97,8 +98,9 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     call pybullet)."""
     n = 0
     p, R = np.zeros(3), np.eye(3)
-    entry(bullet.drive, i, n, n, i, v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, v, 1e-3, v, 30)
-    entry(bullet.sense_joints, i, n, n, i, v, v, v, v, v, v, v, 1e-3, 1, True)
+    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v)
+    entry(bullet.drive, i, n, n, r, np.zeros((6, 0)), 1e-3, 30)
+    entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
     entry(bullet.send_torques, i, n, n, i, v)
     entry(bullet.held_squeeze, i, n, n, i, p, R, *_held_by_two())

@@ -81,11 +81,13 @@ class SimRobot:
             self._joints = np.array(joint_ids, dtype=np.int64)
             self._dofs = np.array([pb.getJointInfo(body, j, physicsClientId=client)[4] for j in joint_ids])
             self._buf = np.zeros(bullet.JOINT_STATE_DOUBLES)
-            self._c_read = (*self._c_body, self._joints, self._buf)
+            self._g = model.data.g  # Pinocchio's gravity, updated in place at each call
             self._bullet = bullet
             self._sense = Bound(bullet.sense_joints)
             self._drive = Bound(bullet.drive)
             self._send_torques = Bound(bullet.send_torques)
+        self._bundled = -1  # the joint signals' revision the bundle was made for (-1: make it)
+        self._wrench_B = _NONE
         self.drop_share()
         self.squeeze_B: Callable[[], np.ndarray] | None = None  # its load from a squeeze, base axes
         self.tau = np.zeros(n)
@@ -130,16 +132,7 @@ class SimRobot:
         q, qd = io.q, io.qd
         watching = not (self.braked or self.lost_joint >= 0)
         if self._api is not None:  # one compiled call; the watch in it unless an encoder is dead
-            args = (
-                *self._c_read,
-                q,
-                qd,
-                *self._watch,
-                io.qd_cmd,
-                *self._limits,
-                watching and not self.frozen,
-            )
-            j = self._sense.call(*args)
+            j = self._sense.call(*self._c_body, self._arrays(), *self._limits, watching and not self.frozen)
             if j == self._bullet.READ_FAILED:
                 raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
             if not self.frozen:
@@ -157,6 +150,21 @@ class SimRobot:
             if j >= 0:
                 self._lost(j, why)
 
+    def _arrays(self):
+        """Its arrays as the compiled calls take them (`smart.kernels.robot_io.RobotIO`), made
+        again once its joint signals are bound to other arrays or its payload share changes."""
+        io = self.io
+        if self._bundled != io.revision:
+            from smart.kernels.robot_io import RobotIO
+
+            m = self.model
+            self._bundle = RobotIO(
+                self._joints, self._dofs, self._buf, io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff,
+                *self._watch, self._g, self._wrench_B, m.q_min, m.q_max, self._servo, self.tau,
+            )  # fmt: skip
+            self._bundled = io.revision
+        return self._bundle
+
     def _lost(self, j: int, why: str) -> None:
         """Joint ``j``'s encoder is not to be trusted: the world reads it through a partner, or
         puts the brakes on."""
@@ -169,12 +177,24 @@ class SimRobot:
         pybullet's C API, sent too."""
         m, io = self.model, self.io
         q = io.q
-        g = pin.computeGeneralizedGravity(m.model, m.data, q)
+        g = pin.computeGeneralizedGravity(m.model, m.data, q)  # also in place, where `_arrays` has it
         J = m.jacobian(q) if self._ff_active else _NO_J
-        args = (q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff, g, J, self._wrench_B, m.q_min, m.q_max, self._servo)
         if self._api is not None:
-            j = self._drive.call(*self._c_body, self._dofs, *args, dt_s, self.tau, self._stall_ticks)
+            j = self._drive.call(*self._c_body, self._arrays(), J, dt_s, self._stall_ticks)
         else:
+            args = (
+                q,
+                io.qd,
+                io.qd_cmd,
+                io.q_ref,
+                io.tau_ff,
+                g,
+                J,
+                self._wrench_B,
+                m.q_min,
+                m.q_max,
+                self._servo,
+            )
             j = self._torque.call(*args, dt_s, self.tau, self._stall_ticks)
         if j == -1:
             return self.tau
@@ -226,11 +246,16 @@ class SimRobot:
         (kept as given: the world updates them in place)."""
         self._wrench_ff_W = w_W
         self._ff_active = bool(w_W.any())
-        self._wrench_B = w_B if self._ff_active else _NONE
+        self._share_B(w_B if self._ff_active else _NONE)
 
     def drop_share(self) -> None:
         """No share of a payload (it holds nothing)."""
-        self._wrench_ff_W, self._ff_active, self._wrench_B = np.zeros(6), False, _NONE
+        self._wrench_ff_W, self._ff_active = np.zeros(6), False
+        self._share_B(_NONE)
+
+    def _share_B(self, w_B: np.ndarray) -> None:
+        if w_B is not self._wrench_B:
+            self._wrench_B, self._bundled = w_B, -1
 
     def brake(self, why: str) -> None:
         """Engage the brakes (each holds up to the joint's rated torque) and stop servoing."""

@@ -1,0 +1,81 @@
+"""A bundle holds its arrays, not copies; `mat` views a flat array as a matrix; both behave the
+same compiled and run as Python (``NUMBA_DISABLE_JIT=1``)."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smart.kernels.plan import NetArrays
+from smart.kernels.robot_io import RobotIO
+from smart.kernels.views import mat
+
+ROOT = Path(__file__).resolve().parents[3]
+SCRIPT = """
+import json, numpy as np
+from smart.kernels.plan import NetArrays, run_all
+from smart.kernels.views import mat
+from smart.kernels.jit import kernel
+from smart.kernels.layout import ROW, events_buffer
+# A network of no modules: run_all settles its two waves through the bundle.
+W, E = np.array([3.0, 1.0, 0.0, 0.0]), np.zeros(1)
+i, rows, v = np.zeros(0, dtype=np.int64), np.zeros((0, ROW), dtype=np.int64), np.zeros(0)
+net = NetArrays(i, rows, W, v, v, v, v, events_buffer(), np.array([1, 1]), np.array([0]), E)
+status = run_all(net, 0.0, 1e-3, 0, 2)
+a = np.arange(12.0)
+m = mat(a, 3, 3, 3)
+m[2, 2] = -1.0
+print(json.dumps({"status": status, "E": E.tolist(), "kept": W[2:].tolist(), "a": a.tolist(), "m00": m[0, 0]}))
+"""
+
+
+def _run(disable_jit: bool) -> dict:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    if disable_jit:
+        env["NUMBA_DISABLE_JIT"] = "1"
+    r = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def test_a_kernel_writes_the_arrays_a_bundle_holds_compiled_and_as_python():
+    compiled, python = _run(False), _run(True)
+    assert compiled == python
+    assert compiled["status"] == 0, "no module, no event: settled"
+    # the port's energy, ½·dt·Σ(a² − b²), both waves reading W[1] = 1 as a: 0.5e-3 · ((1 − 9) + (1 − 1))
+    assert compiled["E"] == [pytest.approx(-0.004, abs=1e-15)]
+    assert compiled["kept"] == [3.0, 1.0], "this tick's waves kept for the next tick's readers"
+    assert compiled["m00"] == 3.0 and compiled["a"][11] == -1.0, "the view is the array's memory"
+
+
+def test_a_bundle_shares_the_memory_of_its_arrays():
+    from smart.kernels.jit import kernel
+
+    q = np.zeros(3)
+    arrays = [np.zeros(3) for _ in RobotIO.FIELDS]
+    arrays[0] = arrays[1] = np.zeros(3, dtype=np.int64)
+    arrays[3] = q
+    r = RobotIO(*arrays)
+
+    @kernel
+    def set_q(r, x):
+        r.q[1] = x
+
+    set_q(r, 2.5)
+    assert q[1] == 2.5
+
+
+def test_a_bundle_made_with_the_wrong_arrays_says_which_it_takes():
+    with pytest.raises(
+        TypeError, match=r"NetArrays bundles plan, M, W, R, P, S, X, ev, a_idx, offsets, E: got 2"
+    ):
+        NetArrays(np.zeros(1), np.zeros(1))
+
+
+def test_a_matrix_view_is_the_slice_reshaped():
+    a = np.arange(30.0)
+    assert np.array_equal(mat(a, 4, 2, 3), a[4:10].reshape(2, 3))
