@@ -40,7 +40,7 @@ class Scene:
 
 
 def arm_at(name: str, X_W_B: pin.SE3, X_W_tool: pin.SE3, seed: np.ndarray | None = None) -> Arm:
-    model = puma_model()
+    model = RobotModel.from_spec(puma760())  # its own: a model keeps its last kinematics
     q0 = puma760().home_q() if seed is None else seed
     q, residual = solve_ik(model, X_W_B.inverse() * X_W_tool, q0, iterations=500)
     if residual > 1e-9:

@@ -25,15 +25,17 @@ def kmath_kernels():
     return kmath
 
 
-def _place_entry(q, R, p, J, out):
-    """`smart.kernels.kmath.place` for these argument types, without numba's dispatch on types
-    (0.8 µs of its 1.3 µs a call)."""
+def _placing(q, R, p, J, out):
+    """`smart.kernels.kmath.place` for these arrays (bundled) and the machine code it runs for
+    them, called without numba's dispatch on types (0.8 µs of its 1.3 µs a call)."""
     from smart.kernels.jit import entry
 
     for a in (q, out):
         if a.dtype != np.float64 or not a.flags.c_contiguous:
             raise RobotModelError("measure_into: joints and output are contiguous float64 arrays")
-    return entry(kmath_kernels().place, q, R, p, J, out)
+    k = kmath_kernels()
+    m = k.ToolMeasure(q, R, p, out)
+    return m, entry(k.place, m, J)
 
 
 def rotz(angle: float) -> np.ndarray:
@@ -75,7 +77,8 @@ class RobotModel:
         self._fk_key = b""
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
         self._fk_out: np.ndarray | None = None  # the array `_fk` views
-        self._place = None  # `measure_into`'s kernel, bound to its argument types at first use
+        self._place = None  # `measure_into`'s arrays bundled and its kernel, for the last ones given
+        self._placed_q: np.ndarray | None = None
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
 
@@ -117,11 +120,10 @@ class RobotModel:
             return
         # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
         J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
-        if self._place is None:
-            self._place = _place_entry(q, self._tool_R, self._tool_p, J, out)
-        self._place(q, self._tool_R, self._tool_p, J, out)
-        if out is not self._fk_out:  # views of it, made once for a ROBOT-KIN measuring every tick
+        if out is not self._fk_out or q is not self._placed_q:  # made once for a ROBOT-KIN's arrays
+            self._place, self._placed_q = _placing(q, self._tool_R, self._tool_p, J, out), q
             self._fk_out, self._fk = out, (out[n : n + 12].reshape(3, 4), out[n + 12 :].reshape(6, n))
+        self._place[1](self._place[0], J)
         self._fk_key = key
 
     def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:

@@ -13,6 +13,7 @@ from math import atan2, cos, sin, sqrt
 
 import numpy as np
 
+from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.jit import kernel
 from smart.kernels.views import mat
 
@@ -204,10 +205,30 @@ def gap(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray) -> tuple
     return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), sqrt(d[3] * d[3] + d[4] * d[4] + d[5] * d[5])
 
 
+class ToolMeasureType(BundleType):
+    pass
+
+
+class ToolMeasure(Bundle):
+    """What `place` lays out: the joints, the tool's rotation and position (Pinocchio's views),
+    and where they go."""
+
+    FIELDS = ("q", "R", "p", "out")
+
+
 @kernel
-def place(q: np.ndarray, R: np.ndarray, p: np.ndarray, J: np.ndarray, out: np.ndarray) -> None:
-    """``out = [q | R p row by row (3×4) | J row by row]``: joints, tool pose and Jacobian laid
-    out as ROBOT-KIN keeps them, in one pass."""
+def _tool_measure(*arrays):
+    return ToolMeasure(*arrays)
+
+
+declare(ToolMeasure, ToolMeasureType, _tool_measure)
+
+
+@kernel
+def place(m, J: np.ndarray) -> None:
+    """``m.out = [q | R p row by row (3×4) | J row by row]`` (``m``: a `ToolMeasure`): joints,
+    tool pose and Jacobian laid out as ROBOT-KIN keeps them, in one pass."""
+    q, R, p, out = m.q, m.R, m.p, m.out
     n = q.shape[0]
     for j in range(n):
         out[j] = q[j]

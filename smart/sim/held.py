@@ -37,6 +37,15 @@ class HeldObject:
         self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
         self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))
         self._tick = -1  # the tick the squeeze was last found in
+        self._all_sensed = False  # every holder's wrist read at least once
+        self._squeeze_args = (
+            self.offsets_obj,
+            self._wrenches,
+            self._points,
+            self.parts_W,
+            self._R_BW,
+            self._excess_B,
+        )
         self._squeeze, self._shares = Bound(grasp.squeeze_excess), Bound(grasp.shares_into)
         if api is not None:
             self._c_pose = (
@@ -70,29 +79,35 @@ class HeldObject:
         return self._excess_by[robot]
 
     def _find_squeeze(self) -> None:
-        grasps, parts = self.grasps, self.parts_W
-        read = [i for i, g in enumerate(grasps) if g.sensed]
+        grasps, wrenches = self.grasps, self._wrenches
+        if not self._all_sensed:  # a holder that gripped this tick has no reading yet
+            read = [i for i, g in enumerate(grasps) if g.sensed]
+            self._all_sensed = len(read) == len(grasps)
+            if not self._all_sensed:
+                self._find_squeeze_among(read)
+                return
+        for i, g in enumerate(grasps):
+            wrenches[i] = g.wrench_on_object_W()
+        if self._api is not None:
+            if not self._held_squeeze.call(*self._c_pose, *self._squeeze_args):
+                raise self._unanswered()
+        else:
+            self._squeeze.call(*self.obj.placement_W(), *self._squeeze_args)
+
+    def _find_squeeze_among(self, read: list[int]) -> None:
+        """The squeeze among the holders ``read`` (their wrists read), none on the others."""
+        parts = self.parts_W
+        parts[:] = 0.0
         if len(read) < 2:
-            parts[:] = 0.0
             self._excess_B[:] = 0.0
             return
-        for i, g in enumerate(grasps):
-            self._wrenches[i] = g.wrench_on_object_W()
-        args = (self.offsets_obj, self._wrenches, self._points, parts, self._R_BW, self._excess_B)
-        if len(read) == len(grasps) and self._api is not None:
-            if not self._held_squeeze.call(*self._c_pose, *args):
-                raise self._unanswered()
-        elif len(read) == len(grasps):
-            self._squeeze.call(*self.obj.placement_W(), *args)
-        else:
-            p, R = self.obj.placement_W()
-            some = np.empty((len(read), 6))
-            self._kernels.squeeze(
-                p, R, self.offsets_obj[read], self._wrenches[read], self._points[read], some
-            )
-            parts[:] = 0.0
-            parts[read] = some
-            self._kernels.excess_into(parts, self._R_BW, self._excess_B)
+        for i in read:
+            self._wrenches[i] = self.grasps[i].wrench_on_object_W()
+        p, R = self.obj.placement_W()
+        some = np.empty((len(read), 6))
+        self._kernels.squeeze(p, R, self.offsets_obj[read], self._wrenches[read], self._points[read], some)
+        parts[read] = some
+        self._kernels.excess_into(parts, self._R_BW, self._excess_B)
 
     def share_payload(self) -> None:
         """Each holder's feedforward share of the object's weight (minimum-norm split), given
