@@ -1,14 +1,45 @@
 """Load every kernel a run calls from Python before the run starts: from the disk cache in
 well under a second, or, the first time ever on a machine, by compiling them (tens of
 seconds: `compiled_already` tells a caller to say so first).  Each is called once on empty
-data of the types a run gives it."""
+data of the types a run gives it.
+
+numba compiles on one core; a first compile shares the work with a second process (the
+modules' kernels split between them, the cell's in the other), which leaves its machine
+code in the disk cache, where this process then finds it.  Should that process fail, this
+one compiles what it left.
+"""
 
 from __future__ import annotations
 
-import numpy as np
+import os
+import subprocess
+import sys
+from pathlib import Path
 
-from smart.kernels import bullet, dual_kin, frame, ft_guard, grasp, kmath, obstacle, plan, servo, trajectory
-from smart.kernels.jit import cached, entry
+import numpy as np
+from numba import types
+
+from smart.kernels import (
+    bullet,
+    dual_kin,
+    frame,
+    ft_guard,
+    grasp,
+    hold,
+    kbi,
+    keep_out,
+    kmath,
+    obstacle,
+    path,
+    plan,
+    robot_joints,
+    robot_kin,
+    servo,
+    teleop,
+    trajectory,
+    wall,
+)
+from smart.kernels.jit import cached, compiled, entry
 from smart.kernels.layout import ROW, events_buffer
 from smart.kernels.robot_io import RobotIO
 from smart.trajectory import TASK_SIZE
@@ -49,13 +80,61 @@ def compiled_already() -> bool:
     return all(cached(k) for k in _ENTRIES)
 
 
+# Each module kind's update, as the plan calls it: (row, W, R, P, S, X, ev, t_s, dt_s).
+_A, _I = types.Array(types.float64, 1, "C"), types.Array(types.int64, 1, "C")
+_UPDATE = (_I, _A, _A, _A, _A, _A, _A, types.float64, types.float64)
+_HERE = (robot_joints, kbi, dual_kin, keep_out, frame, teleop, hold, wall)  # this process's share
+_THERE = (robot_kin, path)  # the other's, with the cell's kernels
+
+
 def warm_up() -> None:
     """Load (or compile) the kernels."""
+    helper = _helper() if compiled() and not compiled_already() else None
+    if helper is not None:
+        _compile_updates(_HERE)
+        helper.wait()
+    _warm_network()
+    _warm_cell()
+
+
+def _helper() -> subprocess.Popen | None:
+    """A second process compiling its share of the kernels into the disk cache (None if it
+    cannot be started: this one compiles them all)."""
+    root = str(Path(__file__).resolve().parents[2])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")]))}
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-m", "smart.kernels.warm"],
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
+
+
+def _compile_updates(kinds) -> None:
+    for kind in kinds:
+        kind.update.compile(_UPDATE)
+
+
+def _warm_network() -> None:
+    """The plan, which calls every module kind's update, and its bookkeeping."""
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
     plan.run_plan(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0)
     plan.run_all(plan.NetArrays(i, rows, v, v, v, v, v, ev, i, i, v), 0.0, 1e-3, 0, 0)
     plan.settle(v, i, i, v, 0, 1e-3)
+    row = np.zeros(ROW, dtype=np.int64)
+    for fn in (frame.forward, dual_kin.forward):  # what modules run at insertion: no references yet
+        row[:] = 0
+        fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), np.zeros(64), ev, 0.0, 0.0)
+
+
+def _warm_cell() -> None:
+    """The trajectory, pose, servo, sensor and grasp kernels the cell and the modules call."""
+    v = np.zeros(0)
     T = np.zeros(TASK_SIZE)
     T[1] = 1.0
     trajectory.sample(T, 0.0, np.zeros(18), np.zeros(trajectory.SAMPLE_SCRATCH))
@@ -73,11 +152,7 @@ def warm_up() -> None:
     grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
-    _bind_bullet(v, i)
-    row = np.zeros(ROW, dtype=np.int64)
-    for fn in (frame.forward, dual_kin.forward):  # what modules run at insertion: no references yet
-        row[:] = 0
-        fn(row, np.zeros(8), np.zeros(60), np.zeros(420), np.zeros(12), np.zeros(64), ev, 0.0, 0.0)
+    _bind_bullet(v, np.zeros(0, dtype=np.int64))
 
 
 def _held_by_two() -> tuple[np.ndarray, ...]:
@@ -110,3 +185,8 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     grasp.shares_into(p, R, *shares)
     entry(bullet.weld_stretch, i, n, n, n, n, i, v, p, R, v, v)
     bullet.weld_gap(p, R, p, R, p, R, np.zeros(bullet.WELD_GAP_SCRATCH), np.zeros(2))
+
+
+if __name__ == "__main__":  # the helper of a first compile (`warm_up`)
+    _compile_updates(_THERE)
+    _warm_cell()
