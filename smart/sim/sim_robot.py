@@ -132,8 +132,7 @@ class SimRobot:
         q, qd = io.q, io.qd
         watching = not (self.braked or self.lost_joint >= 0)
         if self._api is not None:  # one compiled call; the watch in it unless an encoder is dead
-            r = self._bundle if self._bundled == io.revision else self._arrays()
-            j = self._sense.call(*self._c_body, r, *self._limits, watching and not self.frozen)
+            j = self._sense.call(*self._c_body, self._arrays(), *self._limits, watching and not self.frozen)
             if j == self._bullet.READ_FAILED:
                 raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
             if not self.frozen:
@@ -181,8 +180,7 @@ class SimRobot:
         g = pin.computeGeneralizedGravity(m.model, m.data, q)  # also in place, where `_arrays` has it
         J = m.jacobian(q) if self._ff_active else _NO_J
         if self._api is not None:
-            r = self._bundle if self._bundled == io.revision else self._arrays()
-            j = self._drive.call(*self._c_body, r, J, dt_s, self._stall_ticks)
+            j = self._drive.call(*self._c_body, self._arrays(), J, dt_s, self._stall_ticks)
         else:
             args = (
                 q,

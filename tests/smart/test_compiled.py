@@ -1,13 +1,8 @@
 """The compiled kernels and the same code run as Python (``NUMBA_DISABLE_JIT=1``, for debugging)
 give the same run: a coordinated carry of two ideal robots, to the last bit."""
 
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
+from jit_modes import run_script
 
-ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = """
 import json, numpy as np, pinocchio as pin
 from smart import Network, coordinated
@@ -25,12 +20,7 @@ print(json.dumps({"q": [list(r.q) for r in scene.robots], "waves": list(net._buf
 
 
 def _run(disable_jit: bool) -> dict:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    if disable_jit:
-        env["NUMBA_DISABLE_JIT"] = "1"
-    r = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout)
+    return run_script(SCRIPT, disable_jit)
 
 
 def test_the_kernels_compiled_and_run_as_python_give_the_same_run():

@@ -1,25 +1,18 @@
 """A bundle holds its arrays, not copies; `mat` views a flat array as a matrix; both behave the
 same compiled and run as Python (``NUMBA_DISABLE_JIT=1``)."""
 
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from jit_modes import run_script
 
 from smart.kernels.plan import NetArrays
 from smart.kernels.robot_io import RobotIO
 from smart.kernels.views import mat
 
-ROOT = Path(__file__).resolve().parents[3]
 SCRIPT = """
 import json, numpy as np
 from smart.kernels.plan import NetArrays, run_all
 from smart.kernels.views import mat
-from smart.kernels.jit import kernel
 from smart.kernels.layout import ROW, events_buffer
 # A network of no modules: run_all settles its two waves through the bundle.
 W, E = np.array([3.0, 1.0, 0.0, 0.0]), np.zeros(1)
@@ -34,12 +27,7 @@ print(json.dumps({"status": status, "E": E.tolist(), "kept": W[2:].tolist(), "a"
 
 
 def _run(disable_jit: bool) -> dict:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    if disable_jit:
-        env["NUMBA_DISABLE_JIT"] = "1"
-    r = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout)
+    return run_script(SCRIPT, disable_jit)
 
 
 def test_a_kernel_writes_the_arrays_a_bundle_holds_compiled_and_as_python():
