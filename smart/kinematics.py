@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from functools import cache
+from collections.abc import Callable
+from functools import cache, partial
 
 import numpy as np
 import pinocchio as pin
@@ -23,19 +24,6 @@ def kmath_kernels():
     from smart.kernels import kmath
 
     return kmath
-
-
-def _placing(q, R, p, J, out):
-    """`smart.kernels.kmath.place` for these arrays (bundled) and the machine code it runs for
-    them, called without numba's dispatch on types (0.8 µs of its 1.3 µs a call)."""
-    from smart.kernels.jit import entry
-
-    for a in (q, out):
-        if a.dtype != np.float64 or not a.flags.c_contiguous:
-            raise RobotModelError("measure_into: joints and output are contiguous float64 arrays")
-    k = kmath_kernels()
-    m = k.ToolMeasure(q, R, p, out)
-    return m, entry(k.place, m, J)
 
 
 def rotz(angle: float) -> np.ndarray:
@@ -76,11 +64,9 @@ class RobotModel:
         self.prismatic = np.array([j.shortname().startswith("JointModelP") for j in self.model.joints[1:]])
         self._fk_key = b""
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
-        self._fk_out: np.ndarray | None = None  # the array `_fk` views
-        self._place = None  # `measure_into`'s arrays bundled and its kernel, for the last ones given
-        self._placed_q: np.ndarray | None = None
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
+        self._tick_kinematics()
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> RobotModel:
@@ -95,36 +81,54 @@ class RobotModel:
         """Tool pose as the rows of ``[R | p]`` (3×4) and its 6×n Jacobian (base axes), from one
         kinematics pass.
 
-        The last result is kept: ROBOT-KIN, ROBOT-JOINTS and the servo all ask at the same
-        joints every tick.  Treat both as read-only, and as valid until the next call at other
-        joints."""
+        The last result is kept (IK and checks ask again at the same joints).  Treat both as
+        read-only, and as valid until the next call at other joints.  The tick's kinematics
+        are `update_kinematics`'."""
         key = q.tobytes()
         if key != self._fk_key:
             # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
             J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
             H = np.empty((3, 4))
             H[:, :3], H[:, 3] = self._tool_R, self._tool_p
-            self._fk_key, self._fk, self._fk_out = key, (H, J), None
+            self._fk_key, self._fk = key, (H, J)
         return self._fk
 
-    def measure_into(self, q: np.ndarray, out: np.ndarray) -> None:
-        """``[q | [R | p] row by row | J row by row]`` at ``q`` into ``out`` (``7n + 12`` floats, as
-        ROBOT-KIN keeps them), from one kinematics pass; kept as the last result too.  Laid out
-        by a compiled kernel (`smart check`, which calls `pose_jacobian`, never loads numba); ``q``
-        and ``out`` are contiguous float64 arrays, as ROBOT-KIN keeps them."""
+    def _tick_kinematics(self) -> None:
+        """The tick's kinematics: a Pinocchio ``Data`` of their own (the calls above leave it
+        alone), which `update_kinematics` brings to the measured joints and compiled code reads
+        where Pinocchio keeps it (`kinematics_sources`); and the tool frame on its joint."""
+        self.tick_data = self.model.createData()
+        frame = self.model.frames[self.tool_id]
+        self.tool_joint = frame.parentJoint
+        support = np.zeros(self.dof)
+        for j in self.model.supports[self.tool_joint][1:]:  # the joints that move the tool
+            support[self.model.joints[j].idx_v] = 1.0
+        X = frame.placement
+        # `smart.kernels.kmath.tool_kinematics`'s constants: rotation row by row, position, support
+        self.tool_placement = np.concatenate([X.rotation.reshape(9), X.translation, support])
+        self._tick_key = b""
+        self._updater: partial | None = None
+
+    def update_kinematics(self, q: np.ndarray) -> None:
+        """Pinocchio's joint placements and world-frame Jacobian at ``q``, in ``tick_data``
+        (nothing to do if they are there already)."""
         key = q.tobytes()
-        n = self.dof
-        if key == self._fk_key:
-            H, J = self._fk
-            out[:n], out[n : n + 12], out[n + 12 :] = q, H.reshape(12), J.reshape(6 * n)
-            return
-        # Pinocchio places the tool frame on the way to its Jacobian (data.oMf).
-        J = pin.computeFrameJacobian(self.model, self.data, q, self.tool_id, _LWA)
-        if out is not self._fk_out or q is not self._placed_q:  # made once for a ROBOT-KIN's arrays
-            self._place, self._placed_q = _placing(q, self._tool_R, self._tool_p, J, out), q
-            self._fk_out, self._fk = out, (out[n : n + 12].reshape(3, 4), out[n + 12 :].reshape(6, n))
-        self._place[1](self._place[0], J)
-        self._fk_key = key
+        if key != self._tick_key:
+            pin.computeJointJacobians(self.model, self.tick_data, q)
+            self._tick_key = key
+
+    def kinematics_updater(self, q: np.ndarray) -> Callable[[], None]:
+        """``update_kinematics`` at the joints ``q`` holds, as one call: the same object for the
+        same array, so that the modules of one robot update its kinematics once a tick."""
+        if self._updater is None or self._updater.args[0] is not q:
+            self._updater = partial(self.update_kinematics, q)
+        return self._updater
+
+    def kinematics_sources(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where Pinocchio keeps the tick's kinematics: the world-frame Jacobian (6×n), the tool
+        joint's rotation and position in the base frame (views, column-major as Eigen's)."""
+        X = self.tick_data.oMi[self.tool_joint]
+        return self.tick_data.J, X.rotation, X.translation
 
     def fk_jacobian(self, q: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
         """Tool pose and its 6×n Jacobian (base axes), from one kinematics pass (`pose_jacobian`)."""

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import fields, is_dataclass
 from typing import Any, ClassVar
 
@@ -101,7 +101,14 @@ class Module(ABC):
     def _run(self, fn, t_s: float = 0.0, dt_s: float = 0.0) -> None:
         """Run the kernel ``fn`` over this module's own ports, references and state (at a
         switch, or in a test): what a network does for every compiled module each tick."""
-        from smart.kernels.layout import ROW, events_buffer, fill_row, pending_events, scratch_floats
+        from smart.kernels.layout import (
+            ROW,
+            events_buffer,
+            fill_row,
+            gather_rows,
+            pending_events,
+            scratch_floats,
+        )
 
         ports = list(self.ports.values())
         W = np.concatenate([np.concatenate([p.b, p.a]) for p in ports])
@@ -115,6 +122,10 @@ class Module(ABC):
         fill_row(row, int(self.KERNEL), 0, 1, 0, 0, 0, places)
         ev = events_buffer()
         X = np.empty(scratch_floats(max(p.dim for p in ports)))
+        if sources := self.sources():
+            from smart.kernels.gather import gather
+
+            gather(gather_rows(sources), self.S)
         fn(row, W, R, self.P, self.S, X, ev, t_s, dt_s)
         w = r = 0
         for p in ports:
@@ -134,10 +145,18 @@ class Module(ABC):
         """It runs in a network from now on (laid out, not failed): connect to what it drives
         outside the network; default: nothing."""
 
-    def measurement(self):
-        """What must run before each tick's compiled update (measuring outside the network),
-        or None; default: the module's ``prepare``, if it has one."""
-        return getattr(self, "prepare", None)
+    def measurements(self) -> list[Callable[[], None]]:
+        """What must run in Python before each tick's compiled update (measuring outside the
+        network; the network runs a call two modules share once); default: the module's
+        ``prepare``, if it has one."""
+        prepare = getattr(self, "prepare", None)
+        return [] if prepare is None else [prepare]
+
+    def sources(self) -> list[tuple[np.ndarray, int]]:
+        """What the compiled update reads from outside the network, copied into its state by
+        each tick before the modules run (`smart.kernels.gather`): ``(array, index in S)``
+        pairs, asked again whenever the module is attached; default: nothing."""
+        return []
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         """An event the compiled update raised: ``key`` and two values it gave."""

@@ -109,9 +109,12 @@ class Network:
         self._injected: dict[str, tuple[int, str]] = {}  # module → (fault mode, why it fails)
         self._prepare: list = []
         self._deliver: list = []
+        self._G = np.zeros((0, 6), dtype=np.int64)  # what the tick gathers from outside (`gather_row`)
+        self._gathered: list[np.ndarray] = []  # the arrays it reads, kept alive
         self._run_plan = None  # the compiled plan and the tick's bookkeeping, loaded at the first edit
         self._settle_kernel = None
         self._run_all = None
+        self._gather = None  # `smart.kernels.gather.gather`, loaded with them
         self._whole_call = None  # `_run_all`, bound anew to each layout's argument types (`Bound`)
         self._whole: np.ndarray | None = None  # the plan, when every module is compiled
         self._X = np.zeros(0)  # scratch lent to every kernel (`scratch_floats`), laid out with the rest
@@ -174,8 +177,8 @@ class Network:
         fade.update(self.t_s, self.dt_s)
         self._fades[m.name] = fade
         self._plan = [(fade if x is m else x, k) for x, k in self._plan]
-        self._set_segments(self._cut(self._plan))
         self._hooks()
+        self._set_segments(self._cut(self._plan))
         self._sink.append(
             Event(
                 EventKind.FAULT,
@@ -297,9 +300,11 @@ class Network:
 
         compiled = [m for m in self._order if m.compiled]
         if self._run_plan is None:  # the first edit: load the kernels
+            from smart.kernels.gather import gather
             from smart.kernels.plan import run_all, run_plan, settle
 
             self._run_plan, self._settle_kernel, self._run_all = run_plan, settle, run_all
+            self._gather = gather
         from smart.kernels.jit import Bound
 
         self._whole_call = Bound(self._run_all)
@@ -321,8 +326,8 @@ class Network:
         self._rows = rows
         self._ev = events_buffer()
         self._X = np.empty(scratch_floats(max((p.dim for p in self._ports), default=0)))
-        self._set_segments(self._cut(self._plan))
         self._hooks()
+        self._set_segments(self._cut(self._plan))
 
     def _set_segments(self, segments: list) -> None:
         self._segments = segments
@@ -333,7 +338,7 @@ class Network:
 
             self._net_arrays = NetArrays(
                 self._whole, self._rows, self._buf, self._refs, self._P, self._S, self._X, self._ev,
-                self._a_idx, self._offsets, self._E,
+                self._a_idx, self._offsets, self._E, self._G,
             )  # fmt: skip
 
     def _hooks(self) -> None:
@@ -342,8 +347,22 @@ class Network:
         running = [m for m in self._order if m.compiled and m.name not in self._fades]
         for m in running:
             m.attach()
-        self._prepare = [f for m in running if (f := m.measurement()) is not None]
+        self._prepare = list(dict.fromkeys(f for m in running for f in m.measurements()))
+        self._gather_sources(running)
         self._deliver = [m.deliver for m in running if hasattr(m, "deliver")]
+
+    def _gather_sources(self, running: list[Module]) -> None:
+        """The gather rows of the running modules' sources (`Module.sources`), at their state's
+        places in the network's."""
+        from smart.kernels.layout import S_OFF, gather_rows
+
+        index = {m.name: i for i, m in enumerate(self._order)}
+        rows, self._gathered = [], []
+        for m in running:
+            sources = m.sources()
+            self._gathered += [a for a, _ in sources]
+            rows.append(gather_rows(sources, int(self._rows[index[m.name], S_OFF])))
+        self._G = np.concatenate(rows) if rows else np.zeros((0, 6), dtype=np.int64)
 
     def _cut(self, plan: list) -> list:
         """The plan as calls: each run of compiled modules one array of rows, each Python module
@@ -464,6 +483,8 @@ class Network:
             prepare()
         if self._whole is not None:
             return self._step_whole(t, dt, tick)
+        if self._G.shape[0]:
+            self._gather(self._G, self._S)
         for seg in self._segments:
             if seg.__class__ is np.ndarray:
                 self._run_plan(

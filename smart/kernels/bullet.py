@@ -8,9 +8,10 @@ import numpy as np
 
 from smart.kernels.ccall import f64_at, int_call, ptr_call
 from smart.kernels.ft_guard import check
+from smart.kernels.gather import gather
 from smart.kernels.grasp import shares_into, squeeze_excess
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import gap, mat3, rotate
+from smart.kernels.kmath import gap, mat3, rotate, tool_kinematics
 from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
 from smart.kernels.views import mat
 
@@ -92,10 +93,12 @@ def sense_joints(
 
 
 @kernel
-def drive(api, handle: int, body: int, r, J, dt_s: float, stall_ticks: int) -> int:
-    """The servo's torque for robot ``r`` (a `smart.kernels.robot_io.RobotIO`; ``J``: its
-    Jacobian, for the payload share; `smart.kernels.servo.torque`, which says what it returns),
-    sent to the body unless the torque law refused the readings or the command."""
+def drive(api, handle: int, body: int, r, dt_s: float, stall_ticks: int) -> int:
+    """The servo's torque for robot ``r`` (a `smart.kernels.robot_io.RobotIO`; with a payload
+    share, its Jacobian from the tick's kinematics; `smart.kernels.servo.torque`, which says what
+    it returns), sent to the body unless the torque law refused the readings or the command."""
+    if r.wrench_B.shape[0]:
+        tool_kinematics(r.Jw, r.R_i, r.p_i, r.tool, r.H, r.J)
     j = torque(
         r.q,
         r.qd,
@@ -103,7 +106,7 @@ def drive(api, handle: int, body: int, r, J, dt_s: float, stall_ticks: int) -> i
         r.q_ref,
         r.tau_ff,
         r.g,
-        J,
+        r.J,
         r.wrench_B,
         r.q_min,
         r.q_max,
@@ -206,14 +209,14 @@ def weld_stretch(api, handle: int, body: int, link: int, obj: int, where, buf, p
 
 
 @kernel
-def held_squeeze(
-    api, handle: int, body: int, where, p, R, offsets, wrenches, points, parts, R_BW, excess
-) -> bool:
-    """The held object's pose (`read_pose`), then the squeeze on each holder and its load in its
-    base axes (`smart.kernels.grasp.squeeze_excess`); False when pybullet does not answer."""
-    if not read_pose(api, handle, body, where, p, R):
+def held_squeeze(api, handle: int, body: int, h) -> bool:
+    """The holders' wrist readings gathered, the held object's pose (`read_pose`), then the
+    squeeze on each holder and its load in its base axes (`smart.kernels.grasp.squeeze_excess`);
+    ``h``: a `smart.kernels.held_io.HeldIO`.  False when pybullet does not answer."""
+    gather(h.G, h.flat)
+    if not read_pose(api, handle, body, h.where, h.p, h.R):
         return False
-    squeeze_excess(p, R, offsets, wrenches, points, parts, R_BW, excess)
+    squeeze_excess(h.p, h.R, h.offsets, h.wrenches, h.points, h.parts, h.R_BW, h.excess, h.rows, h.loads)
     return True
 
 

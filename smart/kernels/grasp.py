@@ -45,10 +45,14 @@ def excess_into(parts, R_BW, out) -> None:
 
 
 @kernel
-def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess) -> None:
-    """`squeeze`, then `excess_into`: what every holder's wrist sensing needs once a tick."""
+def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess, rows, loads) -> None:
+    """`squeeze`, then `excess_into`: what every holder's wrist sensing needs once a tick; each
+    holder's load also into its row (``rows``) of ``loads`` (a robot's ``excess_load``)."""
     squeeze(obj_p, obj_R, offsets, wrenches, points, parts)
     excess_into(parts, R_BW, excess)
+    for i in range(rows.shape[0]):
+        for x in range(6):
+            loads[rows[i], x] = excess[i, x]
 
 
 @kernel

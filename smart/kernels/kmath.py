@@ -13,7 +13,6 @@ from math import atan2, cos, sin, sqrt
 
 import numpy as np
 
-from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.jit import kernel
 from smart.kernels.views import mat
 
@@ -205,41 +204,28 @@ def gap(pa: np.ndarray, Ra: np.ndarray, pb: np.ndarray, Rb: np.ndarray) -> tuple
     return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), sqrt(d[3] * d[3] + d[4] * d[4] + d[5] * d[5])
 
 
-class ToolMeasureType(BundleType):
-    pass
-
-
-class ToolMeasure(Bundle):
-    """What `place` lays out: the joints, the tool's rotation and position (Pinocchio's views),
-    and where they go."""
-
-    FIELDS = ("q", "R", "p", "out")
-
-
 @kernel
-def _tool_measure(*arrays):
-    return ToolMeasure(*arrays)
-
-
-declare(ToolMeasure, ToolMeasureType, _tool_measure)
-
-
-@kernel
-def place(m, J: np.ndarray) -> None:
-    """``m.out = [q | R p row by row (3×4) | J row by row]`` (``m``: a `ToolMeasure`): joints,
-    tool pose and Jacobian laid out as ROBOT-KIN keeps them, in one pass."""
-    q, R, p, out = m.q, m.R, m.p, m.out
-    n = q.shape[0]
-    for j in range(n):
-        out[j] = q[j]
+def tool_kinematics(Jw, R_i, p_i, C, H, J) -> None:
+    """The tool pose ``H = [R | p]`` (3×4) and its Jacobian ``J`` (6×n, base axes, at the tool
+    point) from Pinocchio's world-frame joint Jacobian ``Jw`` and the tool joint's placement
+    ``R_i``, ``p_i``, as ``oMi · placement`` and ``getFrameJacobian(LOCAL_WORLD_ALIGNED)`` make
+    them, operation for operation; ``C``: the tool frame's placement on its joint (rotation row
+    by row, position) and which joints move it (`smart.kinematics.RobotModel.tool_placement`)."""
     for i in range(3):
         for j in range(3):
-            out[n + 4 * i + j] = R[i, j]
-        out[n + 4 * i + 3] = p[i]
-    k = n + 12
-    for i in range(6):
-        for j in range(n):
-            out[k + n * i + j] = J[i, j]
+            H[i, j] = R_i[i, 0] * C[3 * 0 + j] + R_i[i, 1] * C[3 * 1 + j] + R_i[i, 2] * C[3 * 2 + j]
+        H[i, 3] = p_i[i] + (R_i[i, 0] * C[9] + R_i[i, 1] * C[10] + R_i[i, 2] * C[11])
+    px, py, pz = H[0, 3], H[1, 3], H[2, 3]
+    for k in range(J.shape[1]):
+        if C[12 + k] == 0.0:
+            for i in range(6):
+                J[i, k] = 0.0
+            continue
+        wx, wy, wz = Jw[3, k], Jw[4, k], Jw[5, k]
+        J[0, k] = Jw[0, k] - (py * wz - pz * wy)
+        J[1, k] = Jw[1, k] - (pz * wx - px * wz)
+        J[2, k] = Jw[2, k] - (px * wy - py * wx)
+        J[3, k], J[4, k], J[5, k] = wx, wy, wz
 
 
 @kernel

@@ -48,6 +48,26 @@ def write_pose(buf: np.ndarray, at: int, X: pin.SE3) -> None:
     buf[at + 3 : at + 12] = X.rotation.reshape(9)
 
 
+G_ADDRESS, G_TO, G_ROWS, G_COLS, G_ROW_STEP, G_COL_STEP = range(6)  # a gather row (`smart.kernels.gather`)
+G_WIDTH = 6
+
+
+def gather_row(a: np.ndarray, to: int) -> np.ndarray:
+    """The gather row that copies ``a`` (float64, one or two dimensions, any strides) into the
+    state from index ``to`` on, row by row.  ``a`` must outlive the row: it is read by address."""
+    if a.dtype != np.float64 or a.ndim not in (1, 2):
+        raise TypeError(f"a gathered array is float64 with one or two dimensions, not {a.dtype} {a.shape}")
+    rows, cols = (1, a.shape[0]) if a.ndim == 1 else a.shape
+    steps = (0, a.strides[0] // 8) if a.ndim == 1 else (a.strides[0] // 8, a.strides[1] // 8)
+    return np.array([a.ctypes.data, to, rows, cols, *steps], dtype=np.int64)
+
+
+def gather_rows(sources, base: int = 0) -> np.ndarray:
+    """``(array, index)`` pairs as gather rows, each index counted from ``base``."""
+    rows = [gather_row(a, base + to) for a, to in sources]
+    return np.array(rows, dtype=np.int64).reshape(-1, G_WIDTH)
+
+
 def events_buffer() -> np.ndarray:
     """``[count, (module, key, value, value) × capacity]``."""
     return np.zeros(1 + EVENT_WIDTH * EVENT_CAPACITY)

@@ -24,6 +24,7 @@ from smart.kernels import (
 )
 from smart.kernels.base import event
 from smart.kernels.bundle import Bundle, BundleType, declare
+from smart.kernels.gather import gather
 from smart.kernels.jit import kernel
 from smart.kernels.layout import (
     DIV,
@@ -90,9 +91,10 @@ class NetArraysType(BundleType):
 
 class NetArrays(Bundle):
     """A network's arrays for `run_all`: the plan, the rows, waves, references, parameters,
-    state, scratch and events (`run_plan`'s), then what `settle` takes."""
+    state, scratch and events (`run_plan`'s), what `settle` takes, then what the tick gathers
+    into the state first (`smart.kernels.gather`)."""
 
-    FIELDS = ("plan", "M", "W", "R", "P", "S", "X", "ev", "a_idx", "offsets", "E")
+    FIELDS = ("plan", "M", "W", "R", "P", "S", "X", "ev", "a_idx", "offsets", "E", "G")
 
 
 @kernel
@@ -108,6 +110,7 @@ def run_all(net, t_s, dt_s, tick, nb) -> int:
     """A network of compiled modules only (``net``: its `NetArrays`): the plan and, if no module
     raised an event, the tick's bookkeeping, in one call.  0: done; else the caller handles the
     events, then calls `settle` (again, if a wave was not finite)."""
+    gather(net.G, net.S)
     run_plan(net.plan, net.M, net.W, net.R, net.P, net.S, net.X, net.ev, t_s, dt_s, tick)
     if net.ev[0] != 0.0:
         return 1

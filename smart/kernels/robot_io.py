@@ -15,7 +15,9 @@ class RobotIO(Bundle):
     """pybullet's joint and velocity indices, the joint-state buffer; the joint signals
     (`smart.robot.JointIO`); the encoders' watch (`smart.sim.joint_watch`); Pinocchio's
     gravity (a view it updates in place), the payload share (base axes; empty for none), the
-    joint limits, the servo's constants and state (`smart.kernels.servo.torque`), the torque."""
+    joint limits, the servo's constants and state (`smart.kernels.servo.torque`), the torque;
+    the tick's kinematics where Pinocchio keeps them (`RobotModel.kinematics_sources`) and the
+    tool frame on its joint, and room for the tool pose and Jacobian (for the payload share)."""
 
     FIELDS = (
         "joints",
@@ -35,6 +37,12 @@ class RobotIO(Bundle):
         "q_max",
         "servo",
         "tau",
+        "Jw",
+        "R_i",
+        "p_i",
+        "tool",
+        "H",
+        "J",
     )
 
 

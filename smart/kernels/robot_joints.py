@@ -2,8 +2,8 @@
 drift correction toward the forward reference, yielding to a squeeze, and its limits.
 
 Layout in `smart.modules.robot_joints` (`P_*`, `S_*`: offsets in units of the joint count
-``n`` and constants).  Port: ``joint`` (UP).  The Python side measures the robot before the
-tick (`RobotJoints.prepare`) and sends the command it leaves after it (`deliver`).
+``n`` and constants).  Port: ``joint`` (UP).  The robot's measurements are gathered into the
+state before the tick (`RobotJoints.sources`); the command it leaves is the robot's to read.
 """
 
 from __future__ import annotations
@@ -13,7 +13,9 @@ import numpy as np
 from smart.kernels.base import flag
 from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
+from smart.kernels.kmath import tool_kinematics
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
+from smart.kernels.views import mat
 from smart.modules import robot_joints as _declared
 from smart.waves import SQRT2
 
@@ -44,7 +46,7 @@ def _kept_off(S, keep: int, count: int, n: int, v, dt_s: float, lead, has_lead: 
 
 def scratch_size(n: int) -> int:
     """The room the update needs in the scratch it is lent, for ``n`` joints."""
-    return 8 * n
+    return 8 * n + 12
 
 
 @kernel
@@ -65,6 +67,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
         pADM_LEAK,
         pADM_MAX,
         pYIELDS,
+        pTOOL,
     ) = p_layout(n)
     (
         sQ,
@@ -72,6 +75,9 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
         sW,
         sHAS_W,
         sJ,
+        sJW,
+        sRI,
+        sPI,
         sQ_MIN,
         sQ_MAX,
         sA_PREV,
@@ -148,6 +154,15 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
             S[s + sLAST_V + j] = R[js + 1 + n + j]
         S[s + sHAS_LAST] = 1.0
         if P[p + pADM_RATE] > 0.0 and P[p + pYIELDS] != 0.0:
+            if S[s + sHAS_W] != 0.0:  # the Jacobian the squeeze is yielded along
+                tool_kinematics(
+                    mat(S, s + sJW, 6, n),
+                    mat(S, s + sRI, 3, 3),
+                    S[s + sPI : s + sPI + 3],
+                    P[p + pTOOL : p + pTOOL + 12 + n],
+                    mat(T, 8 * n, 3, 4),
+                    mat(S, s + sJ, 6, n),
+                )
             _yield(
                 P,
                 p,

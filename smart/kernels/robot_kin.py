@@ -11,7 +11,7 @@ import numpy as np
 
 from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import MINUS_SCRATCH, dls, minus, solve
+from smart.kernels.kmath import MINUS_SCRATCH, dls, minus, solve, tool_kinematics
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
 from smart.kernels.views import mat
 from smart.modules import robot_kin as _declared
@@ -34,13 +34,15 @@ _TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
 def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     n = r[_JOINT + PORT_DIM]
-    pW_TASK, pW_JOINT, pLAM2, pQ_MIN, pQ_MAX, pBUMPLESS, _ = p_layout(n)
-    sQ, sH, sJ, sPREV, sHAS_PREV, sHANDOVER, _ = s_layout(n)
+    pW_TASK, pW_JOINT, pLAM2, pQ_MIN, pQ_MAX, pBUMPLESS, pTOOL, _ = p_layout(n)
+    sQ, sH, sJ, sPREV, sHAS_PREV, sHANDOVER, sJW, sRI, sPI, _ = s_layout(n)
     Wt, Wj = P[p + pW_TASK : p + pW_TASK + 6], P[p + pW_JOINT : p + pW_JOINT + n]
     lam2 = P[p + pLAM2]
     q_min, q_max = P[p + pQ_MIN : p + pQ_MIN + n], P[p + pQ_MAX : p + pQ_MAX + n]
     q = S[s + sQ : s + sQ + n]
-    H = mat(S, s + sH, 3, 4)  # the tool pose, [R | p]
+    H, J = mat(S, s + sH, 3, 4), mat(S, s + sJ, 6, n)  # the tool pose, [R | p], and Jacobian
+    tool = P[p + pTOOL : p + pTOOL + 12 + n]
+    tool_kinematics(mat(S, s + sJW, 6, n), mat(S, s + sRI, 3, 3), S[s + sPI : s + sPI + 3], tool, H, J)
     T = X  # the update's intermediate values (`scratch_size` floats)
     X_R, X_p, a1, err = mat(T, 0, 3, 3), T[9:12], T[12:18], T[18:24]
     m = 24 + 6 * n  # J̃ from 24, then the n×n system and its right-hand side
@@ -53,7 +55,6 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
         X_p[i] = H[i, 3]
         for j in range(3):
             X_R[i, j] = H[i, j]
-    J = mat(S, s + sJ, 6, n)
     ta, tb, ts = r[_TASK + PORT_A], r[_TASK + PORT_B], r[_TASK + PORT_SLOT]
     ja, jb, js = r[_JOINT + PORT_A], r[_JOINT + PORT_B], r[_JOINT + PORT_SLOT]
     prev = S[s + sPREV : s + sPREV + 6]

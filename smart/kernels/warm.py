@@ -24,6 +24,7 @@ from smart.kernels import (
     dual_kin,
     frame,
     ft_guard,
+    gather,
     grasp,
     hold,
     kbi,
@@ -39,6 +40,7 @@ from smart.kernels import (
     trajectory,
     wall,
 )
+from smart.kernels.held_io import HeldIO
 from smart.kernels.jit import cached, compiled, entry
 from smart.kernels.layout import ROW, events_buffer
 from smart.kernels.robot_io import RobotIO
@@ -54,6 +56,8 @@ _ENTRIES = (
     kmath.plus,
     kmath.minus,
     kmath.gap,
+    kmath.tool_kinematics,
+    gather.gather,
     servo.torque,
     servo.encoders,
     servo.finite,
@@ -124,7 +128,9 @@ def _warm_network() -> None:
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
     plan.run_plan(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0)
-    plan.run_all(plan.NetArrays(i, rows, v, v, v, v, v, ev, i, i, v), 0.0, 1e-3, 0, 0)
+    G = np.zeros((0, 6), dtype=np.int64)
+    plan.run_all(plan.NetArrays(i, rows, v, v, v, v, v, ev, i, i, v, G), 0.0, 1e-3, 0, 0)
+    gather.gather(G, v)
     plan.settle(v, i, i, v, 0, 1e-3)
     row = np.zeros(ROW, dtype=np.int64)
     for fn in (frame.forward, dual_kin.forward):  # what modules run at insertion: no references yet
@@ -142,13 +148,15 @@ def _warm_cell() -> None:
     kmath.plus(p, R, np.zeros(6), np.zeros(3), np.eye(3), np.zeros(kmath.PLUS_SCRATCH))
     kmath.minus(p, R, p, R, np.zeros(6), np.zeros(kmath.MINUS_SCRATCH))
     kmath.gap(p, R, p, R)
+    Jw, R_i = np.zeros((6, 0), order="F"), np.eye(3, order="F")  # as Pinocchio keeps them
+    kmath.tool_kinematics(Jw, R_i, p, np.zeros(12), np.zeros((3, 4)), np.zeros((6, 0)))
     servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, np.zeros(1), 1e-3, v, 30)
     ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)
     servo.encoders(v, np.zeros(1), v, v, v, 1e-3, 3)
     servo.finite(v, v)
     points = np.zeros((2, 3))
     grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
-    grasp.squeeze_excess(p, R, *_held_by_two())
+    grasp.squeeze_excess(p, R, *_held_by_two(), *_loads())
     grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
@@ -168,17 +176,26 @@ def _held_by_two() -> tuple[np.ndarray, ...]:
     )
 
 
+def _loads() -> tuple[np.ndarray, np.ndarray]:
+    """Two holders' rows in the robots' squeeze loads (`HeldObject`)."""
+    return np.zeros(2, dtype=np.int64), np.zeros((2, 7))
+
+
 def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     """pybullet's C calls, compiled for the types a run gives them, not called (they would
     call pybullet)."""
     n = 0
     p, R = np.zeros(3), np.eye(3)
-    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v)
-    entry(bullet.drive, i, n, n, r, np.zeros((6, 0)), 1e-3, 30)
+    kinematics = (np.zeros((6, 0), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
+    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics)
+    entry(bullet.drive, i, n, n, r, 1e-3, 30)
     entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
     entry(bullet.send_torques, i, n, n, i, v)
-    entry(bullet.held_squeeze, i, n, n, i, p, R, *_held_by_two())
+    offsets, wrenches, *rest = _held_by_two()
+    G = np.zeros((0, 6), dtype=np.int64)
+    held = HeldIO(i, p, R, offsets, G, wrenches.reshape(-1), wrenches, *rest, *_loads())
+    entry(bullet.held_squeeze, i, n, n, held)
     shares = list(_held_by_two())
     shares[1] = np.zeros(6)  # the weight: one wrench
     entry(bullet.held_shares, i, n, n, i, p, R, *shares)

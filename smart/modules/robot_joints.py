@@ -47,7 +47,8 @@ def p_layout(n: int) -> tuple[int, ...]:
     """Where `smart.kernels.robot_joints` finds each constant, for a robot of ``n`` joints: √B,
     speed limits, the servo compliance each joint yields by (n each); the drift gain and bound,
     the soft-limit gain, the limit event's margin, the hand-over time, the yield rate, leak and
-    bound, and whether the robot can sense a squeeze at all (one each).  Compiled there too."""
+    bound, and whether the robot can sense a squeeze at all (one each); the tool frame on its
+    joint (`RobotModel.tool_placement`, 12 + n).  Compiled there too."""
     return (
         0,
         n,
@@ -61,27 +62,31 @@ def p_layout(n: int) -> tuple[int, ...]:
         3 * n + 6,
         3 * n + 7,
         3 * n + 8,
+        3 * n + 9,
     )
 
 
 def p_size(n: int) -> int:
-    return 3 * n + 9
+    return 4 * n + 21
 
 
 def s_layout(n: int) -> tuple[int, ...]:
     """Where it keeps its state: the joints and speeds measured (n each), the squeeze sensed (6)
-    and whether there is one, the Jacobian (6n), the limits in force (n, n), last tick's wave,
+    and whether the robot holds a part (gathered from the robot, `RobotJoints.sources`), the
+    Jacobian (6n) and what it is found from (Pinocchio's world-frame Jacobian 6n, the tool
+    joint's rotation 9 and position 3, gathered), the limits in force (n, n), last tick's wave,
     request and opposing drift (n each), the command and drift (n each), the servo goal sent
     (n) and whether one was, the reference last seen (position, velocity: n each) and whether,
     the hand-over (armed, fading, offset n), the yield offset and its rate (n each), the fault
     and limit flags, the command left for the robot (speeds, goal: n each), then the keep-off
     constraints in force: their count and each one's opening per joint velocity (n), room and
     gain."""
-    m = 8 * n + 7  # after q, qd, w, has_w, J
+    k = 8 * n + 7  # after q, qd, w, has_w, J
+    m = k + 6 * n + 12  # after what J is found from
     b = m + 5 * n  # after q_min, q_max, a_prev, qd_w_prev, opposing
     h = b + 5 * n + 2  # after qd_cmd, drift, the goal sent and whether, the last reference and whether
     return (
-        0, n, 2 * n, 2 * n + 6, 2 * n + 7,
+        0, n, 2 * n, 2 * n + 6, 2 * n + 7, k, k + 6 * n, k + 6 * n + 9,
         m, m + n, m + 2 * n, m + 3 * n, m + 4 * n,
         b, b + n, b + 2 * n, b + 3 * n, b + 3 * n + 1, b + 4 * n + 1, b + 5 * n + 1,
         h, h + n + 2, h + 2 * n + 2, h + 3 * n + 2, h + 3 * n + 3, h + 3 * n + 4, h + 4 * n + 4,
@@ -99,6 +104,9 @@ def s_size(n: int) -> int:
     _W,
     _HAS_W,
     _J,
+    _JW,
+    _RI,
+    _PI,
     _Q_MIN,
     _Q_MAX,
     _A_PREV,
@@ -120,7 +128,7 @@ def s_size(n: int) -> int:
     _OUT_QREF,
     _KEEPS,
     _KEEP,
-) = range(26)
+) = range(29)
 
 
 class RobotJoints(Module):
@@ -128,7 +136,7 @@ class RobotJoints(Module):
     correction toward ``q_ref``, clipped at position (soft) and speed limits.
 
     With ``admittance_rate_per_s > 0`` and a robot that senses the squeeze on
-    its wrist (``load_excess_B()``) and states its servo gains
+    its wrist (``excess_load``) and states its servo gains
     (``servo_damping``), the reference yields to the squeeze,
     ``q̇_off = rate · Jᵀw / K_servo − leak · q_off``: robots holding one
     object give way to the force they exert on each other.
@@ -174,7 +182,7 @@ class RobotJoints(Module):
         self._started = False  # init() ran: the port carries a reference of ours
         K_d = getattr(robot, "servo_damping", None)
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
-        self._sense = getattr(robot, "load_excess_B", None) if K_d is not None else None
+        self._sense: np.ndarray | None = getattr(robot, "excess_load", None) if K_d is not None else None
         self._servo_K_d = np.array(K_d if K_d is not None else [1.0] * n)
         # Joints the robot cannot move (a stalled drive), and where: held there as at a limit.
         self._locked: Mapping[int, float] | None = getattr(robot, "locked", None)
@@ -188,7 +196,7 @@ class RobotJoints(Module):
         # Each joint yields in proportion to its servo's compliance: every joint's force loop
         # then crosses over at admittance_rate_per_s.
         self.P[o[2] : o[2] + n] = 1.0 / (c.drift_gain_per_s * self._servo_K_d)
-        self.P[o[3] :] = [
+        self.P[o[3] : o[12]] = [
             c.drift_gain_per_s,
             c.drift_max,
             c.limit_gain_per_s,
@@ -199,6 +207,7 @@ class RobotJoints(Module):
             c.admittance_max,
             float(self._sense is not None),
         ]
+        self.P[o[12] :] = self.robot.model.tool_placement
 
     def _state(self, field: int) -> np.ndarray:
         """The state's ``field`` (as `s_layout` numbers them), a view of ``n`` floats."""
@@ -235,21 +244,33 @@ class RobotJoints(Module):
         io = self.robot.io
         io.bind(self._q, self._qd, *self._out, io.tau_ff)
 
-    def measurement(self):
-        """`prepare` when the robot can sense a squeeze or lose a joint, else nothing to
-        measure: the robot writes its joints where the update reads them."""
-        return self.prepare if self._sense is not None or self._locked is not None else None
+    def _yields(self) -> bool:
+        return self._sense is not None and self.constants.admittance_rate_per_s > 0.0
 
-    def prepare(self) -> None:
-        """The joints the robot cannot move held where they are; the squeeze the robot senses,
-        and its Jacobian where it is."""
+    def measurements(self) -> list:
+        """Pinocchio's kinematics at the joints measured, when it yields to a squeeze (shared
+        with the robot's other modules); the joints the robot cannot move held where they are."""
+        kinematics = [self.robot.model.kinematics_updater(self._q)] if self._yields() else []
+        return kinematics + ([self._hold_locked] if self._locked is not None else [])
+
+    def sources(self) -> list[tuple[np.ndarray, int]]:
+        """The squeeze the robot senses and whether it holds a part (`excess_load`: 7 floats),
+        and Pinocchio's kinematics, when it can yield; else nothing: the robot writes its
+        joints where the update reads them."""
+        if self._sense is None:
+            return []
+        o = self._s
+        Jw, R_i, p_i = self.robot.model.kinematics_sources()
+        return [(self._sense, o[_W]), (Jw, o[_JW]), (R_i, o[_RI]), (p_i, o[_PI])]
+
+    def _hold_locked(self) -> None:
         for j in self._locked or ():
             self.restrict(j, -np.inf, np.inf)
-        w = self._sense() if self._sense is not None and self.constants.admittance_rate_per_s > 0.0 else None
-        self.S[self._s[_HAS_W]] = w is not None
-        if w is not None:
-            self._w[:] = w
-            self._J[:] = self.robot.model.jacobian(self._q)
+
+    def prepare(self) -> None:
+        """What `measurements` names, for an update run alone."""
+        for measure in self.measurements():
+            measure()
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         """Where the robot is commanded to be (its last reference, else where it is), how fast

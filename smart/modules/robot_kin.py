@@ -44,20 +44,24 @@ def joint_impedance(
 def p_layout(n: int) -> tuple[int, ...]:
     """Where `smart.kernels.robot_kin` finds each constant, for a robot of ``n`` joints: √B of
     the task port (6) and of the joint port (n), the IK damping squared, the joint limits (n,
-    n), the hand-over time; then the size.  Compiled there too."""
-    return 0, 6, 6 + n, 7 + n, 7 + 2 * n, 7 + 3 * n, 8 + 3 * n
+    n), the hand-over time, the tool frame on its joint (`RobotModel.tool_placement`, 12 + n);
+    then the size.  Compiled there too."""
+    return 0, 6, 6 + n, 7 + n, 7 + 2 * n, 7 + 3 * n, 8 + 3 * n, 20 + 4 * n
 
 
 def s_layout(n: int) -> tuple[int, ...]:
-    """Where it keeps its state: what `RobotKin.prepare` measured (the joints n, the tool pose
-    as the rows of [R | p] 12, the Jacobian 6n), the last task wave (6) and whether there is
-    one, the hand-over (armed, fading, offset 6); then the size."""
+    """Where it keeps its state: the joints measured (n), the tool pose as the rows of [R | p]
+    (12) and the Jacobian (6n) there, the last task wave (6) and whether there is one, the
+    hand-over (armed, fading, offset 6), then what the tick gathers from Pinocchio
+    (`RobotModel.kinematics_sources`: the world-frame Jacobian 6n, the tool joint's rotation 9
+    and position 3); then the size."""
     j = 7 * n + 12
-    return 0, n, n + 12, j, j + 6, j + 7, j + 15
+    k = j + 15
+    return 0, n, n + 12, j, j + 6, j + 7, k, k + 6 * n, k + 6 * n + 9, k + 6 * n + 12
 
 
-_W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _P_SIZE = range(7)  # p_layout's fields
-_Q, _H, _J, _PREV, _HAS_PREV, _HANDOVER, _S_SIZE = range(7)  # s_layout's
+_W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _TOOL, _P_SIZE = range(8)  # p_layout's fields
+_Q, _H, _J, _PREV, _HAS_PREV, _HANDOVER, _JW, _RI, _PI, _S_SIZE = range(10)  # s_layout's
 
 
 class RobotKin(Module):
@@ -68,8 +72,9 @@ class RobotKin(Module):
     4-axis robot) is reflected back, never amplified.  Forward, one
     damped-least-squares step from the measured joints gives ``q_ref``
     (`smart.kernels.robot_kin`).  Each tick, before the network's compiled
-    modules run, `prepare` measures the joints and has Pinocchio compute the
-    tool pose and Jacobian there.
+    modules run, Pinocchio computes the robot's kinematics at the measured joints
+    (`RobotModel.update_kinematics`); the update reads them where Pinocchio keeps them
+    (`sources`) and finds the tool pose and Jacobian there.
     """
 
     KIND = "ROBOT-KIN"
@@ -79,7 +84,6 @@ class RobotKin(Module):
         super().__init__(name)
         self.robot = robot
         self.model = robot.model
-        self._io, self._measure = robot.io, robot.model.measure_into  # what `prepare` calls, bound once
         n = self.model.dof
         if len(constants.B_joint) != n:
             raise ConstantsError(
@@ -98,7 +102,6 @@ class RobotKin(Module):
         self._p, self._s = p_layout(n), s_layout(n)
         self.P = np.zeros(self._p[_P_SIZE])
         self.S = np.zeros(self._s[_S_SIZE])
-        self._measured = False
         self.rebound()
         self.set_constants(constants)
 
@@ -111,6 +114,7 @@ class RobotKin(Module):
         self.P[o[_LAM2]] = constants.ik_damping**2
         self.P[o[_Q_MIN] : o[_BUMPLESS]] = np.concatenate([self.model.q_min, self.model.q_max])
         self.P[o[_BUMPLESS]] = constants.bumpless_time_s
+        self.P[o[_TOOL] : o[_P_SIZE]] = self.model.tool_placement
 
     # -- what the kernel works from ------------------------------------------------
     def rebound(self) -> None:
@@ -118,17 +122,30 @@ class RobotKin(Module):
         self._q = self.S[o[_Q] : o[_Q] + n]
         self._H = self.S[o[_H] : o[_H] + 12].reshape(3, 4)  # the tool pose: [R | p]
         self._J = self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
-        self._measured_block = self.S[o[_Q] : o[_J] + 6 * n]  # q, H, J: what `prepare` measures
+
+    def measurements(self) -> list:
+        """Pinocchio's kinematics at the joints the robot measured (shared with the robot's
+        other modules)."""
+        return [self.model.kinematics_updater(self.robot.io.q)]
+
+    def sources(self) -> list[tuple[np.ndarray, int]]:
+        """The joints the robot measured, and Pinocchio's kinematics there."""
+        o = self._s
+        Jw, R_i, p_i = self.model.kinematics_sources()
+        return [(self.robot.io.q, o[_Q]), (Jw, o[_JW]), (R_i, o[_RI]), (p_i, o[_PI])]
 
     def prepare(self) -> None:
-        """The joints as measured now, and Pinocchio's tool pose and Jacobian there."""
-        self._measure(self._io.q, self._measured_block)
-        self._measured = True
+        """The kinematics at the joints measured now (for an update run alone)."""
+        self.model.update_kinematics(self.robot.io.q)
+
+    def _measured(self) -> bool:
+        """An update has run (and found the tool pose): it keeps the task wave it read."""
+        return self.S[self._s[_HAS_PREV]] != 0.0
 
     @property
     def X(self) -> pin.SE3 | None:
         """The tool pose (base frame) the last update worked from."""
-        return pin.SE3(self._H[:, :3], self._H[:, 3]) if self._measured else None
+        return pin.SE3(self._H[:, :3], self._H[:, 3]) if self._measured() else None
 
     @property
     def J(self) -> np.ndarray:
@@ -138,7 +155,7 @@ class RobotKin(Module):
         """How far the tool is from where the chain commands it (m, rad), as last measured."""
         slot = self.task.fwd
         b, o = slot.buf, slot.off
-        if not self._measured or b[o] == 0.0:
+        if not self._measured() or b[o] == 0.0:
             return None
         H = self._H
         return kmath_kernels().gap(

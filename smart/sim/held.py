@@ -16,11 +16,16 @@ G = 9.81  # m/s², as pybullet's gravity is set
 class HeldObject:
     """Who holds ``obj`` and where (object frame), kept until the next grasp or release.
 
+    The squeeze's load on each holder is written to its row (``rows``) of ``loads``, the
+    holders' ``excess_load`` arrays (`smart.sim.sim_robot.SimRobot`).
+
     The arithmetic is compiled (`smart.kernels.grasp`); the object's pose is read through
     pybullet's C API when the world has one (`smart.kernels.bullet`), else its module.
     """
 
-    def __init__(self, obj: SimObject, grasps: list[Grasp], api: BulletAPI | None) -> None:
+    def __init__(
+        self, obj: SimObject, grasps: list[Grasp], api: BulletAPI | None, loads: np.ndarray, rows: list[int]
+    ) -> None:
         from smart.kernels import bullet, grasp  # here, not at the top: `smart check` never loads numba
         from smart.kernels.jit import Bound
 
@@ -32,7 +37,7 @@ class HeldObject:
         self.by_robot = {g.robot.name: self.parts_W[i] for i, g in enumerate(grasps)}
         self._R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
         self._excess_B = np.zeros((k, 6))  # each holder's load from the squeeze, base axes
-        self._excess_by = {g.robot.name: self._excess_B[i] for i, g in enumerate(grasps)}
+        self._loads, self._rows = loads, np.array(rows, dtype=np.int64)
         self._points, self._wrenches = np.empty((k, 3)), np.empty((k, 6))  # scratch
         self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
         self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))
@@ -45,6 +50,8 @@ class HeldObject:
             self.parts_W,
             self._R_BW,
             self._excess_B,
+            self._rows,
+            self._loads,
         )
         self._squeeze, self._shares = Bound(grasp.squeeze_excess), Bound(grasp.shares_into)
         if api is not None:
@@ -57,6 +64,18 @@ class HeldObject:
                 np.eye(3),
             )
             self._held_squeeze, self._held_shares = Bound(bullet.held_squeeze), Bound(bullet.held_shares)
+            self._c_squeeze = (api.table, api.handle, obj.body, self._bundle())
+
+    def _bundle(self):
+        """The arrays of the compiled squeeze (`smart.kernels.held_io.HeldIO`): the holders'
+        wrist readings gathered where their guards keep them."""
+        from smart.kernels.held_io import HeldIO
+        from smart.kernels.layout import gather_rows
+
+        readings = [g.wrench_on_object_W() for g in self.grasps]  # kept in place by each guard
+        G = gather_rows([(w, 6 * i) for i, w in enumerate(readings)])
+        where, p, R = self._c_pose[3:]
+        return HeldIO(where, p, R, self.offsets_obj, G, self._wrenches.reshape(-1), *self._squeeze_args[1:])
 
     def forget_api(self) -> None:
         self._api = None
@@ -66,17 +85,13 @@ class HeldObject:
 
     def internal_W(self, tick: int) -> dict[str, np.ndarray]:
         """Per holder, the part of its wrench on the object that only squeezes (world axes, at
-        its grasp): found once a tick from every holder's wrist sensor; zero with a single
-        holder, or for a weld that closed this tick (no reading yet)."""
+        its grasp): found once a tick from every holder's wrist sensor, with each holder's load
+        from it (base axes, moments left out, into ``loads``); zero with a single holder, or
+        for a weld that closed this tick (no reading yet)."""
         if tick != self._tick:
             self._find_squeeze()
             self._tick = tick
         return self.by_robot
-
-    def excess_B(self, robot: str, tick: int) -> np.ndarray:
-        """The load the squeeze puts on ``robot``, its base axes, moments left out."""
-        self.internal_W(tick)
-        return self._excess_by[robot]
 
     def _find_squeeze(self) -> None:
         grasps, wrenches = self.grasps, self._wrenches
@@ -86,13 +101,13 @@ class HeldObject:
             if not self._all_sensed:
                 self._find_squeeze_among(read)
                 return
+        if self._api is not None:  # the readings gathered in the call
+            if not self._held_squeeze.call(*self._c_squeeze):
+                raise self._unanswered()
+            return
         for i, g in enumerate(grasps):
             wrenches[i] = g.wrench_on_object_W()
-        if self._api is not None:
-            if not self._held_squeeze.call(*self._c_pose, *self._squeeze_args):
-                raise self._unanswered()
-        else:
-            self._squeeze.call(*self.obj.placement_W(), *self._squeeze_args)
+        self._squeeze.call(*self.obj.placement_W(), *self._squeeze_args)
 
     def _find_squeeze_among(self, read: list[int]) -> None:
         """The squeeze among the holders ``read`` (their wrists read), none on the others."""
@@ -100,6 +115,7 @@ class HeldObject:
         parts[:] = 0.0
         if len(read) < 2:
             self._excess_B[:] = 0.0
+            self._loads[self._rows, :6] = 0.0
             return
         for i in read:
             self._wrenches[i] = self.grasps[i].wrench_on_object_W()
@@ -108,6 +124,7 @@ class HeldObject:
         self._kernels.squeeze(p, R, self.offsets_obj[read], self._wrenches[read], self._points[read], some)
         parts[read] = some
         self._kernels.excess_into(parts, self._R_BW, self._excess_B)
+        self._loads[self._rows, :6] = self._excess_B
 
     def share_payload(self) -> None:
         """Each holder's feedforward share of the object's weight (minimum-norm split), given

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 import pinocchio as pin
 
@@ -29,7 +27,11 @@ class SimRobot:
     allows), and that joint's brake engages once the joint is still; the other joints
     keep servoing.  ``wrench_ff_W`` is the wrench (world
     axes, at the tool point) the servo adds by feedforward: its share of a held
-    payload's weight.
+    payload's weight.  ``excess_load`` is what its wrist senses of a squeeze: the internal
+    force in its load (base axes; moments left out: they come from the wrist's own compliance,
+    and yielding to them would let the held part's orientation wander), from the wrist
+    sensors of every robot holding the same part, then 1 while it holds a part (7 floats,
+    written by the world after each physics step).
 
     ``frozen`` and ``effort_scale`` are where faults are injected: joints whose
     encoder keeps reporting one value, and what is left of each drive's torque.
@@ -86,10 +88,20 @@ class SimRobot:
             self._sense = Bound(bullet.sense_joints)
             self._drive = Bound(bullet.drive)
             self._send_torques = Bound(bullet.send_torques)
+        from smart.kernels.kmath import tool_kinematics
+
+        # The tick's kinematics (Pinocchio's views), the tool on its joint, room for H and J.
+        self._kinematics = (
+            *model.kinematics_sources(),
+            model.tool_placement,
+            np.zeros((3, 4)),
+            np.zeros((6, n)),
+        )
+        self._tool_kinematics = Bound(tool_kinematics)
         self._bundled = -1  # the joint signals' revision the bundle was made for (-1: make it)
         self._wrench_B = _NONE
         self.drop_share()
-        self.squeeze_B: Callable[[], np.ndarray] | None = None  # its load from a squeeze, base axes
+        self.excess_load = np.zeros(7)  # the world gives it a row of its own array
         self.tau = np.zeros(n)
         self.faults: list[str] = []  # since the world last collected them
         self.braked = ""  # why the brakes are on ('' while servoing)
@@ -111,14 +123,6 @@ class SimRobot:
 
     def command(self, cmd: JointCommand) -> None:
         self.io.set(cmd)
-
-    def load_excess_B(self) -> np.ndarray | None:
-        """The squeeze on this robot (base axes): the internal force in its wrist load, from the
-        wrist force sensors of every robot holding the same object; ``None`` when it holds nothing.
-
-        Internal moments are left out: they come from the wrist's own compliance, and
-        yielding to them would let the held object's orientation wander."""
-        return None if self.squeeze_B is None else self.squeeze_B()
 
     # -- the simulator side ------------------------------------------------------
     def read(self) -> None:
@@ -161,6 +165,7 @@ class SimRobot:
             self._bundle = RobotIO(
                 self._joints, self._dofs, self._buf, io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff,
                 *self._watch, self._g, self._wrench_B, m.q_min, m.q_max, self._servo, self.tau,
+                *self._kinematics,
             )  # fmt: skip
             self._bundled = io.revision
         return self._bundle
@@ -173,15 +178,19 @@ class SimRobot:
 
     def servo_torque(self, dt_s: float) -> np.ndarray:
         """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):
-        Pinocchio's gravity (and Jacobian, for the payload share) at the measured joints; with
+        Pinocchio's gravity (and kinematics, for the payload share) at the measured joints; with
         pybullet's C API, sent too."""
         m, io = self.model, self.io
         q = io.q
         g = pin.computeGeneralizedGravity(m.model, m.data, q)  # also in place, where `_arrays` has it
-        J = m.jacobian(q) if self._ff_active else _NO_J
+        if self._ff_active:
+            m.update_kinematics(q)
         if self._api is not None:
-            j = self._drive.call(*self._c_body, self._arrays(), J, dt_s, self._stall_ticks)
+            j = self._drive.call(*self._c_body, self._arrays(), dt_s, self._stall_ticks)
         else:
+            J = self._kinematics[-1]
+            if self._ff_active:
+                self._tool_kinematics.call(*self._kinematics)
             args = (
                 q,
                 io.qd,
@@ -304,7 +313,6 @@ class SimRobot:
 
 
 _NONE = np.zeros(0)  # no payload share
-_NO_J = np.zeros((6, 0))
 
 
 def _rotation(quat_xyzw) -> np.ndarray:

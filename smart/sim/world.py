@@ -82,6 +82,13 @@ class World:
         self._read_through: dict[str, float] = {}  # a lost joint's last reading, by robot
         for placement in cell.robots:
             self.robots[placement.name] = self._load_robot(placement, servo_ratio)
+        # Each robot's load from a squeeze and whether it holds a part (its ``excess_load``),
+        # all in one array: a held object's squeeze writes its holders' rows in one call.
+        self._loads = np.zeros((len(self.robots), 7))
+        self._load_row = {name: i for i, name in enumerate(self.robots)}
+        for name, r in self.robots.items():
+            r.excess_load = self._loads[self._load_row[name]]
+        self._squeezed: list[str] = []  # objects two robots or more hold
         for obstacle in cell.obstacles:
             self.add_object(obstacle)
 
@@ -187,9 +194,9 @@ class World:
         grip = grip or GripSpec()
         g = Grasp(self.robot(robot), self.object(obj), grasp, grip, self.client, self.t_s, self.api)
         self.grasps[robot] = g
-        self.grasp_revision += 1
-        self._held.clear()
-        g.robot.squeeze_B = lambda: self.load_excess_B(robot)
+        self._holding_changed()
+        g.robot.excess_load[:] = 0.0
+        g.robot.excess_load[6] = 1.0  # it holds a part
         settle = JOIN_SETTLE_S if joining else 0.0
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
         if self.payload_feedforward:
@@ -201,19 +208,24 @@ class World:
         if g is None:
             return
         g.release()
-        self.grasp_revision += 1
-        self._held.clear()
+        self._holding_changed()
         r = g.robot
         for link in range(-1, pb.getNumJoints(r.body, physicsClientId=self.client)):
             if link not in (r.joint_ids[-1], r.tool_link):  # the arm touches the part again
                 pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
         g.robot.drop_share()
-        g.robot.squeeze_B = None
+        g.robot.excess_load[:] = 0.0
         g.robot.let_go()
         if self.payload_feedforward:  # the others take the share it carried, at once
             self._share_payloads()
         verb = "slipped off" if why is EventKind.SLIP else "released"
         self._event(why, robot, f"{robot} {verb} {g.obj.name}" + (f": {reason}" if reason else ""))
+
+    def _holding_changed(self) -> None:
+        self.grasp_revision += 1
+        self._held.clear()
+        names = [g.obj.name for g in self.grasps.values()]
+        self._squeezed = [name for name in dict.fromkeys(names) if names.count(name) > 1]
 
     def holders(self, obj: str) -> list[Grasp]:
         return [g for g in self.grasps.values() if g.obj.name == obj]
@@ -223,15 +235,13 @@ class World:
         grasp; `HeldObject.internal_W`)."""
         return self.held(obj).internal_W(self.tick)
 
-    def load_excess_B(self, robot: str) -> np.ndarray:
-        """The load the squeeze puts on ``robot``, its base axes (`HeldObject.excess_B`)."""
-        return self.held(self.grasps[robot].obj.name).excess_B(robot, self.tick)
-
     def held(self, obj: str) -> HeldObject:
         """Who holds ``obj`` and where, kept until the next grasp or release."""
         held = self._held.get(obj)
         if held is None:
-            held = self._held[obj] = HeldObject(self.object(obj), self.holders(obj), self.api)
+            holders = self.holders(obj)
+            rows = [self._load_row[g.robot.name] for g in holders]
+            held = self._held[obj] = HeldObject(self.object(obj), holders, self.api, self._loads, rows)
         return held
 
     def internal_force_N(self, obj: str) -> float:
@@ -259,8 +269,8 @@ class World:
         pb.stepSimulation(physicsClientId=self.client)
 
     def sense(self) -> None:
-        """After it: joints and wrist sensors read (and their watchdogs), grasps announced,
-        slips found; the clock moves on."""
+        """After it: joints and wrist sensors read (and their watchdogs), the squeeze on each
+        part two robots hold found, grasps announced, slips found; the clock moves on."""
         checking = self.tick % self.check_every == 0
         robots = self.robots.values()
         for r in robots:
@@ -277,6 +287,8 @@ class World:
                 self._event(EventKind.FAULT, name, f"{name}: {why}")
         self.tick += 1
         self.t_s = self.tick * self.dt_s
+        for obj in self._squeezed:
+            self.held(obj).internal_W(self.tick)
         while self._announce and self._announce[0][0] <= self.t_s + 1e-9:
             _, robot, message = self._announce.pop(0)
             if robot in self.grasps:

@@ -13,16 +13,18 @@ SCRIPT = """
 import json, numpy as np
 from smart.kernels.plan import NetArrays, run_all
 from smart.kernels.views import mat
-from smart.kernels.layout import ROW, events_buffer
-# A network of no modules: run_all settles its two waves through the bundle.
-W, E = np.array([3.0, 1.0, 0.0, 0.0]), np.zeros(1)
+from smart.kernels.layout import ROW, events_buffer, gather_rows
+# A network of no modules: run_all gathers a measurement and settles its two waves through the bundle.
+W, E, S = np.array([3.0, 1.0, 0.0, 0.0]), np.zeros(1), np.zeros(2)
+outside = np.array([7.0, 8.0])
+G = gather_rows([(outside, 0)])
 i, rows, v = np.zeros(0, dtype=np.int64), np.zeros((0, ROW), dtype=np.int64), np.zeros(0)
-net = NetArrays(i, rows, W, v, v, v, v, events_buffer(), np.array([1, 1]), np.array([0]), E)
+net = NetArrays(i, rows, W, v, v, S, v, events_buffer(), np.array([1, 1]), np.array([0]), E, G)
 status = run_all(net, 0.0, 1e-3, 0, 2)
 a = np.arange(12.0)
 m = mat(a, 3, 3, 3)
 m[2, 2] = -1.0
-print(json.dumps({"status": status, "E": E.tolist(), "kept": W[2:].tolist(), "a": a.tolist(), "m00": m[0, 0]}))
+print(json.dumps({"status": status, "E": E.tolist(), "kept": W[2:].tolist(), "S": S.tolist(), "a": a.tolist(), "m00": m[0, 0]}))
 """
 
 
@@ -37,6 +39,7 @@ def test_a_kernel_writes_the_arrays_a_bundle_holds_compiled_and_as_python():
     # the port's energy, ½·dt·Σ(a² − b²), both waves reading W[1] = 1 as a: 0.5e-3 · ((1 − 9) + (1 − 1))
     assert compiled["E"] == [pytest.approx(-0.004, abs=1e-15)]
     assert compiled["kept"] == [3.0, 1.0], "this tick's waves kept for the next tick's readers"
+    assert compiled["S"] == [7.0, 8.0], "the measurement gathered into the state first"
     assert compiled["m00"] == 3.0 and compiled["a"][11] == -1.0, "the view is the array's memory"
 
 
@@ -59,7 +62,7 @@ def test_a_bundle_shares_the_memory_of_its_arrays():
 
 def test_a_bundle_made_with_the_wrong_arrays_says_which_it_takes():
     with pytest.raises(
-        TypeError, match=r"NetArrays bundles plan, M, W, R, P, S, X, ev, a_idx, offsets, E: got 2"
+        TypeError, match=r"NetArrays bundles plan, M, W, R, P, S, X, ev, a_idx, offsets, E, G: got 2"
     ):
         NetArrays(np.zeros(1), np.zeros(1))
 
