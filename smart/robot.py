@@ -9,7 +9,7 @@ place; ``measure()`` and ``command()`` are the same signals for everyone else.
 from __future__ import annotations
 
 from math import isfinite
-from typing import NamedTuple, Protocol, runtime_checkable
+from typing import ClassVar, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -45,10 +45,12 @@ class JointIO:
     The robot's ROBOT-JOINTS module binds them (`bind`) to its own state in the network's
     arrays, so that its compiled update reads the measurement and leaves the command where the
     robot finds them, with no copies between; until then they are the robot's own.
-    ``revision`` counts the bindings: whoever keeps the arrays knows when to look again.
+    ``revision`` counts the bindings: whoever keeps the arrays knows when to look again;
+    ``bindings`` counts every one's (for whoever keeps many robots' arrays).
     """
 
     __slots__ = ("q", "q_ref", "qd", "qd_cmd", "revision", "tau_ff")
+    bindings: ClassVar[int] = 0
 
     def __init__(self, q0: np.ndarray) -> None:
         n = len(q0)
@@ -63,6 +65,7 @@ class JointIO:
         tau_ff[:] = self.tau_ff
         self.q, self.qd, self.qd_cmd, self.q_ref, self.tau_ff = q, qd, qd_cmd, q_ref, tau_ff
         self.revision += 1
+        JointIO.bindings += 1
 
     def hold(self) -> None:
         """Command a hold where the joints are (no speed, no feedforward)."""

@@ -17,7 +17,8 @@ class RobotIO(Bundle):
     gravity (a view it updates in place), the payload share (base axes; empty for none), the
     joint limits, the servo's constants and state (`smart.kernels.servo.torque`), the torque;
     the tick's kinematics where Pinocchio keeps them (`RobotModel.kinematics_sources`) and the
-    tool frame on its joint, and room for the tool pose and Jacobian (for the payload share)."""
+    tool frame on its joint, and room for the tool pose and Jacobian (for the payload share);
+    its body, stall ticks and frozen ticks (ints) and moving speed (`smart.kernels.cell`)."""
 
     FIELDS = (
         "joints",
@@ -43,6 +44,8 @@ class RobotIO(Bundle):
         "tool",
         "H",
         "J",
+        "ids",
+        "limits",
     )
 
 

@@ -21,6 +21,7 @@ from numba import types
 
 from smart.kernels import (
     bullet,
+    cell,
     dual_kin,
     frame,
     ft_guard,
@@ -70,6 +71,8 @@ _ENTRIES = (
     obstacle.box_offsets,
     bullet.drive,
     bullet.sense_joints,
+    cell.drive_all,
+    cell.sense_all,
     bullet.sense_weld,
     bullet.send_torques,
     bullet.held_squeeze,
@@ -187,15 +190,21 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     n = 0
     p, R = np.zeros(3), np.eye(3)
     kinematics = (np.zeros((6, 0), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
-    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics)
+    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v)
     entry(bullet.drive, i, n, n, r, 1e-3, 30)
     entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
     entry(bullet.send_torques, i, n, n, i, v)
     offsets, wrenches, *rest = _held_by_two()
     G = np.zeros((0, 6), dtype=np.int64)
-    held = HeldIO(i, p, R, offsets, G, wrenches.reshape(-1), wrenches, *rest, *_loads())
+    held = HeldIO(i, p, R, offsets, G, wrenches.reshape(-1), wrenches, *rest, *_loads(), i)
     entry(bullet.held_squeeze, i, n, n, held)
+    weld = cell.WeldIO(i, v, v, v, v, v)
+    arrays = cell.CellArrays(
+        cell.bundles([r], r), cell.bundles([], weld), cell.bundles([held, held], held), i
+    )
+    entry(cell.drive_all, i, n, arrays, 1e-3)
+    entry(cell.sense_all, i, n, arrays)
     shares = list(_held_by_two())
     shares[1] = np.zeros(6)  # the weight: one wrench
     entry(bullet.held_shares, i, n, n, i, p, R, *shares)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from math import degrees
+from typing import ClassVar
 
 import numpy as np
 import pinocchio as pin
@@ -79,7 +80,7 @@ class Grasp:
         )
         pb.changeConstraint(self.cid, maxForce=grip.max_force_N, physicsClientId=client)
         self._api: BulletAPI | None = None  # `_bind` sets it: the first reading, by the module
-        self.sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
+        self._sensor_fault: Callable[[np.ndarray], np.ndarray] | None = None
         self._at_limit = 0
         self._weld = self._read()
         self.sensed = False  # its wrist has not been read after a physics step: no reading yet
@@ -89,6 +90,17 @@ class Grasp:
         for link in range(-1, pb.getNumJoints(robot.body, physicsClientId=client)):
             pb.setCollisionFilterPair(robot.body, obj.body, link, -1, 0, physicsClientId=client)
 
+    faults_injected: ClassVar[int] = 0  # sensor faults set or cleared, over every grasp
+
+    @property
+    def sensor_fault(self) -> Callable[[np.ndarray], np.ndarray] | None:
+        return self._sensor_fault
+
+    @sensor_fault.setter
+    def sensor_fault(self, fault: Callable[[np.ndarray], np.ndarray] | None) -> None:
+        self._sensor_fault = fault
+        Grasp.faults_injected += 1
+
     def wrench_on_object_W(self) -> np.ndarray:
         """``[f; m]`` the gripper applies to the object at the tool point, world axes, as the
         wrist sensor last read it (its last plausible reading)."""
@@ -96,21 +108,29 @@ class Grasp:
 
     def sense(self) -> str:
         """Read the wrist sensor after a physics step; a fault message if it is faulty."""
-        self.sensed = True
         if self._api is not None and self.sensor_fault is None:  # one compiled call
-            self._weld = self._raw
-            found = self._sense.call(*self._c_weld)
-            if found == 0:  # plausible
-                return ""
-            if found == self._bullet.READ_FAILED:
-                raise self._unanswered()
-            why = self.guard.message(found)
-        else:
-            raw = self._weld = self._read()
-            if self.sensor_fault is not None:
-                raw = self.sensor_fault(raw)
-            why = self.guard.check(raw)
-        return why
+            return self.after_sense(self._sense.call(*self._c_weld))
+        self.sensed = True
+        raw = self._weld = self._read()
+        if self.sensor_fault is not None:
+            raw = self.sensor_fault(raw)
+        return self.guard.check(raw)
+
+    def read_by_cell(self) -> None:
+        """Its wrist is read in the cell's one call (`smart.sim.cell_calls`), into its raw reading."""
+        self.sensed = True
+        self._weld = self._raw
+
+    def after_sense(self, found: int) -> str:
+        """What its compiled read and check found (`smart.kernels.bullet.sense_weld`): a fault
+        message if the reading is not plausible, '' if it is."""
+        self.sensed = True
+        self._weld = self._raw
+        if found == 0:  # plausible
+            return ""
+        if found == self._bullet.READ_FAILED:
+            raise self._unanswered()
+        return self.guard.message(found)
 
     def _bind(self, api: BulletAPI | None) -> None:
         """What the compiled calls take, every tick: the weld's read and check, and its
@@ -129,6 +149,13 @@ class Grasp:
         r, self._buf, self._raw = self.robot, np.zeros(bullet.WELD_STATE_DOUBLES), np.zeros(6)
         self._weld_wrench, self._sense = Bound(bullet.weld_wrench), Bound(bullet.sense_weld)
         self._c_weld = (api.table, api.handle, self.cid, self._buf, self._raw, *self.guard.arrays)
+        from smart.kernels.cell import WeldIO
+
+        good, state, jump_N, persist = self.guard.arrays
+        ids = np.array([self.cid, persist], dtype=np.int64)
+        self.arrays = WeldIO(
+            ids, self._buf, self._raw, good, state, np.array([jump_N])
+        )  # `smart.kernels.cell`
         room = np.zeros(24 + bullet.WELD_GAP_SCRATCH)
         head = (api.table, api.handle, r.body, r.tool_link, self.obj.body)
         buffers = (np.zeros(1, dtype=np.int64), np.zeros(bullet.LINK_STATE_DOUBLES))

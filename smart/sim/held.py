@@ -64,7 +64,8 @@ class HeldObject:
                 np.eye(3),
             )
             self._held_squeeze, self._held_shares = Bound(bullet.held_squeeze), Bound(bullet.held_shares)
-            self._c_squeeze = (api.table, api.handle, obj.body, self._bundle())
+            self.arrays = self._bundle()  # what `smart.kernels.cell` takes too
+            self._c_squeeze = (api.table, api.handle, obj.body, self.arrays)
 
     def _bundle(self):
         """The arrays of the compiled squeeze (`smart.kernels.held_io.HeldIO`): the holders'
@@ -75,12 +76,15 @@ class HeldObject:
         readings = [g.wrench_on_object_W() for g in self.grasps]  # kept in place by each guard
         G = gather_rows([(w, 6 * i) for i, w in enumerate(readings)])
         where, p, R = self._c_pose[3:]
-        return HeldIO(where, p, R, self.offsets_obj, G, self._wrenches.reshape(-1), *self._squeeze_args[1:])
+        body = np.array([self.obj.body], dtype=np.int64)
+        return HeldIO(
+            where, p, R, self.offsets_obj, G, self._wrenches.reshape(-1), *self._squeeze_args[1:], body
+        )
 
     def forget_api(self) -> None:
         self._api = None
 
-    def _unanswered(self) -> SimError:
+    def unanswered(self) -> SimError:
         return SimError(f"object '{self.obj.name}': pybullet did not answer with its pose")
 
     def internal_W(self, tick: int) -> dict[str, np.ndarray]:
@@ -93,6 +97,11 @@ class HeldObject:
             self._tick = tick
         return self.by_robot
 
+    def found(self, tick: int) -> None:
+        """The squeeze of ``tick`` was found by the cell's call over every held part
+        (`smart.kernels.cell.sense_all`), every holder's wrist read first."""
+        self._tick, self._all_sensed = tick, True
+
     def _find_squeeze(self) -> None:
         grasps, wrenches = self.grasps, self._wrenches
         if not self._all_sensed:  # a holder that gripped this tick has no reading yet
@@ -103,7 +112,7 @@ class HeldObject:
                 return
         if self._api is not None:  # the readings gathered in the call
             if not self._held_squeeze.call(*self._c_squeeze):
-                raise self._unanswered()
+                raise self.unanswered()
             return
         for i, g in enumerate(grasps):
             wrenches[i] = g.wrench_on_object_W()
@@ -132,7 +141,7 @@ class HeldObject:
         args = (self.offsets_obj, self._weight, self._points, self._shares_W, self._R_BW, self._shares_B)
         if self._api is not None:
             if not self._held_shares.call(*self._c_pose, *args):
-                raise self._unanswered()
+                raise self.unanswered()
         else:
             self._shares.call(*self.obj.placement_W(), *args)
         for i, g in enumerate(self.grasps):

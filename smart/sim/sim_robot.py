@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 import pinocchio as pin
 
@@ -35,10 +37,14 @@ class SimRobot:
 
     ``frozen`` and ``effort_scale`` are where faults are injected: joints whose
     encoder keeps reporting one value, and what is left of each drive's torque.
+    ``shares_rebundled`` counts, over every robot, the payload shares that changed a robot's
+    bundle: with `JointIO.bindings`, what tells a world its robots' bundles are to be made again.
 
     With ``api`` (`smart.sim.bullet_capi`) the joints are read and the torques sent by
     compiled calls on pybullet's C API, else through its Python module: the same calls.
     """
+
+    shares_rebundled: ClassVar[int] = 0
 
     def __init__(
         self,
@@ -76,6 +82,7 @@ class SimRobot:
         self._kernel = servo
         self._torque = Bound(servo.torque)
         self._api = api
+        self._g = model.data.g  # Pinocchio's gravity, updated in place at each call
         if api is not None:
             from smart.kernels import bullet
 
@@ -83,7 +90,6 @@ class SimRobot:
             self._joints = np.array(joint_ids, dtype=np.int64)
             self._dofs = np.array([pb.getJointInfo(body, j, physicsClientId=client)[4] for j in joint_ids])
             self._buf = np.zeros(bullet.JOINT_STATE_DOUBLES)
-            self._g = model.data.g  # Pinocchio's gravity, updated in place at each call
             self._bullet = bullet
             self._sense = Bound(bullet.sense_joints)
             self._drive = Bound(bullet.drive)
@@ -113,6 +119,9 @@ class SimRobot:
         self.watch = JointWatch(name, list(model.joint_names))
         self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
         self._stall_ticks = self.watch.limits.stall_ticks
+        moving, frozen_ticks = self._limits
+        self._ids = np.array([body, self._stall_ticks, frozen_ticks], dtype=np.int64)  # `smart.kernels.cell`
+        self._moving = np.array([moving])
         model.model.gravity.linear = X_W_B.rotation.T @ np.array([0.0, 0.0, -9.81])
         self.read()
         self.hold_here()
@@ -136,12 +145,9 @@ class SimRobot:
         q, qd = io.q, io.qd
         watching = not (self.braked or self.lost_joint >= 0)
         if self._api is not None:  # one compiled call; the watch in it unless an encoder is dead
-            j = self._sense.call(*self._c_body, self._arrays(), *self._limits, watching and not self.frozen)
-            if j == self._bullet.READ_FAILED:
-                raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
+            j = self._sense.call(*self._c_body, self.arrays(), *self._limits, watching and not self.frozen)
             if not self.frozen:
-                if j >= 0:
-                    self._lost(j, self.watch.frozen(j, q, io.qd_cmd))
+                self.after_read(j)
                 return
         else:
             states = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self._client)
@@ -154,7 +160,19 @@ class SimRobot:
             if j >= 0:
                 self._lost(j, why)
 
-    def _arrays(self):
+    def after_read(self, j: int) -> None:
+        """What its compiled read and watch found (`smart.kernels.bullet.sense_joints`), acted on."""
+        if j == self._bullet.READ_FAILED:
+            raise SimError(f"robot '{self.name}': pybullet did not answer with its joint states")
+        if j >= 0:
+            self._lost(j, self.watch.frozen(j, self.io.q, self.io.qd_cmd))
+
+    @property
+    def compiled_io(self) -> bool:
+        """Whether it calls pybullet through its C API (compiled), not its Python module."""
+        return self._api is not None
+
+    def arrays(self):
         """Its arrays as the compiled calls take them (`smart.kernels.robot_io.RobotIO`), made
         again once its joint signals are bound to other arrays or its payload share changes."""
         io = self.io
@@ -165,7 +183,7 @@ class SimRobot:
             self._bundle = RobotIO(
                 self._joints, self._dofs, self._buf, io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff,
                 *self._watch, self._g, self._wrench_B, m.q_min, m.q_max, self._servo, self.tau,
-                *self._kinematics,
+                *self._kinematics, self._ids, self._moving,
             )  # fmt: skip
             self._bundled = io.revision
         return self._bundle
@@ -180,31 +198,34 @@ class SimRobot:
         """The torque for this step, clipped at the joints' effort limits (`smart.kernels.servo`):
         Pinocchio's gravity (and kinematics, for the payload share) at the measured joints; with
         pybullet's C API, sent too."""
-        m, io = self.model, self.io
-        q = io.q
-        g = pin.computeGeneralizedGravity(m.model, m.data, q)  # also in place, where `_arrays` has it
-        if self._ff_active:
-            m.update_kinematics(q)
+        self.before_drive()
         if self._api is not None:
-            j = self._drive.call(*self._c_body, self._arrays(), dt_s, self._stall_ticks)
+            j = self._drive.call(*self._c_body, self.arrays(), dt_s, self._stall_ticks)
         else:
+            m, io = self.model, self.io
             J = self._kinematics[-1]
             if self._ff_active:
                 self._tool_kinematics.call(*self._kinematics)
-            args = (
-                q,
-                io.qd,
-                io.qd_cmd,
-                io.q_ref,
-                io.tau_ff,
-                g,
-                J,
-                self._wrench_B,
-                m.q_min,
-                m.q_max,
-                self._servo,
-            )
-            j = self._torque.call(*args, dt_s, self.tau, self._stall_ticks)
+            args = (io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff, self._g, J, self._wrench_B, m.q_min, m.q_max)
+            j = self._torque.call(*args, self._servo, dt_s, self.tau, self._stall_ticks)
+        return self.after_drive(j, dt_s)
+
+    def before_drive(self) -> bool:
+        """Pinocchio's gravity (in place, where the bundle has it), and with a payload share its
+        kinematics, at the measured joints; whether it is `nominal`."""
+        m, q = self.model, self.io.q
+        pin.computeGeneralizedGravity(m.model, m.data, q)
+        if self._ff_active:
+            m.update_kinematics(q)
+        return (
+            self._api is not None
+            and not (self.braked or self.frozen or self.faults)
+            and self.lost_joint < 0
+            and self._stall is None
+        )
+
+    def after_drive(self, j: int, dt_s: float) -> np.ndarray:
+        """What the torque law returned (`smart.kernels.servo.torque`), acted on: the torque."""
         if j == -1:
             return self.tau
         k = self._kernel
@@ -265,6 +286,7 @@ class SimRobot:
     def _share_B(self, w_B: np.ndarray) -> None:
         if w_B is not self._wrench_B:
             self._wrench_B, self._bundled = w_B, -1
+            SimRobot.shares_rebundled += 1
 
     def brake(self, why: str) -> None:
         """Engage the brakes (each holds up to the joint's rated torque) and stop servoing."""

@@ -16,6 +16,7 @@ from smart.events import Event, EventKind
 from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
 from smart.sim.bullet_capi import open_api
+from smart.sim.cell_calls import CellCalls
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.held import G, HeldObject
 from smart.sim.objects import BoxSpec, SimObject
@@ -41,7 +42,10 @@ class World:
 
     The robots' per-tick calls go through pybullet's C API (`smart.sim.bullet_capi`), or,
     with ``compiled_io=False`` or where that API cannot be opened (``api_why`` says why),
-    through its Python module: the same calls, the same run.
+    through its Python module: the same calls, the same run.  Through the C API, every
+    robot, weld and held part is driven or read in one compiled call a phase while all are
+    nominal (`smart.sim.cell_calls`), else, or with ``cell_calls=False``, one by one: the
+    same kernels, the same run.
     """
 
     def __init__(
@@ -53,6 +57,7 @@ class World:
         payload_feedforward: bool = True,
         servo_ratio: float = 0.1,
         compiled_io: bool = True,
+        cell_calls: bool = True,
     ) -> None:
         self.cell = cell
         self.dt_s = dt_s
@@ -88,7 +93,8 @@ class World:
         self._load_row = {name: i for i, name in enumerate(self.robots)}
         for name, r in self.robots.items():
             r.excess_load = self._loads[self._load_row[name]]
-        self._squeezed: list[str] = []  # objects two robots or more hold
+        self.squeezed: list[str] = []  # objects two robots or more hold
+        self._calls = CellCalls(self, enabled=cell_calls)  # every robot, weld and held part at once
         for obstacle in cell.obstacles:
             self.add_object(obstacle)
 
@@ -225,7 +231,7 @@ class World:
         self.grasp_revision += 1
         self._held.clear()
         names = [g.obj.name for g in self.grasps.values()]
-        self._squeezed = [name for name in dict.fromkeys(names) if names.count(name) > 1]
+        self.squeezed = [name for name in dict.fromkeys(names) if names.count(name) > 1]
 
     def holders(self, obj: str) -> list[Grasp]:
         return [g for g in self.grasps.values() if g.obj.name == obj]
@@ -261,6 +267,8 @@ class World:
         """Before the physics step: payload shares, and every robot's servo torque."""
         if self.payload_feedforward and self.tick % self.check_every == 0:
             self._share_payloads()
+        if self._calls.servo(self.dt_s):
+            return
         for r in self.robots.values():
             r.apply(self.dt_s)
 
@@ -272,23 +280,24 @@ class World:
         """After it: joints and wrist sensors read (and their watchdogs), the squeeze on each
         part two robots hold found, grasps announced, slips found; the clock moves on."""
         checking = self.tick % self.check_every == 0
-        robots = self.robots.values()
-        for r in robots:
-            r.read()
-        for r in robots:
-            if r.lost_joint >= 0 and not r.braked:
-                self._read_through_partner(r)
-            if r.faults:
-                for message in r.faults:
-                    self._event(EventKind.FAULT, r.name, message)
-                r.faults.clear()
-        for name, g in self.grasps.items():
-            if why := g.sense():
-                self._event(EventKind.FAULT, name, f"{name}: {why}")
+        calls = self._calls
+        nominal = calls.sense()
+        if nominal is None:  # one by one
+            for r in self.robots.values():
+                r.read()
+            self._robot_faults()
+            for name, g in self.grasps.items():
+                self._wrist_fault(name, g.sense())
+        elif not nominal:
+            self._act_on(calls)
         self.tick += 1
         self.t_s = self.tick * self.dt_s
-        for obj in self._squeezed:
-            self.held(obj).internal_W(self.tick)
+        if nominal is None:
+            for obj in self.squeezed:
+                self.held(obj).internal_W(self.tick)
+        else:
+            for held in calls.held:
+                held.found(self.tick)
         while self._announce and self._announce[0][0] <= self.t_s + 1e-9:
             _, robot, message = self._announce.pop(0)
             if robot in self.grasps:
@@ -297,6 +306,34 @@ class World:
             for name, g in list(self.grasps.items()):
                 if reason := g.slipped():
                     self.release(name, EventKind.SLIP, reason)
+
+    def _robot_faults(self) -> None:
+        """After the joints are read: a lost joint read through a partner, the faults reported."""
+        for r in self.robots.values():
+            if r.lost_joint >= 0 and not r.braked:
+                self._read_through_partner(r)
+            if r.faults:
+                for message in r.faults:
+                    self._event(EventKind.FAULT, r.name, message)
+                r.faults.clear()
+
+    def _wrist_fault(self, robot: str, why: str) -> None:
+        if why:
+            self._event(EventKind.FAULT, robot, f"{robot}: {why}")
+
+    def _act_on(self, calls: CellCalls) -> None:
+        """What the cell's one call found that is not nominal, acted on as each robot, weld and
+        held part would have on its own."""
+        codes = calls.codes.tolist()
+        for r, code in zip(calls.robots, codes, strict=False):
+            r.after_read(code)
+        self._robot_faults()
+        n = len(calls.robots)
+        for g, code in zip(calls.grasps, codes[n:], strict=False):
+            self._wrist_fault(g.robot.name, g.after_sense(code))
+        for held, code in zip(calls.held, codes[n + len(calls.grasps) :], strict=False):
+            if code != 0:
+                raise held.unanswered()
 
     def _read_through_partner(self, r: SimRobot) -> None:
         """A joint whose encoder froze, read through a partner holding the same part (its tool,

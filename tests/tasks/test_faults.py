@@ -15,7 +15,7 @@ from task_sources import gripping_the_beam
 import tasklang
 from smart.faults import parse_fault
 from smart.sim.quiet_pybullet import pb
-from smart.sim.sim_robot import SimRobot
+from smart.sim.world import World
 from tasks.runner import RunOptions, format_summary, run
 
 CARRY = (
@@ -141,19 +141,20 @@ def _at(fault: str) -> str:
 @pytest.fixture
 def torques(monkeypatch):
     """Every torque a servoing robot sends to pybullet (through its C API: the torque the
-    servo leaves in ``tau`` is the one sent), checked as it goes (a spy: the real call is made)."""
+    servo leaves in ``tau`` is the one sent), checked as it goes (a spy on the cell's servo
+    phase, whether it drives the robots in one call or one by one: the real call is made)."""
     sent = {"n": 0, "bad": 0}
-    real = SimRobot.apply
+    real = World.servo
 
-    def spy(robot, dt_s):
-        servoing = not robot.braked
-        real(robot, dt_s)
-        if servoing:
-            assert robot._api is not None, "the robots send their torques through pybullet's C API"
+    def spy(world):
+        servoing = [r for r in world.robots.values() if not r.braked]
+        real(world)
+        for robot in servoing:
+            assert robot.compiled_io, "the robots send their torques through pybullet's C API"
             sent["n"] += 1
             sent["bad"] += not np.isfinite(robot.tau).all()
 
-    monkeypatch.setattr(SimRobot, "apply", spy)
+    monkeypatch.setattr(World, "servo", spy)
     return sent
 
 

@@ -1,0 +1,127 @@
+"""A cell's per-tick calls over all its robots, welds and held parts at once: the drives
+before pybullet's step, the joints, wrist readings and squeezes after it.
+
+Each is the very kernel a robot, a weld or a held part calls on its own (`smart.kernels.
+bullet`), in a loop over their bundles (`CellArrays`): one call from Python a phase instead
+of one per robot and weld.  What each found goes to ``codes``, for the Python side to act
+on whatever is not nominal (a stall, a frozen encoder, a wrist reading held out).
+"""
+
+from __future__ import annotations
+
+from numba.typed import List
+
+from smart.kernels.bullet import READ_FAILED, drive, held_squeeze, sense_joints, sense_weld
+from smart.kernels.bundle import Bundle, BundleType, declare
+from smart.kernels.jit import compiled, kernel
+
+
+class WeldIOType(BundleType):
+    pass
+
+
+class WeldIO(Bundle):
+    """A weld's arrays for `smart.kernels.bullet.sense_weld`: its id and the guard's
+    persistence (ints), the state buffer, the raw reading, the guard's last good reading and
+    state, the guard's jump limit (a float)."""
+
+    FIELDS = ("ids", "buf", "raw", "good", "state", "limits")
+
+
+@kernel
+def _make_weld(*arrays):
+    return WeldIO(*arrays)
+
+
+declare(WeldIO, WeldIOType, _make_weld)
+
+
+class CellArraysType(BundleType):
+    pass
+
+
+class CellArrays(Bundle):
+    """The robots' bundles (`smart.kernels.robot_io.RobotIO`, typed list), the welds'
+    (`WeldIO`), the held parts' (`smart.kernels.held_io.HeldIO`), and what each call found
+    (robots, then welds, then held parts)."""
+
+    FIELDS = ("robots", "welds", "held", "codes")
+
+
+@kernel
+def _make_cell(*arrays):
+    return CellArrays(*arrays)
+
+
+declare(CellArrays, CellArraysType, _make_cell)
+
+
+@kernel
+def _one(item):
+    out = List()
+    out.append(item)
+    return out
+
+
+@kernel
+def _append(items, item) -> None:
+    items.append(item)
+
+
+@kernel
+def _clear(items) -> None:
+    items.clear()
+
+
+def bundles(items: list, like) -> List:
+    """``items`` (bundles of one kind) as the list `CellArrays` holds; ``like``: one of that
+    kind, for an empty list.  Made by cached kernels (numba's own list calls from Python
+    compile anew in each process)."""
+    if not compiled():
+        return list(items)
+    out = _one(items[0] if items else like)
+    for item in items[1:]:
+        _append(out, item)
+    if not items:
+        _clear(out)
+    return out
+
+
+@kernel
+def drive_all(api, handle: int, cell, dt_s: float) -> bool:
+    """Each robot's drive (`smart.kernels.bullet.drive`: ``ids`` its body and stall ticks), what
+    it returned into ``codes``; whether every one drove as commanded."""
+    nominal = True
+    for k in range(len(cell.robots)):
+        r = cell.robots[k]
+        code = drive(api, handle, r.ids[0], r, dt_s, r.ids[1])
+        cell.codes[k] = code
+        nominal = nominal and code == -1
+    return nominal
+
+
+@kernel
+def sense_all(api, handle: int, cell) -> bool:
+    """Each robot's joints read and watched (`smart.kernels.bullet.sense_joints`: ``ids`` its
+    body and frozen ticks, ``limits`` its moving speed), each weld's wrist reading checked
+    (`sense_weld`), then the squeeze on each held part (`held_squeeze`; `READ_FAILED` if
+    pybullet did not answer, else 0), what each returned into ``codes``; whether all were
+    nominal."""
+    nominal = True
+    n_r, n_w = len(cell.robots), len(cell.welds)
+    for k in range(n_r):
+        r = cell.robots[k]
+        code = sense_joints(api, handle, r.ids[0], r, r.limits[0], r.ids[2], True)
+        cell.codes[k] = code
+        nominal = nominal and code == -1
+    for k in range(n_w):
+        w = cell.welds[k]
+        code = sense_weld(api, handle, w.ids[0], w.buf, w.raw, w.good, w.state, w.limits[0], w.ids[1])
+        cell.codes[n_r + k] = code
+        nominal = nominal and code == 0
+    for k in range(len(cell.held)):
+        h = cell.held[k]
+        code = 0 if held_squeeze(api, handle, h.ids[0], h) else READ_FAILED
+        cell.codes[n_r + n_w + k] = code
+        nominal = nominal and code == 0
+    return nominal

@@ -1,0 +1,108 @@
+"""The cell's robots, welds and held parts driven and read in one compiled call a phase
+(`smart.kernels.cell`) while every one is nominal; else the world takes them one by one.
+
+Both ways run the same kernels on the same arrays in the same order, so a run is the
+same to the bit whichever is taken.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from smart.robot import JointIO
+from smart.sim.grasp import Grasp
+from smart.sim.sim_robot import SimRobot
+
+if TYPE_CHECKING:
+    from smart.sim.world import World
+
+
+class CellCalls:
+    """The bundles of a world's robots, welds and held parts (`smart.kernels.cell.CellArrays`),
+    made again whenever a robot's arrays or who holds what changed."""
+
+    def __init__(self, world: World, enabled: bool = True) -> None:
+        from smart.kernels import cell
+        from smart.kernels.jit import Bound
+
+        self._world = world
+        self._enabled = enabled
+        self._kernels = cell
+        self._drive_all, self._sense_all = Bound(cell.drive_all), Bound(cell.sense_all)
+        self._key: tuple[int, int, int, int] | None = None
+        self._driven = -1  # the tick whose drives went through one call, every one nominal
+
+    def _current(self) -> bool:
+        """The bundles made again if anything they hold changed; whether they were."""
+        key = (JointIO.bindings, SimRobot.shares_rebundled, Grasp.faults_injected, self._world.grasp_revision)
+        if key == self._key:
+            return False
+        self._make()
+        self._key = key
+        return True
+
+    def _make(self) -> None:
+        w, k = self._world, self._kernels
+        self.robots = list(w.robots.values())
+        self.grasps = list(w.grasps.values())
+        self.held = [w.held(name) for name in w.squeezed]
+        self._arrays = None
+        usable = self._enabled and w.api is not None and self.robots
+        if not usable or not all(r.compiled_io for r in self.robots):
+            return  # pybullet's Python module: one by one
+        robots = k.bundles([r.arrays() for r in self.robots], None)
+        welds = k.bundles([g.arrays for g in self.grasps], _like("weld"))
+        held = k.bundles([h.arrays for h in self.held], _like("held"))
+        self.codes = np.zeros(len(self.robots) + len(self.grasps) + len(self.held), dtype=np.int64)
+        self._arrays = k.CellArrays(robots, welds, held, self.codes)
+        # Every wrist read in the sensing call, unless a fault is injected in one's readings.
+        self._sensing = all(g.sensor_fault is None for g in self.grasps)
+        if self._sensing:
+            for g in self.grasps:
+                g.read_by_cell()
+
+    def servo(self, dt_s: float) -> bool:
+        """Every robot's drive in one call (False: not nominal, nothing done: one by one)."""
+        self._current()
+        if self._arrays is None:
+            return False
+        for r in self.robots:
+            if not r.before_drive():
+                return False
+        api, w = self._world.api, self._world
+        if self._drive_all.call(api.table, api.handle, self._arrays, dt_s):
+            self._driven = w.tick
+            return True
+        self._driven = -1  # what a robot does on what its drive found may change it: one by one
+        for r, code in zip(self.robots, self.codes.tolist(), strict=False):
+            if code != -1:
+                r.after_drive(code, dt_s)
+        return True
+
+    def sense(self) -> bool | None:
+        """Every robot's joints, every weld's wrist reading and every held part's squeeze in one
+        call, if this tick's drives went through one, all nominal, and nothing changed since
+        (None: not taken, nothing done); True when everything read was nominal, False when the
+        caller is to act on ``codes``."""
+        w = self._world
+        if self._driven != w.tick or not self._sensing or self._current():
+            return None
+        api = w.api
+        return bool(self._sense_all.call(api.table, api.handle, self._arrays))
+
+
+def _like(kind: str):
+    """A bundle of ``kind`` on empty arrays, for a list of none (`smart.kernels.cell.bundles`)."""
+    from smart.kernels.cell import WeldIO
+    from smart.kernels.held_io import HeldIO
+
+    v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
+    if kind == "weld":
+        return WeldIO(i, v, v, v, v, v)
+    three, six = np.zeros((0, 3)), np.zeros((0, 6))
+    G = np.zeros((0, 6), dtype=np.int64)
+    return HeldIO(
+        i, v, np.eye(3), three, G, v, six, three, six, np.zeros((0, 3, 3)), six, i, np.zeros((0, 7)), i
+    )
