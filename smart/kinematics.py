@@ -107,6 +107,7 @@ class RobotModel:
         # `smart.kernels.kmath.tool_kinematics`'s constants: rotation row by row, position, support
         self.tool_placement = np.concatenate([X.rotation.reshape(9), X.translation, support])
         self._tick_key = b""
+        self.kinematics_q = np.full(self.dof, np.nan)  # the joints they are at (NaN: none yet)
         self._updater: partial | None = None
 
     def update_kinematics(self, q: np.ndarray) -> None:
@@ -116,6 +117,7 @@ class RobotModel:
         if key != self._tick_key:
             pin.computeJointJacobians(self.model, self.tick_data, q)
             self._tick_key = key
+            self.kinematics_q[:] = q
 
     def kinematics_updater(self, q: np.ndarray) -> Callable[[], None]:
         """``update_kinematics`` at the joints ``q`` holds, as one call: the same object for the

@@ -76,6 +76,7 @@ def weld_wrench(api, handle: int, weld: int, buf, out) -> bool:
 
 
 READ_FAILED = -4  # what `sense_joints` returns when pybullet did not answer
+STALE_KINEMATICS = -5  # what `drive` returns when the tick's kinematics are not at the joints
 
 
 @kernel
@@ -96,8 +97,12 @@ def sense_joints(
 def drive(api, handle: int, body: int, r, dt_s: float, stall_ticks: int) -> int:
     """The servo's torque for robot ``r`` (a `smart.kernels.robot_io.RobotIO`; with a payload
     share, its Jacobian from the tick's kinematics; `smart.kernels.servo.torque`, which says what
-    it returns), sent to the body unless the torque law refused the readings or the command."""
+    it returns, or `STALE_KINEMATICS`: nothing done, the tick's kinematics are not at its joints),
+    sent to the body unless the torque law refused the readings or the command."""
     if r.wrench_B.shape[0]:
+        for j in range(r.q.shape[0]):
+            if r.kin_q[j] != r.q[j] and np.isfinite(r.q[j]):  # (not finite: the torque law refuses)
+                return STALE_KINEMATICS
         tool_kinematics(r.Jw, r.R_i, r.p_i, r.tool, r.H, r.J)
     j = torque(
         r.q,

@@ -11,7 +11,13 @@ from __future__ import annotations
 
 from numba.typed import List
 
-from smart.kernels.bullet import READ_FAILED, drive, held_squeeze, sense_joints, sense_weld
+from smart.kernels.bullet import (
+    READ_FAILED,
+    drive,
+    held_squeeze,
+    sense_joints,
+    sense_weld,
+)
 from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.jit import compiled, kernel
 

@@ -18,7 +18,8 @@ class RobotIO(Bundle):
     joint limits, the servo's constants and state (`smart.kernels.servo.torque`), the torque;
     the tick's kinematics where Pinocchio keeps them (`RobotModel.kinematics_sources`) and the
     tool frame on its joint, and room for the tool pose and Jacobian (for the payload share);
-    its body, stall ticks and frozen ticks (ints) and moving speed (`smart.kernels.cell`)."""
+    its body, stall ticks and frozen ticks (ints) and moving speed (`smart.kernels.cell`); the
+    joints the tick's kinematics are at (`RobotModel.kinematics_q`)."""
 
     FIELDS = (
         "joints",
@@ -46,6 +47,7 @@ class RobotIO(Bundle):
         "J",
         "ids",
         "limits",
+        "kin_q",
     )
 
 

@@ -190,7 +190,7 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     n = 0
     p, R = np.zeros(3), np.eye(3)
     kinematics = (np.zeros((6, 0), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
-    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v)
+    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v, v)
     entry(bullet.drive, i, n, n, r, 1e-3, 30)
     entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)

@@ -24,9 +24,10 @@ class CellCalls:
     made again whenever a robot's arrays or who holds what changed."""
 
     def __init__(self, world: World, enabled: bool = True) -> None:
-        from smart.kernels import cell
+        from smart.kernels import bullet, cell
         from smart.kernels.jit import Bound
 
+        self._stale = bullet.STALE_KINEMATICS
         self._world = world
         self._enabled = enabled
         self._kernels = cell
@@ -75,8 +76,10 @@ class CellCalls:
         if self._drive_all.call(api.table, api.handle, self._arrays, dt_s):
             self._driven = w.tick
             return True
-        self._driven = -1  # what a robot does on what its drive found may change it: one by one
-        for r, code in zip(self.robots, self.codes.tolist(), strict=False):
+        stale = self._stale  # not a change of state: the drive done again
+        codes = self.codes.tolist()
+        self._driven = w.tick if all(code in (-1, stale) for code in codes[: len(self.robots)]) else -1
+        for r, code in zip(self.robots, codes, strict=False):
             if code != -1:
                 r.after_drive(code, dt_s)
         return True

@@ -83,14 +83,14 @@ class SimRobot:
         self._torque = Bound(servo.torque)
         self._api = api
         self._g = model.data.g  # Pinocchio's gravity, updated in place at each call
-        if api is not None:
-            from smart.kernels import bullet
+        from smart.kernels import bullet
 
+        self._bullet = bullet
+        if api is not None:
             self._c_body = (api.table, api.handle, body)  # what each C call starts with
             self._joints = np.array(joint_ids, dtype=np.int64)
             self._dofs = np.array([pb.getJointInfo(body, j, physicsClientId=client)[4] for j in joint_ids])
             self._buf = np.zeros(bullet.JOINT_STATE_DOUBLES)
-            self._bullet = bullet
             self._sense = Bound(bullet.sense_joints)
             self._drive = Bound(bullet.drive)
             self._send_torques = Bound(bullet.send_torques)
@@ -183,7 +183,7 @@ class SimRobot:
             self._bundle = RobotIO(
                 self._joints, self._dofs, self._buf, io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff,
                 *self._watch, self._g, self._wrench_B, m.q_min, m.q_max, self._servo, self.tau,
-                *self._kinematics, self._ids, self._moving,
+                *self._kinematics, self._ids, self._moving, m.kinematics_q,
             )  # fmt: skip
             self._bundled = io.revision
         return self._bundle
@@ -205,18 +205,20 @@ class SimRobot:
             m, io = self.model, self.io
             J = self._kinematics[-1]
             if self._ff_active:
+                m.update_kinematics(io.q)
                 self._tool_kinematics.call(*self._kinematics)
             args = (io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff, self._g, J, self._wrench_B, m.q_min, m.q_max)
             j = self._torque.call(*args, self._servo, dt_s, self.tau, self._stall_ticks)
         return self.after_drive(j, dt_s)
 
     def before_drive(self) -> bool:
-        """Pinocchio's gravity (in place, where the bundle has it), and with a payload share its
-        kinematics, at the measured joints; whether it is `nominal`."""
-        m, q = self.model, self.io.q
-        pin.computeGeneralizedGravity(m.model, m.data, q)
-        if self._ff_active:
-            m.update_kinematics(q)
+        """Pinocchio's gravity at the measured joints (in place, where the bundle has it); whether
+        it is nominal: servoing and measuring as it should through pybullet's C API, no brakes,
+        no dead or lost encoder, no stalled drive being settled, no fault to report.  (The
+        tick's kinematics, for a payload share, are usually there already: the network's
+        modules of the robot brought them to its joints; the drive says when they are not.)"""
+        m = self.model
+        pin.computeGeneralizedGravity(m.model, m.data, self.io.q)
         return (
             self._api is not None
             and not (self.braked or self.frozen or self.faults)
@@ -228,6 +230,9 @@ class SimRobot:
         """What the torque law returned (`smart.kernels.servo.torque`), acted on: the torque."""
         if j == -1:
             return self.tau
+        if j == self._bullet.STALE_KINEMATICS:
+            self.model.update_kinematics(self.io.q)
+            return self.servo_torque(dt_s)
         k = self._kernel
         if j == k.NOT_MEASURED:  # nothing to servo on: no torque, and the brakes
             self.tau[:] = 0.0
