@@ -41,6 +41,9 @@ class HeldObject:
         self._points, self._wrenches = np.empty((k, 3)), np.empty((k, 6))  # scratch
         self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
         self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))
+        # Each holder's rows of them, the same arrays every time: a robot given the same share
+        # arrays keeps its bundle.
+        self._share_rows = [(self._shares_W[i], self._shares_B[i]) for i in range(k)]
         self._tick = -1  # the tick the squeeze was last found in
         self._all_sensed = False  # every holder's wrist read at least once
         self._squeeze_args = (
@@ -144,5 +147,5 @@ class HeldObject:
                 raise self.unanswered()
         else:
             self._shares.call(*self.obj.placement_W(), *args)
-        for i, g in enumerate(self.grasps):
-            g.robot.take_share(self._shares_W[i], self._shares_B[i])
+        for g, (w_W, w_B) in zip(self.grasps, self._share_rows, strict=True):
+            g.robot.take_share(w_W, w_B)
