@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import cache, partial
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -15,15 +15,6 @@ from smart.robots.urdf import to_urdf
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # a tool whose z axis points at the floor
-
-
-@cache
-def kmath_kernels():
-    """`smart.kernels.kmath`, loaded at first use: `smart check`, which uses this module, never
-    loads numba."""
-    from smart.kernels import kmath
-
-    return kmath
 
 
 def rotz(angle: float) -> np.ndarray:

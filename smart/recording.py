@@ -14,6 +14,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+from bisect import bisect_left
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -71,20 +72,22 @@ def time_us(t_s: float) -> int:
 
 
 class _Series:
-    """One entity's rows of the batch under way, written in place, and the batch's indexes of
+    """One entity's rows of the batch under way (copies, as they came: one list append a tick
+    costs a third of a write into a preallocated table), its width, and the batch's indexes of
     the ticks they belong to."""
 
-    __slots__ = ("at", "n", "rows")
+    __slots__ = ("at", "rows", "width")
 
-    def __init__(self, width: int, capacity: int) -> None:
-        self.rows = np.empty((capacity, width))
-        self.at = np.empty(capacity, dtype=np.intp)
-        self.n = 0
+    def __init__(self, width: int) -> None:
+        self.rows: list = []
+        self.at: list[int] = []
+        self.width = width
 
-    def grow(self) -> None:
-        """Room for as many rows again (more rows than a batch has ticks: not in a run)."""
-        self.rows = np.concatenate([self.rows, np.empty_like(self.rows)])
-        self.at = np.concatenate([self.at, np.empty_like(self.at)])
+    def batch(self, cut: int) -> tuple[np.ndarray, np.ndarray]:
+        """The first ``cut`` rows and their tick indexes, as arrays."""
+        return np.array(self.at[:cut], dtype=np.intp), np.array(self.rows[:cut], dtype=float).reshape(
+            cut, self.width
+        )
 
 
 class Recorder:
@@ -198,13 +201,9 @@ class Recorder:
         a tick that `keeps` nothing records nothing."""
         s = self._series.get(entity)
         if s is None:
-            s = self._series[entity] = _Series(np.size(values), self.flush_ticks)
-        n = s.n
-        if n == len(s.at):
-            s.grow()
-        s.rows[n] = values
-        s.at[n] = len(self._ticks)
-        s.n = n + 1
+            s = self._series[entity] = _Series(int(np.size(values)))
+        s.rows.append(values.copy() if values.__class__ is np.ndarray else float(values))
+        s.at.append(len(self._ticks))
 
     def keeps(self, tick: int, slow: bool = False) -> bool:
         """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``
@@ -234,11 +233,11 @@ class Recorder:
         with _interrupts_held():
             times = np.round(np.array(self._times) * 1e6).astype(np.int64)
             ended = len(self._ticks)  # a run stopped mid-tick sends the ticks it ended
-            cut = {e: int(np.searchsorted(s.at[: s.n], ended)) for e, s in self._series.items()}
-            series = [(e, s.at[: cut[e]], s.rows[: cut[e]]) for e, s in self._series.items() if cut[e]]
+            cut = {e: bisect_left(s.at, ended) for e, s in self._series.items()}
+            series = [(e, *s.batch(cut[e])) for e, s in self._series.items() if cut[e]]
             self._send("batch", times, np.array(self._ticks), series)
             for s in self._series.values():
-                s.n = 0
+                s.rows, s.at = [], []
             self._times, self._ticks = [], []
 
     # -- what happens ---------------------------------------------------------------

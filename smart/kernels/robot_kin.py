@@ -7,6 +7,8 @@ Ports: ``task`` (UP), ``joint`` (DOWN).
 
 from __future__ import annotations
 
+from math import sqrt
+
 import numpy as np
 
 from smart.kernels.handover import blend
@@ -35,7 +37,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     p, s = r[P_OFF], r[S_OFF]
     n = r[_JOINT + PORT_DIM]
     pW_TASK, pW_JOINT, pLAM2, pQ_MIN, pQ_MAX, pBUMPLESS, pTOOL, _ = p_layout(n)
-    sQ, sH, sJ, sPREV, sHAS_PREV, sHANDOVER, sJW, sRI, sPI, _ = s_layout(n)
+    sQ, sH, sJ, sPREV, sHAS_PREV, sHANDOVER, sJW, sRI, sPI, sGAP, _ = s_layout(n)
     Wt, Wj = P[p + pW_TASK : p + pW_TASK + 6], P[p + pW_JOINT : p + pW_JOINT + n]
     lam2 = P[p + pLAM2]
     q_min, q_max = P[p + pQ_MIN : p + pQ_MIN + n], P[p + pQ_MAX : p + pQ_MAX + n]
@@ -89,6 +91,8 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
     if R[ts] == 0.0:
         return
     minus(R[ts + 1 : ts + 4], mat(R, ts + 4, 3, 3), X_p, X_R, err, scratch)
+    S[s + sGAP] = sqrt(err[0] * err[0] + err[1] * err[1] + err[2] * err[2])  # as `kmath.gap` has it
+    S[s + sGAP + 1] = sqrt(err[3] * err[3] + err[4] * err[4] + err[5] * err[5])
     for i in range(6):
         rhs[i, 0], rhs[i, 1] = err[i], R[ts + 13 + i]
     dls(J, rhs, lam2, step, scratch)

@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.kernels import Kernel
-from smart.kinematics import RobotModel, kmath_kernels
+from smart.kinematics import RobotModel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.robot import Robot
@@ -54,14 +54,14 @@ def s_layout(n: int) -> tuple[int, ...]:
     (12) and the Jacobian (6n) there, the last task wave (6) and whether there is one, the
     hand-over (armed, fading, offset 6), then what the tick gathers from Pinocchio
     (`RobotModel.kinematics_sources`: the world-frame Jacobian 6n, the tool joint's rotation 9
-    and position 3); then the size."""
+    and position 3), how far the tool was from its forward pose (m, rad); then the size."""
     j = 7 * n + 12
     k = j + 15
-    return 0, n, n + 12, j, j + 6, j + 7, k, k + 6 * n, k + 6 * n + 9, k + 6 * n + 12
+    return 0, n, n + 12, j, j + 6, j + 7, k, k + 6 * n, k + 6 * n + 9, k + 6 * n + 12, k + 6 * n + 14
 
 
 _W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _TOOL, _P_SIZE = range(8)  # p_layout's fields
-_Q, _H, _J, _PREV, _HAS_PREV, _HANDOVER, _JW, _RI, _PI, _S_SIZE = range(10)  # s_layout's
+_Q, _H, _J, _PREV, _HAS_PREV, _HANDOVER, _JW, _RI, _PI, _GAP, _S_SIZE = range(11)  # s_layout's
 
 
 class RobotKin(Module):
@@ -154,16 +154,10 @@ class RobotKin(Module):
     def tracking(self) -> tuple[float, float] | None:
         """How far the tool is from where the chain commands it (m, rad), as last measured."""
         slot = self.task.fwd
-        b, o = slot.buf, slot.off
-        if not self._measured() or b[o] == 0.0:
+        if not self._measured() or slot.buf[slot.off] == 0.0:
             return None
-        H = self._H
-        return kmath_kernels().gap(
-            b[o + 1 : o + 4],
-            b[o + 4 : o + 13].reshape(3, 3),
-            np.ascontiguousarray(H[:, 3]),
-            np.ascontiguousarray(H[:, :3]),
-        )
+        at = self._s[_GAP]  # the update found it, on its way to the joint reference
+        return float(self.S[at]), float(self.S[at + 1])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         js = known["joint"]

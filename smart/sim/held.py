@@ -95,7 +95,7 @@ class HeldObject:
         its grasp): found once a tick from every holder's wrist sensor, with each holder's load
         from it (base axes, moments left out, into ``loads``); zero with a single holder, or
         for a weld that closed this tick (no reading yet)."""
-        if tick != self._tick:
+        if tick != self._tick and len(self.grasps) > 1:  # one holder: nothing squeezes
             self._find_squeeze()
             self._tick = tick
         return self.by_robot

@@ -39,15 +39,15 @@ def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(tmp_pat
     for tick in range(200):
         recorder.signal("/joints/q", np.full(6, float(tick)))
         recorder.end_tick(tick * 1e-3, tick)
-    real, fired = recording.np.searchsorted, []
+    real, fired = recording._Series.batch, []
 
-    def searchsorted(*args, **kw):
+    def batch(*args, **kw):
         if not fired:
             fired.append(True)
             os.kill(os.getpid(), signal.SIGINT)  # the handler runs before this returns
         return real(*args, **kw)
 
-    monkeypatch.setattr(recording.np, "searchsorted", searchsorted)
+    monkeypatch.setattr(recording._Series, "batch", batch)
     with pytest.raises(KeyboardInterrupt):
         recorder.close()
     monkeypatch.undo()
