@@ -8,6 +8,8 @@ so ``G Gᵀ = diag(k I, k I + Σ(|r_i|² I − r_i r_iᵀ))``: the minimum-norm 
 
 from __future__ import annotations
 
+from math import sqrt
+
 import numpy as np
 
 from smart.scattering import skew
@@ -115,7 +117,15 @@ def internal_wrench(points_W: np.ndarray, wrenches_W: np.ndarray) -> np.ndarray:
     return out
 
 
+def largest_force(parts: np.ndarray) -> float:
+    """The largest of the rows' forces ``|parts[i, :3]|`` (0 for no rows).  Python and
+    compiled alike, as `split_into`."""
+    best = 0.0
+    for i in range(parts.shape[0]):
+        best = max(best, parts[i, 0] * parts[i, 0] + parts[i, 1] * parts[i, 1] + parts[i, 2] * parts[i, 2])
+    return sqrt(best)
+
+
 def internal_force_N(points_W: np.ndarray, wrenches_W: np.ndarray) -> float:
     """The largest internal force at any grasp (N): the figure the cell's goals are stated in."""
-    internal = internal_wrench(points_W, wrenches_W)
-    return float(np.linalg.norm(internal[:, :3], axis=1).max())
+    return largest_force(internal_wrench(points_W, wrenches_W))

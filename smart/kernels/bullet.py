@@ -221,7 +221,9 @@ def held_squeeze(api, handle: int, body: int, h) -> bool:
     gather(h.G, h.flat)
     if not read_pose(api, handle, body, h.where, h.p, h.R):
         return False
-    squeeze_excess(h.p, h.R, h.offsets, h.wrenches, h.points, h.parts, h.R_BW, h.excess, h.rows, h.loads)
+    squeeze_excess(
+        h.p, h.R, h.offsets, h.wrenches, h.points, h.parts, h.R_BW, h.excess, h.rows, h.loads, h.peak
+    )
     return True
 
 

@@ -13,6 +13,7 @@ from smart.kernels.kmath import rotate
 register_jitable(_gm.split_into)  # what the compiled ones call
 internal_into = kernel(_gm.internal_into)
 load_into = kernel(_gm.load_into)
+largest_force = kernel(_gm.largest_force)
 
 
 @kernel
@@ -45,11 +46,13 @@ def excess_into(parts, R_BW, out) -> None:
 
 
 @kernel
-def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess, rows, loads) -> None:
+def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess, rows, loads, peak) -> None:
     """`squeeze`, then `excess_into`: what every holder's wrist sensing needs once a tick; each
-    holder's load also into its row (``rows``) of ``loads`` (a robot's ``excess_load``)."""
+    holder's load also into its row (``rows``) of ``loads`` (a robot's ``excess_load``), and the
+    largest internal force into ``peak[0]``."""
     squeeze(obj_p, obj_R, offsets, wrenches, points, parts)
     excess_into(parts, R_BW, excess)
+    peak[0] = largest_force(parts)
     for i in range(rows.shape[0]):
         for x in range(6):
             loads[rows[i], x] = excess[i, x]

@@ -15,8 +15,8 @@ class HeldIO(Bundle):
     """Room for the address of the object's state, its position and rotation; the holders'
     grasps (object frame); the gather rows of their wrist readings (`smart.kernels.gather`),
     the readings (flat, and as k×6), where the holders are, the squeeze on each, their base
-    axes, their loads from it (base axes), their rows in the robots' loads, those loads; the
-    object's body (an int, `smart.kernels.cell`)."""
+    axes, their loads from it (base axes), their rows in the robots' loads, those loads, the
+    largest internal force; the object's body (an int, `smart.kernels.cell`)."""
 
     FIELDS = (
         "where",
@@ -32,6 +32,7 @@ class HeldIO(Bundle):
         "excess",
         "rows",
         "loads",
+        "peak",
         "ids",
     )
 

@@ -179,9 +179,9 @@ def _held_by_two() -> tuple[np.ndarray, ...]:
     )
 
 
-def _loads() -> tuple[np.ndarray, np.ndarray]:
-    """Two holders' rows in the robots' squeeze loads (`HeldObject`)."""
-    return np.zeros(2, dtype=np.int64), np.zeros((2, 7))
+def _loads() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Two holders' rows in the robots' squeeze loads (`HeldObject`), and the largest force."""
+    return np.zeros(2, dtype=np.int64), np.zeros((2, 7)), np.zeros(1)
 
 
 def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:

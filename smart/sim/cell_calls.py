@@ -107,5 +107,5 @@ def _like(kind: str):
     three, six = np.zeros((0, 3)), np.zeros((0, 6))
     G = np.zeros((0, 6), dtype=np.int64)
     return HeldIO(
-        i, v, np.eye(3), three, G, v, six, three, six, np.zeros((0, 3, 3)), six, i, np.zeros((0, 7)), i
+        i, v, np.eye(3), three, G, v, six, three, six, np.zeros((0, 3, 3)), six, i, np.zeros((0, 7)), v, i
     )

@@ -38,6 +38,7 @@ class HeldObject:
         self._R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
         self._excess_B = np.zeros((k, 6))  # each holder's load from the squeeze, base axes
         self._loads, self._rows = loads, np.array(rows, dtype=np.int64)
+        self._peak = np.zeros(1)  # the largest internal force (N)
         self._points, self._wrenches = np.empty((k, 3)), np.empty((k, 6))  # scratch
         self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
         self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))
@@ -55,6 +56,7 @@ class HeldObject:
             self._excess_B,
             self._rows,
             self._loads,
+            self._peak,
         )
         self._squeeze, self._shares = Bound(grasp.squeeze_excess), Bound(grasp.shares_into)
         if api is not None:
@@ -100,6 +102,11 @@ class HeldObject:
             self._tick = tick
         return self.by_robot
 
+    def internal_force_N(self, tick: int) -> float:
+        """The largest internal force at any of its grasps (`internal_W`)."""
+        self.internal_W(tick)
+        return float(self._peak[0]) if len(self.grasps) > 1 else 0.0
+
     def found(self, tick: int) -> None:
         """The squeeze of ``tick`` was found by the cell's call over every held part
         (`smart.kernels.cell.sense_all`), every holder's wrist read first."""
@@ -128,6 +135,7 @@ class HeldObject:
         if len(read) < 2:
             self._excess_B[:] = 0.0
             self._loads[self._rows, :6] = 0.0
+            self._peak[0] = 0.0
             return
         for i in read:
             self._wrenches[i] = self.grasps[i].wrench_on_object_W()
@@ -137,6 +145,7 @@ class HeldObject:
         parts[read] = some
         self._kernels.excess_into(parts, self._R_BW, self._excess_B)
         self._loads[self._rows, :6] = self._excess_B
+        self._peak[0] = self._kernels.largest_force(parts)
 
     def share_payload(self) -> None:
         """Each holder's feedforward share of the object's weight (minimum-norm split), given

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import tempfile
 from enum import Enum
-from math import sqrt
 from pathlib import Path
 
 import numpy as np
@@ -252,8 +251,7 @@ class World:
 
     def internal_force_N(self, obj: str) -> float:
         """The largest internal force at any grasp of ``obj`` (0 with fewer than two holders)."""
-        parts = self.internal_wrenches_W(obj)
-        return sqrt(max((float(w[:3] @ w[:3]) for w in parts.values()), default=0.0))
+        return self.held(obj).internal_force_N(self.tick)
 
     # -- running --------------------------------------------------------------
     def step(self) -> None:
