@@ -46,7 +46,10 @@ class CellGrasp(Protocol):
     obj: CellObject
     grasp: str
 
-    def wrench_on_object_W(self) -> np.ndarray: ...
+    def wrench_on_object_W(self) -> np.ndarray:
+        """``[f; m]`` on the object at the grasp, world axes: the wrist's last plausible reading,
+        one array updated in place after each step."""
+        ...
 
 
 class Cell(Protocol):
@@ -74,6 +77,11 @@ class Cell(Protocol):
     def release(self, robot: str, why: EventKind = EventKind.RELEASED, reason: str = "") -> None: ...
 
     def internal_force_N(self, obj: str) -> float: ...
+
+    def internal_force_source(self, obj: str) -> np.ndarray:
+        """One float: ``internal_force_N(obj)`` after each step, in place, until the next grasp or
+        release (``grasp_revision`` changes)."""
+        ...
 
     def step(self) -> None: ...
 

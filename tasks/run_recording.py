@@ -34,6 +34,7 @@ class RunRecording:
         self._grasp_revision = -1  # the world's, when `_held` was taken
         self._grasps: list[tuple[str, CellGrasp]] = []  # each grasp's wrench plot, and the grasp
         self._joints: list[tuple[str, JointIO]] = []  # each robot's joints plot, and its signals
+        self._tapped: tuple[int, int] | None = None  # (grasps, bindings) the recorder's taps are for
         self._plans: set[str] = set()
         self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries
         for name, r in world.robots.items():
@@ -68,8 +69,11 @@ class RunRecording:
             self._changed(t, tick)
         if self.world.grasp_revision != self._grasp_revision:
             self._holders(t, tick)
+        if (self.world.grasp_revision, JointIO.bindings) != self._tapped:
+            self._tap()
         if self.rec.keeps(tick):
-            self._signals(self.rec.animates(tick))
+            if self.rec.animates(tick):
+                self._poses()
             self._operator()
         if self.rec.keeps(tick, slow=True):
             self._diagnostics()
@@ -90,17 +94,20 @@ class RunRecording:
                 self.rec.holders(t, tick, obj, {g: r for r, (o, g) in held.items() if o == obj})
             self._held = held
 
-    def _signals(self, animated: bool) -> None:
-        """Joints, internal forces and grasp wrenches; object poses on the 3D cell's frames."""
-        signal, world = self.rec.signal, self.world
-        for entity, io in self._joints:
-            signal(entity, io.q)
-        for name, pose, obj, force in self._moving_entities:
-            if animated:
-                signal(pose, obj.pose_row())
-            signal(force, world.internal_force_N(name))
-        for entity, g in self._grasps:
-            signal(entity, g.wrench_on_object_W())
+    def _tap(self) -> None:
+        """Joints, internal forces and grasp wrenches, read where they are kept at each tick
+        (`Recorder.tap`), from the arrays of who holds what now."""
+        world = self.world
+        sources = [(entity, io.q) for entity, io in self._joints]
+        sources += [(force, world.internal_force_source(name)) for name, _, _, force in self._moving_entities]
+        sources += [(entity, g.wrench_on_object_W()) for entity, g in self._grasps]
+        self.rec.tap(sources)
+        self._tapped = (world.grasp_revision, JointIO.bindings)
+
+    def _poses(self) -> None:
+        """The objects' poses, on the 3D cell's frames."""
+        for _, pose, obj, _ in self._moving_entities:
+            self.rec.signal(pose, obj.pose_row())
 
     def _wrench_plot(self, robot: str, obj: str) -> str:
         entity = self._wrench_entity.get((robot, obj))

@@ -38,7 +38,7 @@ class HeldObject:
         self._R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
         self._excess_B = np.zeros((k, 6))  # each holder's load from the squeeze, base axes
         self._loads, self._rows = loads, np.array(rows, dtype=np.int64)
-        self._peak = np.zeros(1)  # the largest internal force (N)
+        self._peak = self.peak = np.zeros(1)  # the largest internal force (N), found each step
         self._points, self._wrenches = np.empty((k, 3)), np.empty((k, 6))  # scratch
         self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
         self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))

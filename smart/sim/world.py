@@ -253,6 +253,10 @@ class World:
         """The largest internal force at any grasp of ``obj`` (0 with fewer than two holders)."""
         return self.held(obj).internal_force_N(self.tick)
 
+    def internal_force_source(self, obj: str) -> np.ndarray:
+        """One float: `internal_force_N` after each step, in place, until the next grasp or release."""
+        return self.held(obj).peak
+
     # -- running --------------------------------------------------------------
     def step(self) -> None:
         """One physics step.  Payload shares are refreshed and slips checked every

@@ -6,7 +6,7 @@ import threading
 
 import numpy as np
 import pytest
-from rrd import read_rrd
+from rrd import column, read_rrd
 
 from smart.recording import Recorder
 
@@ -53,3 +53,27 @@ def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(tmp_pat
     monkeypatch.undo()
     ticks = sorted(t for c in read_rrd(path)["/joints/q"] if "tick" in c for t in c["tick"])
     assert fired and ticks == list(range(200))
+
+
+def test_tapped_arrays_are_recorded_as_they_are_at_each_tick_and_a_new_tap_takes_over(tmp_path):
+    path = tmp_path / "taps.rrd"
+    recorder = Recorder(path, flush_ticks=40)  # taps replaced mid-batch, and batches cut
+    q, f = np.zeros(3), np.zeros(1)
+    recorder.tap([("/joints/q", q), ("/force", f)])
+    for tick in range(100):
+        if tick == 55:
+            q = np.zeros(3)  # the robot's joints bound to new arrays: tapped again
+            recorder.tap([("/joints/q", q), ("/force", f)])
+        q[:] = tick, -tick, 2 * tick
+        f[0] = 0.5 * tick
+        recorder.end_tick(tick * 1e-3, tick)
+    q[:] = -1.0  # a tick begun, never ended: not in the file
+    recorder.close()
+    chunks = read_rrd(path)
+    ticks = sorted(t for c in chunks["/joints/q"] if "tick" in c for t in c["tick"])
+    assert ticks == list(range(100))
+    assert [np.ravel(v)[0] for v in column(chunks["/force"], "Scalars:scalars")] == [
+        0.5 * t for t in range(100)
+    ]
+    q = [np.ravel(v).tolist() for v in column(chunks["/joints/q"], "Scalars:scalars")]
+    assert q == [[t, -t, 2 * t] for t in range(100)], "each tick's values, through the new tap too"
