@@ -14,7 +14,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-from bisect import bisect_left
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -72,22 +71,29 @@ def time_us(t_s: float) -> int:
 
 
 class _Series:
-    """One entity's rows of the batch under way (copies, as they came: one list append a tick
-    costs a third of a write into a preallocated table), its width, and the batch's indexes of
-    the ticks they belong to."""
+    """One entity's rows of the batch under way, with the batch's indexes of the ticks they
+    belong to: as signalled (copies, as they came: one list append a tick costs a third of a
+    write into a preallocated table), and as blocks tapped (`Recorder.tap`)."""
 
-    __slots__ = ("at", "rows", "width")
+    __slots__ = ("at", "blocks", "rows", "width")
 
     def __init__(self, width: int) -> None:
         self.rows: list = []
         self.at: list[int] = []
+        self.blocks: list[tuple[np.ndarray, np.ndarray]] = []
         self.width = width
 
-    def batch(self, cut: int) -> tuple[np.ndarray, np.ndarray]:
-        """The first ``cut`` rows and their tick indexes, as arrays."""
-        return np.array(self.at[:cut], dtype=np.intp), np.array(self.rows[:cut], dtype=float).reshape(
-            cut, self.width
-        )
+    def batch(self, ended: int) -> tuple[np.ndarray, np.ndarray]:
+        """The rows of the ticks before ``ended`` and their tick indexes, in tick order."""
+        at = [a for a, _ in self.blocks] + [np.array(self.at, dtype=np.intp)]
+        rows = [r for _, r in self.blocks] + [np.array(self.rows, dtype=float).reshape(-1, self.width)]
+        at_all, rows_all = np.concatenate(at), np.concatenate(rows)
+        keep = np.flatnonzero(at_all < ended)
+        keep = keep[np.argsort(at_all[keep], kind="stable")]
+        return at_all[keep], rows_all[keep]
+
+    def clear(self) -> None:
+        self.rows, self.at, self.blocks = [], [], []
 
 
 class Recorder:
@@ -238,8 +244,7 @@ class Recorder:
                 s = self._series.get(entity)
                 if s is None:
                     s = self._series[entity] = _Series(width)
-                s.rows.extend(self._tap_block[:n, col : col + width])
-                s.at.extend(at.tolist())
+                s.blocks.append((at, self._tap_block[:n, col : col + width].copy()))
             col += width
         self._tap_from, self._tap_n = len(self._ticks), 0
 
@@ -275,11 +280,11 @@ class Recorder:
             times = np.round(np.array(self._times) * 1e6).astype(np.int64)
             ended = len(self._ticks)  # a run stopped mid-tick sends the ticks it ended
             self._close_taps()
-            cut = {e: bisect_left(s.at, ended) for e, s in self._series.items()}
-            series = [(e, *s.batch(cut[e])) for e, s in self._series.items() if cut[e]]
+            batches = [(e, *s.batch(ended)) for e, s in self._series.items()]
+            series = [(e, at, rows) for e, at, rows in batches if len(at)]
             self._send("batch", times, np.array(self._ticks), series)
             for s in self._series.values():
-                s.rows, s.at = [], []
+                s.clear()
             self._times, self._ticks = [], []
             self._tap_from = 0
 

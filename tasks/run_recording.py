@@ -118,6 +118,11 @@ class RunRecording:
 
     def _operator(self) -> None:
         """Each operated head's command and the wrench fed back to the operator."""
+        for scope in self.ctl.scopes:
+            if scope.heads.teleops:
+                break
+        else:  # none operated (most runs: a loop, not a list, each tick)
+            return
         for subject, teleop in self.ctl.teleops():
             entity = f"operator/{subject}"
             if entity not in self._named:
