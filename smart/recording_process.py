@@ -9,6 +9,7 @@ or died) the file is finished.  An error goes to standard error and the exit sta
 
 from __future__ import annotations
 
+import contextlib
 import os
 import pickle
 import queue
@@ -52,7 +53,12 @@ def serve(stream) -> None:
             sink.close()
 
 
+NICENESS = 5  # below the run's priority: where the two want one core, the run's ticks go first
+
+
 def main() -> int:
+    with contextlib.suppress(OSError):
+        os.nice(NICENESS)
     try:
         serve(sys.stdin.buffer)
     except Exception as err:  # told to the run, which raises it as a RecordingError
