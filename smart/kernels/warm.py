@@ -4,9 +4,9 @@ seconds: `compiled_already` tells a caller to say so first).  Each is called onc
 data of the types a run gives it.
 
 numba compiles on one core; a first compile shares the work with a second process (the
-modules' kernels split between them, the cell's in the other), which leaves its machine
-code in the disk cache, where this process then finds it.  Should that process fail, this
-one compiles what it left.
+modules' kernels split between them, and the cell's calls: the drives here, the readings
+there), which leaves its machine code in the disk cache, where this process then finds it.
+Should that process fail, this one compiles what it left.
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def compiled_already() -> bool:
 _A, _I = types.Array(types.float64, 1, "C"), types.Array(types.int64, 1, "C")
 _UPDATE = (_I, _A, _A, _A, _A, _A, _A, types.float64, types.float64)
 _HERE = (robot_joints, kbi, dual_kin, keep_out, frame, teleop, hold, wall)  # this process's share
-_THERE = (robot_kin, path)  # the other's, with the cell's kernels
+_THERE = (robot_kin, path)  # the other's, with the cell's readings
 
 
 def warm_up() -> None:
@@ -99,6 +99,8 @@ def warm_up() -> None:
     helper = _helper() if compiled() and not compiled_already() else None
     if helper is not None:
         _compile_updates(_HERE)
+        _warm_math()
+        _bind_drives()
         helper.wait()
     _warm_network()
     _warm_cell()
@@ -142,7 +144,14 @@ def _warm_network() -> None:
 
 
 def _warm_cell() -> None:
-    """The trajectory, pose, servo, sensor and grasp kernels the cell and the modules call."""
+    """The trajectory, pose, servo, sensor and grasp kernels the cell and the modules call, and
+    the cell's calls into pybullet."""
+    _warm_math()
+    _bind_bullet()
+
+
+def _warm_math() -> None:
+    """The trajectory, pose, servo, sensor and grasp kernels."""
     v = np.zeros(0)
     T = np.zeros(TASK_SIZE)
     T[1] = 1.0
@@ -151,7 +160,7 @@ def _warm_cell() -> None:
     kmath.plus(p, R, np.zeros(6), np.zeros(3), np.eye(3), np.zeros(kmath.PLUS_SCRATCH))
     kmath.minus(p, R, p, R, np.zeros(6), np.zeros(kmath.MINUS_SCRATCH))
     kmath.gap(p, R, p, R)
-    Jw, R_i = np.zeros((6, 0), order="F"), np.eye(3, order="F")  # as Pinocchio keeps them
+    Jw, R_i = np.zeros((6, 2), order="F"), np.eye(3, order="F")  # as Pinocchio keeps them
     kmath.tool_kinematics(Jw, R_i, p, np.zeros(12), np.zeros((3, 4)), np.zeros((6, 0)))
     servo.torque(v, v, v, v, v, v, np.zeros((6, 0)), v, v, v, np.zeros(1), 1e-3, v, 30)
     ft_guard.check(np.zeros(6), np.zeros(6), np.zeros(3), 500.0, 3)
@@ -163,7 +172,6 @@ def _warm_cell() -> None:
     grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
-    _bind_bullet(v, np.zeros(0, dtype=np.int64))
 
 
 def _held_by_two() -> tuple[np.ndarray, ...]:
@@ -184,27 +192,40 @@ def _loads() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.zeros(2, dtype=np.int64), np.zeros((2, 7)), np.zeros(1)
 
 
-def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
+def _bind_bullet() -> None:
     """pybullet's C calls, compiled for the types a run gives them, not called (they would
-    call pybullet)."""
-    n = 0
+    call pybullet): those before the physics step, then those after it."""
+    _bind_drives()
+    _bind_senses()
+
+
+_V, _I, _N = np.zeros(0), np.zeros(0, dtype=np.int64), 0  # empty data; a handle or an id
+
+
+def _cell_arrays():
+    """A robot's, a weld's and a held part's bundles, and the cell's lists of them."""
+    v, i = _V, _I
     p, R = np.zeros(3), np.eye(3)
-    kinematics = (np.zeros((6, 0), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
+    kinematics = (np.zeros((6, 2), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
     r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v, v)
-    entry(bullet.drive, i, n, n, r, 1e-3, 30)
-    entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
-    entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
-    entry(bullet.send_torques, i, n, n, i, v)
     offsets, wrenches, *rest = _held_by_two()
     G = np.zeros((0, 6), dtype=np.int64)
     held = HeldIO(i, p, R, offsets, G, wrenches.reshape(-1), wrenches, *rest, *_loads(), i)
-    entry(bullet.held_squeeze, i, n, n, held)
     weld = cell.WeldIO(i, v, v, v, v, v)
-    arrays = cell.CellArrays(
-        cell.bundles([r], r), cell.bundles([], weld), cell.bundles([held, held], held), i
-    )
+    for kind in (r, weld, held):  # lists of none and of two, of each kind
+        cell.bundles([], kind)
+    robots, welds, holds = (cell.bundles([kind, kind], kind) for kind in (r, weld, held))
+    return r, weld, held, cell.CellArrays(robots, welds, holds, i)
+
+
+def _bind_drives() -> None:
+    """The drives, one by one and all at once; the payload shares and the welds' stretch."""
+    v, i, n = _V, _I, _N
+    r, _, _, arrays = _cell_arrays()
+    entry(bullet.drive, i, n, n, r, 1e-3, 30)
+    entry(bullet.send_torques, i, n, n, i, v)
     entry(cell.drive_all, i, n, arrays, 1e-3)
-    entry(cell.sense_all, i, n, arrays)
+    p, R = np.zeros(3), np.eye(3)
     shares = list(_held_by_two())
     shares[1] = np.zeros(6)  # the weight: one wrench
     entry(bullet.held_shares, i, n, n, i, p, R, *shares)
@@ -213,6 +234,16 @@ def _bind_bullet(v: np.ndarray, i: np.ndarray) -> None:
     bullet.weld_gap(p, R, p, R, p, R, np.zeros(bullet.WELD_GAP_SCRATCH), np.zeros(2))
 
 
+def _bind_senses() -> None:
+    """The joints, wrists and squeezes read, one by one and all at once."""
+    v, i, n = _V, _I, _N
+    r, _, held, arrays = _cell_arrays()
+    entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
+    entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
+    entry(bullet.held_squeeze, i, n, n, held)
+    entry(cell.sense_all, i, n, arrays)
+
+
 if __name__ == "__main__":  # the helper of a first compile (`warm_up`)
     _compile_updates(_THERE)
-    _warm_cell()
+    _bind_senses()
