@@ -8,8 +8,7 @@ import numpy as np
 
 from smart.kernels.ccall import f64_at, int_call, ptr_call
 from smart.kernels.ft_guard import check
-from smart.kernels.gather import gather
-from smart.kernels.grasp import shares_into, squeeze_excess
+from smart.kernels.grasp import shares_into
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import gap, mat3, rotate, tool_kinematics
 from smart.kernels.servo import NOT_FINITE, NOT_MEASURED, encoders, torque
@@ -43,11 +42,29 @@ def read_joints(api, handle: int, body: int, joints, buf, q, qd) -> bool:
     status = state_of(api, handle, body, False)
     if status == 0:
         return False
+    joint_states(api, handle, status, joints, buf, q, qd)
+    return True
+
+
+@kernel
+def joint_states(api, handle: int, status: int, joints, buf, q, qd) -> None:
+    """Each of ``joints``' angle and speed in a body's state ``status``, into ``q`` and ``qd``."""
     at = np.int64(buf.ctypes.data)
     for j in range(q.shape[0]):
         int_call(api[JOINT_STATE], handle, status, np.int32(joints[j]), at)
         q[j] = buf[0]
         qd[j] = buf[1]
+
+
+@kernel
+def link_position(api, handle: int, status: int, link: int, buf, p) -> bool:
+    """A link frame's position in the world in a body's state ``status`` (where the last
+    physics step left it: ``getLinkState``'s ``worldLinkFramePosition``), into ``p``.
+    ``buf``: `LINK_STATE_DOUBLES` floats."""
+    if int_call(api[LINK_STATE], handle, status, np.int32(link), np.int64(buf.ctypes.data)) == 0:
+        return False
+    for i in range(3):
+        p[i] = buf[14 + i]
     return True
 
 
@@ -83,10 +100,15 @@ STALE_KINEMATICS = -5  # what `drive` returns when the tick's kinematics are not
 def sense_joints(
     api, handle: int, body: int, r, moving_rad_s: float, frozen_ticks: int, watching: bool
 ) -> int:
-    """`read_joints` of robot ``r`` (a `smart.kernels.robot_io.RobotIO`), then, when
+    """`read_joints` of robot ``r`` (a `smart.kernels.robot_io.RobotIO`), with its tool's
+    position while it holds a part (``ids[3]``: the tool link, -1 for none), then, when
     ``watching``, the encoders' watch (`smart.kernels.servo.encoders`): the joint whose encoder
     froze (-1: none), or `READ_FAILED`."""
-    if not read_joints(api, handle, body, r.joints, r.buf, r.q, r.qd):
+    status = state_of(api, handle, body, False)
+    if status == 0:
+        return READ_FAILED
+    joint_states(api, handle, status, r.joints, r.buf, r.q, r.qd)
+    if r.ids[3] >= 0 and not link_position(api, handle, status, r.ids[3], r.link_buf, r.tool_W):
         return READ_FAILED
     if not watching:
         return -1
@@ -210,20 +232,6 @@ def weld_stretch(api, handle: int, body: int, link: int, obj: int, where, buf, p
     if not read_pose(api, handle, obj, where, p_o, R_o):
         return False
     weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T[24:], out)
-    return True
-
-
-@kernel
-def held_squeeze(api, handle: int, body: int, h) -> bool:
-    """The holders' wrist readings gathered, the held object's pose (`read_pose`), then the
-    squeeze on each holder and its load in its base axes (`smart.kernels.grasp.squeeze_excess`);
-    ``h``: a `smart.kernels.held_io.HeldIO`.  False when pybullet does not answer."""
-    gather(h.G, h.flat)
-    if not read_pose(api, handle, body, h.where, h.p, h.R):
-        return False
-    squeeze_excess(
-        h.p, h.R, h.offsets, h.wrenches, h.points, h.parts, h.R_BW, h.excess, h.rows, h.loads, h.peak
-    )
     return True
 
 

@@ -9,16 +9,12 @@ on whatever is not nominal (a stall, a frozen encoder, a wrist reading held out)
 
 from __future__ import annotations
 
+import numpy as np
 from numba.typed import List
 
-from smart.kernels.bullet import (
-    READ_FAILED,
-    drive,
-    held_squeeze,
-    sense_joints,
-    sense_weld,
-)
+from smart.kernels.bullet import drive, sense_joints, sense_weld
 from smart.kernels.bundle import Bundle, BundleType, declare
+from smart.kernels.grasp import squeeze_held
 from smart.kernels.jit import compiled, kernel
 
 
@@ -42,6 +38,12 @@ def _make_weld(*arrays):
 declare(WeldIO, WeldIOType, _make_weld)
 
 
+def empty_weld() -> WeldIO:
+    """A `WeldIO` on empty arrays, of the types a weld's has (to compile for)."""
+    v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
+    return WeldIO(i, v, v, v, v, v)
+
+
 class CellArraysType(BundleType):
     pass
 
@@ -49,7 +51,7 @@ class CellArraysType(BundleType):
 class CellArrays(Bundle):
     """The robots' bundles (`smart.kernels.robot_io.RobotIO`, typed list), the welds'
     (`WeldIO`), the held parts' (`smart.kernels.held_io.HeldIO`), and what each call found
-    (robots, then welds, then held parts)."""
+    (robots, then welds)."""
 
     FIELDS = ("robots", "welds", "held", "codes")
 
@@ -110,9 +112,8 @@ def drive_all(api, handle: int, cell, dt_s: float) -> bool:
 def sense_all(api, handle: int, cell) -> bool:
     """Each robot's joints read and watched (`smart.kernels.bullet.sense_joints`: ``ids`` its
     body and frozen ticks, ``limits`` its moving speed), each weld's wrist reading checked
-    (`sense_weld`), then the squeeze on each held part (`held_squeeze`; `READ_FAILED` if
-    pybullet did not answer, else 0), what each returned into ``codes``; whether all were
-    nominal."""
+    (`sense_weld`), what each returned into ``codes``, then the squeeze on each held part
+    (`smart.kernels.grasp.squeeze_held`); whether all were nominal."""
     nominal = True
     n_r, n_w = len(cell.robots), len(cell.welds)
     for k in range(n_r):
@@ -126,8 +127,5 @@ def sense_all(api, handle: int, cell) -> bool:
         cell.codes[n_r + k] = code
         nominal = nominal and code == 0
     for k in range(len(cell.held)):
-        h = cell.held[k]
-        code = 0 if held_squeeze(api, handle, h.ids[0], h) else READ_FAILED
-        cell.codes[n_r + n_w + k] = code
-        nominal = nominal and code == 0
+        squeeze_held(cell.held[k])
     return nominal

@@ -7,6 +7,7 @@ from __future__ import annotations
 from numba.extending import register_jitable
 
 from smart import grasp_matrix as _gm
+from smart.kernels.gather import gather
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import rotate
 
@@ -27,14 +28,6 @@ def points_into(obj_p, obj_R, offsets, points) -> None:
 
 
 @kernel
-def squeeze(obj_p, obj_R, offsets, wrenches, points, out) -> None:
-    """The internal part of each holder's wrench (rows of ``out``): holders at ``offsets``
-    (k×3, object frame) on the object at ``obj_p``, ``obj_R``, applying ``wrenches`` (k×6)."""
-    points_into(obj_p, obj_R, offsets, points)
-    internal_into(points, wrenches, out)
-
-
-@kernel
 def excess_into(parts, R_BW, out) -> None:
     """Each holder's load from the squeeze (rows of ``out``): minus its internal force
     (``parts``, world axes) in its base axes (``R_BW``, k×3×3); moments left out."""
@@ -46,11 +39,12 @@ def excess_into(parts, R_BW, out) -> None:
 
 
 @kernel
-def squeeze_excess(obj_p, obj_R, offsets, wrenches, points, parts, R_BW, excess, rows, loads, peak) -> None:
-    """`squeeze`, then `excess_into`: what every holder's wrist sensing needs once a tick; each
-    holder's load also into its row (``rows``) of ``loads`` (a robot's ``excess_load``), and the
-    largest internal force into ``peak[0]``."""
-    squeeze(obj_p, obj_R, offsets, wrenches, points, parts)
+def squeeze_excess(points, wrenches, parts, R_BW, excess, rows, loads, peak) -> None:
+    """The internal part of each holder's wrench (rows of ``parts``: holders with their tools
+    at ``points`` applying ``wrenches``), then `excess_into`: what every holder's wrist sensing
+    needs once a tick; each holder's load also into its row (``rows``) of ``loads`` (a robot's
+    ``excess_load``), and the largest internal force into ``peak[0]``."""
+    internal_into(points, wrenches, parts)
     excess_into(parts, R_BW, excess)
     peak[0] = largest_force(parts)
     for i in range(rows.shape[0]):
@@ -69,3 +63,11 @@ def shares_into(obj_p, obj_R, offsets, weight, points, shares, R_BW, shares_B) -
     for i in range(shares.shape[0]):
         rotate(R_BW[i], shares[i, :3], shares_B[i, :3])
         rotate(R_BW[i], shares[i, 3:], shares_B[i, 3:])
+
+
+@kernel
+def squeeze_held(h) -> None:
+    """A held part's squeeze (`squeeze_excess`), its holders' wrist readings and tool positions
+    gathered first where they are kept (``h``: a `smart.kernels.held_io.HeldIO`)."""
+    gather(h.G, h.readings)
+    squeeze_excess(h.points, h.wrenches, h.parts, h.R_BW, h.excess, h.rows, h.loads, h.peak)

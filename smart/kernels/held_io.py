@@ -1,7 +1,9 @@
-"""A held object's arrays for its compiled squeeze each tick (`smart.kernels.bullet`'s
-``held_squeeze``), bundled into one argument (`smart.kernels.bundle`)."""
+"""A held object's arrays for its compiled squeeze each tick (`smart.kernels.grasp`'s
+``squeeze_held``), bundled into one argument (`smart.kernels.bundle`)."""
 
 from __future__ import annotations
+
+import numpy as np
 
 from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.jit import kernel
@@ -12,19 +14,14 @@ class HeldIOType(BundleType):
 
 
 class HeldIO(Bundle):
-    """Room for the address of the object's state, its position and rotation; the holders'
-    grasps (object frame); the gather rows of their wrist readings (`smart.kernels.gather`),
-    the readings (flat, and as k×6), where the holders are, the squeeze on each, their base
-    axes, their loads from it (base axes), their rows in the robots' loads, those loads, the
-    largest internal force; the object's body (an int, `smart.kernels.cell`)."""
+    """The gather rows of the holders' wrist readings and tool positions (`smart.kernels.
+    gather`), where they go (``readings``: the wrenches, k×6, then the points, k×3, viewed
+    as such), the squeeze on each holder, their base axes, their loads from it (base axes),
+    their rows in the robots' loads, those loads, the largest internal force."""
 
     FIELDS = (
-        "where",
-        "p",
-        "R",
-        "offsets",
         "G",
-        "flat",
+        "readings",
         "wrenches",
         "points",
         "parts",
@@ -33,7 +30,6 @@ class HeldIO(Bundle):
         "rows",
         "loads",
         "peak",
-        "ids",
     )
 
 
@@ -43,3 +39,12 @@ def _make(*arrays):
 
 
 declare(HeldIO, HeldIOType, _make)
+
+
+def empty_held(k: int = 0) -> HeldIO:
+    """A `HeldIO` of ``k`` holders on zeros, of the types a held part's has (to compile for)."""
+    readings = np.zeros(9 * k)
+    wrenches, points = readings[: 6 * k].reshape(k, 6), readings[6 * k :].reshape(k, 3)
+    G, rows = np.zeros((0, 6), dtype=np.int64), np.zeros(k, dtype=np.int64)
+    parts, R_BW, excess = np.zeros((k, 6)), np.zeros((k, 3, 3)), np.zeros((k, 6))
+    return HeldIO(G, readings, wrenches, points, parts, R_BW, excess, rows, np.zeros((k, 7)), np.zeros(1))

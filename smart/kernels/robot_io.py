@@ -18,8 +18,9 @@ class RobotIO(Bundle):
     joint limits, the servo's constants and state (`smart.kernels.servo.torque`), the torque;
     the tick's kinematics where Pinocchio keeps them (`RobotModel.kinematics_sources`) and the
     tool frame on its joint, and room for the tool pose and Jacobian (for the payload share);
-    its body, stall ticks and frozen ticks (ints) and moving speed (`smart.kernels.cell`); the
-    joints the tick's kinematics are at (`RobotModel.kinematics_q`)."""
+    its body, stall ticks, frozen ticks and tool link (-1: its position not read) and its
+    moving speed (`smart.kernels.cell`); the joints the tick's kinematics are at
+    (`RobotModel.kinematics_q`); room for a link state, and its tool's position (world)."""
 
     FIELDS = (
         "joints",
@@ -48,6 +49,8 @@ class RobotIO(Bundle):
         "ids",
         "limits",
         "kin_q",
+        "link_buf",
+        "tool_W",
     )
 
 

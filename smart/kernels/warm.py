@@ -41,7 +41,7 @@ from smart.kernels import (
     trajectory,
     wall,
 )
-from smart.kernels.held_io import HeldIO
+from smart.kernels.held_io import empty_held
 from smart.kernels.jit import cached, compiled, entry
 from smart.kernels.layout import ROW, events_buffer
 from smart.kernels.robot_io import RobotIO
@@ -63,7 +63,6 @@ _ENTRIES = (
     servo.encoders,
     servo.finite,
     ft_guard.check,
-    grasp.squeeze,
     grasp.load_into,
     grasp.squeeze_excess,
     grasp.excess_into,
@@ -75,7 +74,7 @@ _ENTRIES = (
     cell.sense_all,
     bullet.sense_weld,
     bullet.send_torques,
-    bullet.held_squeeze,
+    grasp.squeeze_held,
     bullet.weld_stretch,
     bullet.weld_gap,
     bullet.held_shares,
@@ -167,8 +166,11 @@ def _warm_math() -> None:
     servo.encoders(v, np.zeros(1), v, v, v, 1e-3, 3)
     servo.finite(v, v)
     points = np.zeros((2, 3))
-    grasp.squeeze(p, R, points, np.zeros((2, 6)), np.zeros((2, 3)), np.zeros((2, 6)))
-    grasp.squeeze_excess(p, R, *_held_by_two(), *_loads())
+    six, rows = np.zeros((2, 6)), np.zeros(2, dtype=np.int64)
+    grasp.squeeze_excess(points, six, six, np.zeros((2, 3, 3)), six, rows, np.zeros((2, 7)), np.zeros(1))
+    grasp.squeeze_held(empty_held(2))
+    grasp.internal_into(points, np.zeros((2, 6)), np.zeros((2, 6)))
+    grasp.largest_force(np.zeros((2, 6)))
     grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
@@ -187,11 +189,6 @@ def _held_by_two() -> tuple[np.ndarray, ...]:
     )
 
 
-def _loads() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Two holders' rows in the robots' squeeze loads (`HeldObject`), and the largest force."""
-    return np.zeros(2, dtype=np.int64), np.zeros((2, 7)), np.zeros(1)
-
-
 def _bind_bullet() -> None:
     """pybullet's C calls, compiled for the types a run gives them, not called (they would
     call pybullet): those before the physics step, then those after it."""
@@ -205,13 +202,10 @@ _V, _I, _N = np.zeros(0), np.zeros(0, dtype=np.int64), 0  # empty data; a handle
 def _cell_arrays():
     """A robot's, a weld's and a held part's bundles, and the cell's lists of them."""
     v, i = _V, _I
-    p, R = np.zeros(3), np.eye(3)
+    p = np.zeros(3)
     kinematics = (np.zeros((6, 2), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
-    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v, v)
-    offsets, wrenches, *rest = _held_by_two()
-    G = np.zeros((0, 6), dtype=np.int64)
-    held = HeldIO(i, p, R, offsets, G, wrenches.reshape(-1), wrenches, *rest, *_loads(), i)
-    weld = cell.WeldIO(i, v, v, v, v, v)
+    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v, v, v, v)
+    held, weld = empty_held(2), cell.empty_weld()
     for kind in (r, weld, held):  # lists of none and of two, of each kind
         cell.bundles([], kind)
     robots, welds, holds = (cell.bundles([kind, kind], kind) for kind in (r, weld, held))
@@ -237,10 +231,9 @@ def _bind_drives() -> None:
 def _bind_senses() -> None:
     """The joints, wrists and squeezes read, one by one and all at once."""
     v, i, n = _V, _I, _N
-    r, _, held, arrays = _cell_arrays()
+    r, _, _, arrays = _cell_arrays()
     entry(bullet.sense_joints, i, n, n, r, 1e-3, 1, True)
     entry(bullet.sense_weld, i, n, n, v, v, v, v, 500.0, 3)
-    entry(bullet.held_squeeze, i, n, n, held)
     entry(cell.sense_all, i, n, arrays)
 
 

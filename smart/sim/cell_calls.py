@@ -56,7 +56,7 @@ class CellCalls:
         robots = k.bundles([r.arrays() for r in self.robots], None)
         welds = k.bundles([g.arrays for g in self.grasps], _like("weld"))
         held = k.bundles([h.arrays for h in self.held], _like("held"))
-        self.codes = np.zeros(len(self.robots) + len(self.grasps) + len(self.held), dtype=np.int64)
+        self.codes = np.zeros(len(self.robots) + len(self.grasps), dtype=np.int64)
         self._arrays = k.CellArrays(robots, welds, held, self.codes)
         # Every wrist read in the sensing call, unless a fault is injected in one's readings.
         self._sensing = all(g.sensor_fault is None for g in self.grasps)
@@ -98,14 +98,7 @@ class CellCalls:
 
 def _like(kind: str):
     """A bundle of ``kind`` on empty arrays, for a list of none (`smart.kernels.cell.bundles`)."""
-    from smart.kernels.cell import WeldIO
-    from smart.kernels.held_io import HeldIO
+    from smart.kernels.cell import empty_weld
+    from smart.kernels.held_io import empty_held
 
-    v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
-    if kind == "weld":
-        return WeldIO(i, v, v, v, v, v)
-    three, six = np.zeros((0, 3)), np.zeros((0, 6))
-    G = np.zeros((0, 6), dtype=np.int64)
-    return HeldIO(
-        i, v, np.eye(3), three, G, v, six, three, six, np.zeros((0, 3, 3)), six, i, np.zeros((0, 7)), v, i
-    )
+    return empty_weld() if kind == "weld" else empty_held()

@@ -19,8 +19,10 @@ class HeldObject:
     The squeeze's load on each holder is written to its row (``rows``) of ``loads``, the
     holders' ``excess_load`` arrays (`smart.sim.sim_robot.SimRobot`).
 
-    The arithmetic is compiled (`smart.kernels.grasp`); the object's pose is read through
-    pybullet's C API when the world has one (`smart.kernels.bullet`), else its module.
+    The arithmetic is compiled (`smart.kernels.grasp`): the squeeze from the holders' wrist
+    readings and tool positions, gathered where they are kept (the robots read their tools
+    with their joints); the object's pose, for the payload shares, is read through pybullet's
+    C API when the world has one (`smart.kernels.bullet`), else its module.
     """
 
     def __init__(
@@ -39,7 +41,11 @@ class HeldObject:
         self._excess_B = np.zeros((k, 6))  # each holder's load from the squeeze, base axes
         self._loads, self._rows = loads, np.array(rows, dtype=np.int64)
         self._peak = self.peak = np.zeros(1)  # the largest internal force (N), found each step
-        self._points, self._wrenches = np.empty((k, 3)), np.empty((k, 6))  # scratch
+        self._readings = np.zeros(9 * k)  # the wrist readings (k×6), then the tools (k×3)
+        self._wrenches, self._points = (
+            self._readings[: 6 * k].reshape(k, 6),
+            self._readings[6 * k :].reshape(k, 3),
+        )
         self._weight = np.array([0.0, 0.0, obj.spec.mass_kg * G, 0.0, 0.0, 0.0])
         self._shares_W, self._shares_B = np.zeros((k, 6)), np.zeros((k, 6))
         # Each holder's rows of them, the same arrays every time: a robot given the same share
@@ -47,44 +53,25 @@ class HeldObject:
         self._share_rows = [(self._shares_W[i], self._shares_B[i]) for i in range(k)]
         self._tick = -1  # the tick the squeeze was last found in
         self._all_sensed = False  # every holder's wrist read at least once
-        self._squeeze_args = (
-            self.offsets_obj,
-            self._wrenches,
-            self._points,
-            self.parts_W,
-            self._R_BW,
-            self._excess_B,
-            self._rows,
-            self._loads,
-            self._peak,
-        )
-        self._squeeze, self._shares = Bound(grasp.squeeze_excess), Bound(grasp.shares_into)
+        self.arrays = self._bundle()  # what `smart.kernels.cell` takes too
+        self._squeeze, self._shares = Bound(grasp.squeeze_held), Bound(grasp.shares_into)
         if api is not None:
-            self._c_pose = (
-                api.table,
-                api.handle,
-                obj.body,
-                np.zeros(1, dtype=np.int64),
-                np.zeros(3),
-                np.eye(3),
-            )
-            self._held_squeeze, self._held_shares = Bound(bullet.held_squeeze), Bound(bullet.held_shares)
-            self.arrays = self._bundle()  # what `smart.kernels.cell` takes too
-            self._c_squeeze = (api.table, api.handle, obj.body, self.arrays)
+            where = np.zeros(1, dtype=np.int64)
+            self._c_pose = (api.table, api.handle, obj.body, where, np.zeros(3), np.eye(3))
+            self._held_shares = Bound(bullet.held_shares)
 
     def _bundle(self):
         """The arrays of the compiled squeeze (`smart.kernels.held_io.HeldIO`): the holders'
-        wrist readings gathered where their guards keep them."""
+        wrist readings gathered where their guards keep them, their tools where they read them."""
         from smart.kernels.held_io import HeldIO
         from smart.kernels.layout import gather_rows
 
-        readings = [g.wrench_on_object_W() for g in self.grasps]  # kept in place by each guard
-        G = gather_rows([(w, 6 * i) for i, w in enumerate(readings)])
-        where, p, R = self._c_pose[3:]
-        body = np.array([self.obj.body], dtype=np.int64)
-        return HeldIO(
-            where, p, R, self.offsets_obj, G, self._wrenches.reshape(-1), *self._squeeze_args[1:], body
-        )
+        k = len(self.grasps)
+        wrenches = [(g.wrench_on_object_W(), 6 * i) for i, g in enumerate(self.grasps)]
+        tools = [(g.robot.tool_W, 6 * k + 3 * i) for i, g in enumerate(self.grasps)]
+        G = gather_rows(wrenches + tools)
+        arrays = (self._wrenches, self._points, self.parts_W, self._R_BW, self._excess_B)
+        return HeldIO(G, self._readings, *arrays, self._rows, self._loads, self._peak)
 
     def forget_api(self) -> None:
         self._api = None
@@ -113,20 +100,13 @@ class HeldObject:
         self._tick, self._all_sensed = tick, True
 
     def _find_squeeze(self) -> None:
-        grasps, wrenches = self.grasps, self._wrenches
         if not self._all_sensed:  # a holder that gripped this tick has no reading yet
-            read = [i for i, g in enumerate(grasps) if g.sensed]
-            self._all_sensed = len(read) == len(grasps)
+            read = [i for i, g in enumerate(self.grasps) if g.sensed]
+            self._all_sensed = len(read) == len(self.grasps)
             if not self._all_sensed:
                 self._find_squeeze_among(read)
                 return
-        if self._api is not None:  # the readings gathered in the call
-            if not self._held_squeeze.call(*self._c_squeeze):
-                raise self.unanswered()
-            return
-        for i, g in enumerate(grasps):
-            wrenches[i] = g.wrench_on_object_W()
-        self._squeeze.call(*self.obj.placement_W(), *self._squeeze_args)
+        self._squeeze.call(self.arrays)
 
     def _find_squeeze_among(self, read: list[int]) -> None:
         """The squeeze among the holders ``read`` (their wrists read), none on the others."""
@@ -137,11 +117,10 @@ class HeldObject:
             self._loads[self._rows, :6] = 0.0
             self._peak[0] = 0.0
             return
-        for i in read:
-            self._wrenches[i] = self.grasps[i].wrench_on_object_W()
-        p, R = self.obj.placement_W()
+        points = np.array([self.grasps[i].robot.tool_W for i in read])
+        wrenches = np.array([self.grasps[i].wrench_on_object_W() for i in read])
         some = np.empty((len(read), 6))
-        self._kernels.squeeze(p, R, self.offsets_obj[read], self._wrenches[read], self._points[read], some)
+        self._kernels.internal_into(points, wrenches, some)
         parts[read] = some
         self._kernels.excess_into(parts, self._R_BW, self._excess_B)
         self._loads[self._rows, :6] = self._excess_B

@@ -202,6 +202,7 @@ class World:
         self._holding_changed()
         g.robot.excess_load[:] = 0.0
         g.robot.excess_load[6] = 1.0  # it holds a part
+        g.robot.read_tool(True)  # where its tool is, for the squeeze
         settle = JOIN_SETTLE_S if joining else 0.0
         self._announce.append((self.t_s + settle, robot, f"{robot} grasped {obj} at {grasp}"))
         if self.payload_feedforward:
@@ -220,6 +221,7 @@ class World:
                 pb.setCollisionFilterPair(r.body, g.obj.body, link, -1, 1, physicsClientId=self.client)
         g.robot.drop_share()
         g.robot.excess_load[:] = 0.0
+        g.robot.read_tool(False)
         g.robot.let_go()
         if self.payload_feedforward:  # the others take the share it carried, at once
             self._share_payloads()
@@ -333,9 +335,6 @@ class World:
         n = len(calls.robots)
         for g, code in zip(calls.grasps, codes[n:], strict=False):
             self._wrist_fault(g.robot.name, g.after_sense(code))
-        for held, code in zip(calls.held, codes[n + len(calls.grasps) :], strict=False):
-            if code != 0:
-                raise held.unanswered()
 
     def _read_through_partner(self, r: SimRobot) -> None:
         """A joint whose encoder froze, read through a partner holding the same part (its tool,
