@@ -90,7 +90,8 @@ class CellCalls:
         (None: not taken, nothing done); True when everything read was nominal, False when the
         caller is to act on ``codes``."""
         w = self._world
-        if self._driven != w.tick or not self._sensing or self._current():
+        # Who holds what is all that may change between a tick's drives and its readings.
+        if self._driven != w.tick or not self._sensing or self._key[3] != w.grasp_revision:
             return None
         api = w.api
         return bool(self._sense_all.call(api.table, api.handle, self._arrays))
