@@ -57,14 +57,15 @@ def joint_states(api, handle: int, status: int, joints, buf, q, qd) -> None:
 
 
 @kernel
-def link_position(api, handle: int, status: int, link: int, buf, p) -> bool:
-    """A link frame's position in the world in a body's state ``status`` (where the last
-    physics step left it: ``getLinkState``'s ``worldLinkFramePosition``), into ``p``.
-    ``buf``: `LINK_STATE_DOUBLES` floats."""
+def link_pose(api, handle: int, status: int, link: int, buf, p, R) -> bool:
+    """A link frame's pose in the world in a body's state ``status`` (where the last physics
+    step left it: ``getLinkState``'s ``worldLinkFramePosition`` and its orientation), into ``p``
+    and ``R``.  ``buf``: `LINK_STATE_DOUBLES` floats."""
     if int_call(api[LINK_STATE], handle, status, np.int32(link), np.int64(buf.ctypes.data)) == 0:
         return False
     for i in range(3):
         p[i] = buf[14 + i]
+    quaternion_matrix(buf[17], buf[18], buf[19], buf[20], R)
     return True
 
 
@@ -101,14 +102,14 @@ def sense_joints(
     api, handle: int, body: int, r, moving_rad_s: float, frozen_ticks: int, watching: bool
 ) -> int:
     """`read_joints` of robot ``r`` (a `smart.kernels.robot_io.RobotIO`), with its tool's
-    position while it holds a part (``ids[3]``: the tool link, -1 for none), then, when
+    pose while it holds a part (``ids[3]``: the tool link, -1 for none), then, when
     ``watching``, the encoders' watch (`smart.kernels.servo.encoders`): the joint whose encoder
     froze (-1: none), or `READ_FAILED`."""
     status = state_of(api, handle, body, False)
     if status == 0:
         return READ_FAILED
     joint_states(api, handle, status, r.joints, r.buf, r.q, r.qd)
-    if r.ids[3] >= 0 and not link_position(api, handle, status, r.ids[3], r.link_buf, r.tool_W):
+    if r.ids[3] >= 0 and not link_pose(api, handle, status, r.ids[3], r.link_buf, r.tool_W, r.tool_R):
         return READ_FAILED
     if not watching:
         return -1
@@ -194,22 +195,6 @@ def quaternion_matrix(x: float, y: float, z: float, w: float, R) -> None:
 
 
 @kernel
-def read_link_pose(api, handle: int, body: int, link: int, buf, p, R) -> bool:
-    """A link frame's pose in the world (``getLinkState(computeForwardKinematics=True)``'s
-    link frame) into ``p`` and ``R``; False when pybullet does not answer.  ``buf``:
-    `LINK_STATE_DOUBLES` floats."""
-    status = state_of(api, handle, body, True)
-    if status == 0:
-        return False
-    if int_call(api[LINK_STATE], handle, status, np.int32(link), np.int64(buf.ctypes.data)) == 0:
-        return False
-    for i in range(3):
-        p[i] = buf[14 + i]
-    quaternion_matrix(buf[17], buf[18], buf[19], buf[20], R)
-    return True
-
-
-@kernel
 def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
     """How far a weld has been pulled apart: the tool at ``p_t``, ``R_t`` from where the weld
     holds it on the object at ``p_o``, ``R_o`` (``p_ot``, ``R_ot``: the tool in the object's
@@ -220,19 +205,6 @@ def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
         p_g[i] += p_o[i]
     mat3(R_o, R_ot, R_g)
     out[0], out[1] = gap(p_t, R_t, p_g, R_g)
-
-
-@kernel
-def weld_stretch(api, handle: int, body: int, link: int, obj: int, where, buf, p_ot, R_ot, T, out) -> bool:
-    """`weld_gap` of robot ``body``'s tool ``link`` welded to object ``obj``, their poses read
-    through the C API; False when pybullet does not answer.  ``T``: 24 + `WELD_GAP_SCRATCH`."""
-    p_t, R_t, p_o, R_o = T[0:3], mat(T, 3, 3, 3), T[12:15], mat(T, 15, 3, 3)
-    if not read_link_pose(api, handle, body, link, buf, p_t, R_t):
-        return False
-    if not read_pose(api, handle, obj, where, p_o, R_o):
-        return False
-    weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T[24:], out)
-    return True
 
 
 @kernel

@@ -20,7 +20,8 @@ class RobotIO(Bundle):
     tool frame on its joint, and room for the tool pose and Jacobian (for the payload share);
     its body, stall ticks, frozen ticks and tool link (-1: its position not read) and its
     moving speed (`smart.kernels.cell`); the joints the tick's kinematics are at
-    (`RobotModel.kinematics_q`); room for a link state, and its tool's position (world)."""
+    (`RobotModel.kinematics_q`); room for a link state, and its tool's position and rotation
+    (world)."""
 
     FIELDS = (
         "joints",
@@ -51,6 +52,7 @@ class RobotIO(Bundle):
         "kin_q",
         "link_buf",
         "tool_W",
+        "tool_R",
     )
 
 

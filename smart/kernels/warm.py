@@ -75,7 +75,6 @@ _ENTRIES = (
     bullet.sense_weld,
     bullet.send_torques,
     grasp.squeeze_held,
-    bullet.weld_stretch,
     bullet.weld_gap,
     bullet.held_shares,
 )
@@ -204,7 +203,7 @@ def _cell_arrays():
     v, i = _V, _I
     p = np.zeros(3)
     kinematics = (np.zeros((6, 2), order="F"), np.eye(3, order="F"), p, v, np.zeros((3, 4)), np.zeros((6, 0)))
-    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v, v, v, v)
+    r = RobotIO(i, i, v, v, v, v, v, v, v, v, v, v, v, v, v, v, v, *kinematics, i, v, v, v, v, np.eye(3))
     held, weld = empty_held(2), cell.empty_weld()
     for kind in (r, weld, held):  # lists of none and of two, of each kind
         cell.bundles([], kind)
@@ -224,7 +223,7 @@ def _bind_drives() -> None:
     shares[1] = np.zeros(6)  # the weight: one wrench
     entry(bullet.held_shares, i, n, n, i, p, R, *shares)
     grasp.shares_into(p, R, *shares)
-    entry(bullet.weld_stretch, i, n, n, n, n, i, v, p, R, v, v)
+    entry(bullet.read_pose, i, n, n, i, p, R)
     bullet.weld_gap(p, R, p, R, p, R, np.zeros(bullet.WELD_GAP_SCRATCH), np.zeros(2))
 
 

@@ -146,7 +146,7 @@ class Grasp:
         self._api = api
         if api is None:
             return
-        r, self._buf, self._raw = self.robot, np.zeros(bullet.WELD_STATE_DOUBLES), np.zeros(6)
+        self._buf, self._raw = np.zeros(bullet.WELD_STATE_DOUBLES), np.zeros(6)
         self._weld_wrench, self._sense = Bound(bullet.weld_wrench), Bound(bullet.sense_weld)
         self._c_weld = (api.table, api.handle, self.cid, self._buf, self._raw, *self.guard.arrays)
         from smart.kernels.cell import WeldIO
@@ -156,11 +156,6 @@ class Grasp:
         self.arrays = WeldIO(
             ids, self._buf, self._raw, good, state, np.array([jump_N])
         )  # `smart.kernels.cell`
-        room = np.zeros(24 + bullet.WELD_GAP_SCRATCH)
-        head = (api.table, api.handle, r.body, r.tool_link, self.obj.body)
-        buffers = (np.zeros(1, dtype=np.int64), np.zeros(bullet.LINK_STATE_DOUBLES))
-        self._c_stretch = (*head, *buffers, self._p_ot, self._R_ot, room, self._gap)
-        self._stretch = Bound(bullet.weld_stretch)
 
     def _unanswered(self) -> SimError:
         return SimError(f"{self.robot.name}'s weld on '{self.obj.name}': pybullet did not answer")
@@ -183,25 +178,21 @@ class Grasp:
             return out
         return -np.array(pb.getConstraintState(self.cid, physicsClientId=self._client))
 
-    def stretch(self) -> tuple[float, float]:
-        """How far the weld has been pulled apart (m, degrees): the tool from where the weld
-        holds it on the object, both as pybullet has them (`smart.kernels.bullet.weld_gap`)."""
-        out = self._gap
-        if self._api is not None:
-            if not self._stretch.call(*self._c_stretch):
-                raise self._unanswered()
-        else:
-            X_t = self.robot.tool_pose_W()
-            p_o, R_o = self.obj.placement_W()
-            p_t, R_t = np.ascontiguousarray(X_t.translation), np.ascontiguousarray(X_t.rotation)
-            self._weld_gap.call(p_t, R_t, p_o, R_o, self._p_ot, self._R_ot, self._gap_scratch, out)
+    def stretch(self, object_W: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float]:
+        """How far the weld has been pulled apart (m, degrees): the tool (as its robot read it
+        after the last physics step) from where the weld holds it on the object (``object_W``:
+        its position and rotation, read now if not given), both as pybullet has them
+        (`smart.kernels.bullet.weld_gap`)."""
+        p_o, R_o = object_W if object_W is not None else self.obj.placement_W()
+        out, r = self._gap, self.robot
+        self._weld_gap.call(r.tool_W, r.tool_R, p_o, R_o, self._p_ot, self._R_ot, self._gap_scratch, out)
         return float(out[0]), degrees(float(out[1]))
 
-    def slipped(self) -> str:
+    def slipped(self, object_W: tuple[np.ndarray, np.ndarray] | None = None) -> str:
         """Why the part is slipping ('' while it holds): stretched past ``slip_m`` or
         ``slip_deg``, or gripping at its force limit at two checks in a row (the part slides in
         the fingers: the stretch would come only later)."""
-        m, deg = self.stretch()
+        m, deg = self.stretch(object_W)
         pull = float(np.abs(self._weld).max())
         self._at_limit = self._at_limit + 1 if pull >= LIMIT_SHARE * self.grip.max_force_N else 0
         if m > self.grip.slip_m:

@@ -58,7 +58,7 @@ class HeldObject:
         if api is not None:
             where = np.zeros(1, dtype=np.int64)
             self._c_pose = (api.table, api.handle, obj.body, where, np.zeros(3), np.eye(3))
-            self._held_shares = Bound(bullet.held_shares)
+            self._held_shares, self._read_pose = Bound(bullet.held_shares), Bound(bullet.read_pose)
 
     def _bundle(self):
         """The arrays of the compiled squeeze (`smart.kernels.held_io.HeldIO`): the holders'
@@ -72,6 +72,15 @@ class HeldObject:
         G = gather_rows(wrenches + tools)
         arrays = (self._wrenches, self._points, self.parts_W, self._R_BW, self._excess_B)
         return HeldIO(G, self._readings, *arrays, self._rows, self._loads, self._peak)
+
+    def placement_W(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the object is now: its centre and rotation, as pybullet has them (through its C
+        API when there is one: the same bits)."""
+        if self._api is None:
+            return self.obj.placement_W()
+        if not self._read_pose.call(*self._c_pose):
+            raise self.unanswered()
+        return self._c_pose[4], self._c_pose[5]
 
     def forget_api(self) -> None:
         self._api = None

@@ -121,7 +121,8 @@ class SimRobot:
         self._stall_ticks = self.watch.limits.stall_ticks
         moving, frozen_ticks = self._limits
         self._ids = np.array([body, self._stall_ticks, frozen_ticks, -1], dtype=np.int64)  # `kernels.cell`
-        self.tool_W = np.zeros(3)  # its tool's position (world), read with its joints while it holds
+        # Its tool's position and rotation (world), read with its joints while it holds a part.
+        self.tool_W, self.tool_R = np.zeros(3), np.eye(3)
         self._link_buf = np.zeros(self._bullet.LINK_STATE_DOUBLES)
         self._moving = np.array([moving])
         model.model.gravity.linear = X_W_B.rotation.T @ np.array([0.0, 0.0, -9.81])
@@ -156,7 +157,7 @@ class SimRobot:
             q[:] = [s[0] for s in states]
             qd[:] = [s[1] for s in states]
             if self._ids[3] >= 0:
-                self.tool_W[:] = pb.getLinkState(self.body, self.tool_link, physicsClientId=self._client)[4]
+                self._read_tool_pose()
         for j, value in self.frozen.items():  # a dead encoder: no count, so no speed either
             q[j], qd[j] = value, 0.0
         if watching:
@@ -165,10 +166,16 @@ class SimRobot:
                 self._lost(j, why)
 
     def read_tool(self, on: bool) -> None:
-        """Read its tool's position with its joints from now on (``tool_W``), or not."""
+        """Read its tool's pose with its joints from now on (``tool_W``, ``tool_R``), or not."""
         self._ids[3] = self.tool_link if on else -1
         if on:  # where it is now, until the next read
-            self.tool_W[:] = pb.getLinkState(self.body, self.tool_link, physicsClientId=self._client)[4]
+            self._read_tool_pose()
+
+    def _read_tool_pose(self) -> None:
+        """Its tool's pose where the last physics step left it, through pybullet's module."""
+        state = pb.getLinkState(self.body, self.tool_link, physicsClientId=self._client)
+        self.tool_W[:] = state[4]
+        self.tool_R[:] = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
 
     def after_read(self, j: int) -> None:
         """What its compiled read and watch found (`smart.kernels.bullet.sense_joints`), acted on."""
@@ -193,7 +200,8 @@ class SimRobot:
             self._bundle = RobotIO(
                 self._joints, self._dofs, self._buf, io.q, io.qd, io.qd_cmd, io.q_ref, io.tau_ff,
                 *self._watch, self._g, self._wrench_B, m.q_min, m.q_max, self._servo, self.tau,
-                *self._kinematics, self._ids, self._moving, m.kinematics_q, self._link_buf, self.tool_W,
+                *self._kinematics, self._ids, self._moving, m.kinematics_q,
+                self._link_buf, self.tool_W, self.tool_R,
             )  # fmt: skip
             self._bundled = io.revision
         return self._bundle

@@ -307,9 +307,18 @@ class World:
             if robot in self.grasps:
                 self._event(EventKind.GRASPED, robot, message)
         if checking:
-            for name, g in list(self.grasps.items()):
-                if reason := g.slipped():
-                    self.release(name, EventKind.SLIP, reason)
+            self._check_slips()
+
+    def _check_slips(self) -> None:
+        """Each grasp that slips let go; each held part's pose read once for all its holders."""
+        placements: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name, g in list(self.grasps.items()):
+            obj = g.obj.name
+            if obj not in placements:
+                p, R = self.held(obj).placement_W()
+                placements[obj] = (p.copy(), R.copy())  # the held part's arrays are read into again
+            if reason := g.slipped(placements[obj]):
+                self.release(name, EventKind.SLIP, reason)
 
     def _robot_faults(self) -> None:
         """After the joints are read: a lost joint read through a partner, the faults reported."""
