@@ -8,6 +8,7 @@ import numpy as np
 
 from smart.kernels.ccall import f64_at, int_call, ptr_call
 from smart.kernels.ft_guard import check
+from smart.kernels.gather import gather
 from smart.kernels.grasp import shares_into
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import gap, mat3, rotate, tool_kinematics
@@ -205,6 +206,26 @@ def weld_gap(p_t, R_t, p_o, R_o, p_ot, R_ot, T, out) -> None:
         p_g[i] += p_o[i]
     mat3(R_o, R_ot, R_g)
     out[0], out[1] = gap(p_t, R_t, p_g, R_g)
+
+
+@kernel
+def held_gaps(api, handle: int, body: int, where, p, R, G, buf, p_ot, R_ot, T, out) -> bool:
+    """The held part's pose (`read_pose`), its holders' tool poses and raw wrist readings
+    gathered (``G`` into ``buf``: per holder its tool's position 3 and rotation 9, its reading
+    6), then per holder its weld's stretch (`weld_gap`: m, rad; ``p_ot``, ``R_ot``: each tool in
+    the part's frame) and its pull (the largest of its reading's six values in magnitude)
+    into the rows of ``out`` (k×3); False when pybullet does not answer."""
+    if not read_pose(api, handle, body, where, p, R):
+        return False
+    gather(G, buf)
+    for i in range(out.shape[0]):
+        o = 18 * i
+        weld_gap(buf[o : o + 3], mat(buf, o + 3, 3, 3), p, R, p_ot[i], R_ot[i], T, out[i])
+        pull = 0.0
+        for j in range(6):
+            pull = max(pull, abs(buf[o + 12 + j]))
+        out[i, 2] = pull
+    return True
 
 
 @kernel

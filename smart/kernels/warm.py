@@ -77,6 +77,7 @@ _ENTRIES = (
     grasp.squeeze_held,
     bullet.weld_gap,
     bullet.held_shares,
+    bullet.held_gaps,
 )
 
 
@@ -222,6 +223,22 @@ def _bind_drives() -> None:
     shares = list(_held_by_two())
     shares[1] = np.zeros(6)  # the weight: one wrench
     entry(bullet.held_shares, i, n, n, i, p, R, *shares)
+    G, room = np.zeros((0, 6), dtype=np.int64), np.zeros(bullet.WELD_GAP_SCRATCH)
+    entry(
+        bullet.held_gaps,
+        i,
+        n,
+        n,
+        i,
+        p,
+        R,
+        G,
+        v,
+        np.zeros((2, 3)),
+        np.zeros((2, 3, 3)),
+        room,
+        np.zeros((2, 3)),
+    )
     grasp.shares_into(p, R, *shares)
     entry(bullet.read_pose, i, n, n, i, p, R)
     bullet.weld_gap(p, R, p, R, p, R, np.zeros(bullet.WELD_GAP_SCRATCH), np.zeros(2))

@@ -193,7 +193,20 @@ class Grasp:
         ``slip_deg``, or gripping at its force limit at two checks in a row (the part slides in
         the fingers: the stretch would come only later)."""
         m, deg = self.stretch(object_W)
-        pull = float(np.abs(self._weld).max())
+        return self.judge(m, deg, self.pull())
+
+    def pull(self) -> float:
+        """The largest of the weld's six values last read, in magnitude (N or N·m)."""
+        return float(np.abs(self._weld).max())
+
+    @property
+    def gap_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where the weld holds the tool on the part (position, rotation), and the raw reading
+        the compiled wrist read writes (for a held part's compiled slip check)."""
+        return self._p_ot, self._R_ot, self._raw
+
+    def judge(self, m: float, deg: float, pull: float) -> str:
+        """`slipped` for a stretch of ``m`` (m) and ``deg`` (degrees) and a pull of ``pull``."""
         self._at_limit = self._at_limit + 1 if pull >= LIMIT_SHARE * self.grip.max_force_N else 0
         if m > self.grip.slip_m:
             return f"the weld stretched {m * 1e3:.1f} mm (a slip is {self.grip.slip_m * 1e3:g} mm)"

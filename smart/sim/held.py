@@ -3,6 +3,8 @@ squeeze, and each holder's share of its weight, from the holders' wrist sensors.
 
 from __future__ import annotations
 
+from math import degrees
+
 import numpy as np
 
 from smart.errors import SimError
@@ -51,6 +53,8 @@ class HeldObject:
         # Each holder's rows of them, the same arrays every time: a robot given the same share
         # arrays keeps its bundle.
         self._share_rows = [(self._shares_W[i], self._shares_B[i]) for i in range(k)]
+        self._share_points = np.empty((k, 3))  # scratch: where the holders are
+        self._shares_given = False
         self._tick = -1  # the tick the squeeze was last found in
         self._all_sensed = False  # every holder's wrist read at least once
         self.arrays = self._bundle()  # what `smart.kernels.cell` takes too
@@ -59,6 +63,8 @@ class HeldObject:
             where = np.zeros(1, dtype=np.int64)
             self._c_pose = (api.table, api.handle, obj.body, where, np.zeros(3), np.eye(3))
             self._held_shares, self._read_pose = Bound(bullet.held_shares), Bound(bullet.read_pose)
+            self._c_gaps = (*self._c_pose, *self._gap_arrays())
+            self._held_gaps = Bound(bullet.held_gaps)
 
     def _bundle(self):
         """The arrays of the compiled squeeze (`smart.kernels.held_io.HeldIO`): the holders'
@@ -72,6 +78,32 @@ class HeldObject:
         G = gather_rows(wrenches + tools)
         arrays = (self._wrenches, self._points, self.parts_W, self._R_BW, self._excess_B)
         return HeldIO(G, self._readings, *arrays, self._rows, self._loads, self._peak)
+
+    def _gap_arrays(self) -> tuple:
+        """What the compiled slip check takes after the part's pose (`smart.kernels.bullet.
+        held_gaps`): each holder's tool pose and raw wrist reading gathered, each tool in the
+        part's frame, room, the results."""
+        from smart.kernels.bullet import WELD_GAP_SCRATCH
+        from smart.kernels.layout import gather_rows
+
+        k = len(self.grasps)
+        sources, p_ot, R_ot = [], np.zeros((k, 3)), np.zeros((k, 3, 3))
+        for i, g in enumerate(self.grasps):
+            p_ot[i], R_ot[i], raw = g.gap_arrays
+            sources += [(g.robot.tool_W, 18 * i), (g.robot.tool_R, 18 * i + 3), (raw, 18 * i + 12)]
+        self._gaps = np.zeros((k, 3))
+        return gather_rows(sources), np.zeros(18 * k), p_ot, R_ot, np.zeros(WELD_GAP_SCRATCH), self._gaps
+
+    def weld_stretches(self) -> list[tuple[float, float, float]]:
+        """Each holder's weld stretch (m, degrees) and pull (`Grasp.slipped` judges them), the
+        part's pose read once for all."""
+        if self._api is not None and all(g.sensor_fault is None for g in self.grasps):
+            if not self._held_gaps.call(*self._c_gaps):
+                raise self.unanswered()
+            return [(m, degrees(rad), pull) for m, rad, pull in self._gaps.tolist()]
+        placement = self.placement_W()
+        placement = (placement[0].copy(), placement[1].copy())
+        return [(*g.stretch(placement), g.pull()) for g in self.grasps]
 
     def placement_W(self) -> tuple[np.ndarray, np.ndarray]:
         """Where the object is now: its centre and rotation, as pybullet has them (through its C
@@ -137,12 +169,21 @@ class HeldObject:
 
     def share_payload(self) -> None:
         """Each holder's feedforward share of the object's weight (minimum-norm split), given
-        to its robot."""
-        args = (self.offsets_obj, self._weight, self._points, self._shares_W, self._R_BW, self._shares_B)
+        to its robot once (found again in place after)."""
+        args = (
+            self.offsets_obj,
+            self._weight,
+            self._share_points,
+            self._shares_W,
+            self._R_BW,
+            self._shares_B,
+        )
         if self._api is not None:
             if not self._held_shares.call(*self._c_pose, *args):
                 raise self.unanswered()
         else:
             self._shares.call(*self.obj.placement_W(), *args)
-        for g, (w_W, w_B) in zip(self.grasps, self._share_rows, strict=True):
-            g.robot.take_share(w_W, w_B)
+        if not self._shares_given:
+            for g, (w_W, w_B) in zip(self.grasps, self._share_rows, strict=True):
+                g.robot.take_share(w_W, w_B)
+            self._shares_given = True

@@ -311,14 +311,13 @@ class World:
 
     def _check_slips(self) -> None:
         """Each grasp that slips let go; each held part's pose read once for all its holders."""
-        placements: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        for name, g in list(self.grasps.items()):
-            obj = g.obj.name
-            if obj not in placements:
-                p, R = self.held(obj).placement_W()
-                placements[obj] = (p.copy(), R.copy())  # the held part's arrays are read into again
-            if reason := g.slipped(placements[obj]):
-                self.release(name, EventKind.SLIP, reason)
+        found = []
+        for obj in dict.fromkeys(g.obj.name for g in self.grasps.values()):
+            held = self.held(obj)
+            found += zip(held.grasps, held.weld_stretches(), strict=True)
+        for g, (m, deg, pull) in found:
+            if reason := g.judge(m, deg, pull):
+                self.release(g.robot.name, EventKind.SLIP, reason)
 
     def _robot_faults(self) -> None:
         """After the joints are read: a lost joint read through a partner, the faults reported."""
