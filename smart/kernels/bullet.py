@@ -17,7 +17,7 @@ from smart.kernels.views import mat
 
 # ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
 SUBMIT, STATUS_TYPE, REQUEST_STATE, JOINT_STATE, CONTROL_INIT, SET_FORCE, WELD_INIT, WELD_STATE = range(8)
-ACTUAL_STATE, COMPUTE_FK, LINK_STATE, STATE_OK, WELD_OK = 8, 9, 10, 11, 12
+ACTUAL_STATE, LINK_STATE, STATE_OK, WELD_OK = 8, 9, 10, 11
 TORQUE_MODE = 1  # pybullet.TORQUE_CONTROL
 JOINT_STATE_DOUBLES = 9  # b3JointSensorState: q, q̇, reaction wrench (6), motor torque
 WELD_STATE_DOUBLES = 7  # b3UserConstraintState: the weld's wrench (6), its rows (an int)
@@ -26,13 +26,10 @@ WELD_GAP_SCRATCH = 12  # `weld_gap`'s room: where the weld holds the tool
 
 
 @kernel
-def state_of(api, handle: int, body: int, links: bool) -> int:
-    """A body's state as pybullet answers it (a status, 0 if it does not), with its links'
-    world poses computed if ``links``."""
-    command = ptr_call(api[REQUEST_STATE], handle, np.int32(body))
-    if links:
-        int_call(api[COMPUTE_FK], command, np.int32(1))
-    status = ptr_call(api[SUBMIT], handle, command)
+def state_of(api, handle: int, body: int) -> int:
+    """A body's state as pybullet answers it (a status, 0 if it does not); its links' poses in
+    it are where the last physics step left them."""
+    status = ptr_call(api[SUBMIT], handle, ptr_call(api[REQUEST_STATE], handle, np.int32(body)))
     return status if int_call(api[STATUS_TYPE], status) == api[STATE_OK] else 0
 
 
@@ -40,7 +37,7 @@ def state_of(api, handle: int, body: int, links: bool) -> int:
 def read_joints(api, handle: int, body: int, joints, buf, q, qd) -> bool:
     """Each of ``joints``' angle and speed, into ``q`` and ``qd``; False (nothing read) when
     pybullet does not answer with the body's state.  ``buf``: `JOINT_STATE_DOUBLES` floats."""
-    status = state_of(api, handle, body, False)
+    status = state_of(api, handle, body)
     if status == 0:
         return False
     joint_states(api, handle, status, joints, buf, q, qd)
@@ -106,7 +103,7 @@ def sense_joints(
     pose while it holds a part (``ids[3]``: the tool link, -1 for none), then, when
     ``watching``, the encoders' watch (`smart.kernels.servo.encoders`): the joint whose encoder
     froze (-1: none), or `READ_FAILED`."""
-    status = state_of(api, handle, body, False)
+    status = state_of(api, handle, body)
     if status == 0:
         return READ_FAILED
     joint_states(api, handle, status, r.joints, r.buf, r.q, r.qd)
@@ -164,7 +161,7 @@ def read_pose(api, handle: int, body: int, where, p, R) -> bool:
     ``getBasePositionAndOrientation`` and ``getMatrixFromQuaternion`` give them (Bullet's
     ``btMatrix3x3(q)``, operation for operation); False when pybullet does not answer.
     ``where``: one int64, for the address of the body's state."""
-    status = state_of(api, handle, body, False)
+    status = state_of(api, handle, body)
     if status == 0:
         return False
     null = np.int64(0)

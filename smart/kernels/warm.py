@@ -65,7 +65,6 @@ _ENTRIES = (
     ft_guard.check,
     grasp.load_into,
     grasp.squeeze_excess,
-    grasp.excess_into,
     grasp.shares_into,
     obstacle.box_offsets,
     bullet.drive,
@@ -169,9 +168,6 @@ def _warm_math() -> None:
     six, rows = np.zeros((2, 6)), np.zeros(2, dtype=np.int64)
     grasp.squeeze_excess(points, six, six, np.zeros((2, 3, 3)), six, rows, np.zeros((2, 7)), np.zeros(1))
     grasp.squeeze_held(empty_held(2))
-    grasp.internal_into(points, np.zeros((2, 6)), np.zeros((2, 6)))
-    grasp.largest_force(np.zeros((2, 6)))
-    grasp.excess_into(np.zeros((2, 6)), np.zeros((2, 3, 3)), np.zeros((2, 6)))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
 

@@ -234,9 +234,7 @@ class RobotJoints(Module):
 
     # -- around the compiled update ---------------------------------------------------
     def rebound(self) -> None:
-        n, o = self._n, self._s
         self._q, self._qd = self._state(_Q), self._state(_QD)
-        self._w, self._J = self.S[o[_W] : o[_W] + 6], self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
         self._out = (self._state(_OUT_QD), self._state(_OUT_QREF))
 
     def attach(self) -> None:

@@ -35,7 +35,6 @@ FUNCTIONS = (
     "b3InitGetUserConstraintStateCommand",
     "b3GetStatusUserConstraintState",
     "b3GetStatusActualState",
-    "b3RequestActualStateCommandComputeForwardKinematics",
     "b3GetLinkState",
 )
 STATE_OK, CONSTRAINT_OK = len(FUNCTIONS), len(FUNCTIONS) + 1

@@ -117,15 +117,15 @@ class Grasp:
         return self.guard.check(raw)
 
     def read_by_cell(self) -> None:
-        """Its wrist is read in the cell's one call (`smart.sim.cell_calls`), into its raw reading."""
+        """Its wrist is read by a compiled call (its own, or the cell's: `smart.sim.cell_calls`),
+        into its raw reading."""
         self.sensed = True
         self._weld = self._raw
 
     def after_sense(self, found: int) -> str:
         """What its compiled read and check found (`smart.kernels.bullet.sense_weld`): a fault
         message if the reading is not plausible, '' if it is."""
-        self.sensed = True
-        self._weld = self._raw
+        self.read_by_cell()
         if found == 0:  # plausible
             return ""
         if found == self._bullet.READ_FAILED:

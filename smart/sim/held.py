@@ -42,7 +42,7 @@ class HeldObject:
         self._R_BW = np.array([g.robot.X_W_B.rotation.T for g in grasps]).reshape(-1, 3, 3)
         self._excess_B = np.zeros((k, 6))  # each holder's load from the squeeze, base axes
         self._loads, self._rows = loads, np.array(rows, dtype=np.int64)
-        self._peak = self.peak = np.zeros(1)  # the largest internal force (N), found each step
+        self.peak = np.zeros(1)  # the largest internal force (N), found each step
         self._readings = np.zeros(9 * k)  # the wrist readings (k×6), then the tools (k×3)
         self._wrenches, self._points = (
             self._readings[: 6 * k].reshape(k, 6),
@@ -77,7 +77,7 @@ class HeldObject:
         tools = [(g.robot.tool_W, 6 * k + 3 * i) for i, g in enumerate(self.grasps)]
         G = gather_rows(wrenches + tools)
         arrays = (self._wrenches, self._points, self.parts_W, self._R_BW, self._excess_B)
-        return HeldIO(G, self._readings, *arrays, self._rows, self._loads, self._peak)
+        return HeldIO(G, self._readings, *arrays, self._rows, self._loads, self.peak)
 
     def _gap_arrays(self) -> tuple:
         """What the compiled slip check takes after the part's pose (`smart.kernels.bullet.
@@ -102,7 +102,6 @@ class HeldObject:
                 raise self.unanswered()
             return [(m, degrees(rad), pull) for m, rad, pull in self._gaps.tolist()]
         placement = self.placement_W()
-        placement = (placement[0].copy(), placement[1].copy())
         return [(*g.stretch(placement), g.pull()) for g in self.grasps]
 
     def placement_W(self) -> tuple[np.ndarray, np.ndarray]:
@@ -133,7 +132,7 @@ class HeldObject:
     def internal_force_N(self, tick: int) -> float:
         """The largest internal force at any of its grasps (`internal_W`)."""
         self.internal_W(tick)
-        return float(self._peak[0]) if len(self.grasps) > 1 else 0.0
+        return float(self.peak[0])  # zero with one holder: nothing squeezes
 
     def found(self, tick: int) -> None:
         """The squeeze of ``tick`` was found by the cell's call over every held part
@@ -151,21 +150,16 @@ class HeldObject:
 
     def _find_squeeze_among(self, read: list[int]) -> None:
         """The squeeze among the holders ``read`` (their wrists read), none on the others."""
-        parts = self.parts_W
-        parts[:] = 0.0
+        self.parts_W[:], self._excess_B[:], self.peak[0] = 0.0, 0.0, 0.0
+        self._loads[self._rows, :6] = 0.0
         if len(read) < 2:
-            self._excess_B[:] = 0.0
-            self._loads[self._rows, :6] = 0.0
-            self._peak[0] = 0.0
             return
         points = np.array([self.grasps[i].robot.tool_W for i in read])
         wrenches = np.array([self.grasps[i].wrench_on_object_W() for i in read])
-        some = np.empty((len(read), 6))
-        self._kernels.internal_into(points, wrenches, some)
-        parts[read] = some
-        self._kernels.excess_into(parts, self._R_BW, self._excess_B)
-        self._loads[self._rows, :6] = self._excess_B
-        self._peak[0] = self._kernels.largest_force(parts)
+        parts, excess = np.empty((len(read), 6)), np.empty((len(read), 6))
+        R_BW, rows = self._R_BW[read], self._rows[read]
+        self._kernels.squeeze_excess(points, wrenches, parts, R_BW, excess, rows, self._loads, self.peak)
+        self.parts_W[read], self._excess_B[read] = parts, excess
 
     def share_payload(self) -> None:
         """Each holder's feedforward share of the object's weight (minimum-norm split), given

@@ -175,7 +175,7 @@ class SimRobot:
         """Its tool's pose where the last physics step left it, through pybullet's module."""
         state = pb.getLinkState(self.body, self.tool_link, physicsClientId=self._client)
         self.tool_W[:] = state[4]
-        self.tool_R[:] = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        self.tool_R[:] = _rotation(state[5])
 
     def after_read(self, j: int) -> None:
         """What its compiled read and watch found (`smart.kernels.bullet.sense_joints`), acted on."""
