@@ -79,6 +79,7 @@ class Network:
             raise ValueError(f"dt_s must be positive, got {dt_s}")
         self.dt_s = dt_s
         self.tick = 0
+        self.layout_revision = 0  # counts the edits applied: ports' arrays move at each
         self._modules: dict[str, Module] = {}
         self._links: dict[tuple[str, str], LinkSpec] = {}
         self._partner: dict[Port, Port] = {}
@@ -231,6 +232,7 @@ class Network:
         self._init_new(new, old_values if trust_waves else {})
         for m in rewired:
             m.rewired()
+        self.layout_revision += 1
 
     def _rebind(self, old_values: dict[Port, tuple[np.ndarray, np.ndarray]]) -> None:
         """Lay out every port's waves in one buffer: ``[b | own a | previous b]``."""
@@ -587,6 +589,13 @@ class Network:
         for p, e in zip(self._ports, self._E, strict=True):
             out[p.module.name] = out.get(p.module.name, 0.0) + float(e)
         return out
+
+    def link_energy_parts(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+        """What `link_energy` is found from: the links' names, every port's energy (kept in
+        place each tick until the next layout, `layout_revision`), each link's energy when it
+        was made and its two ports' rows: held = base − (E[down] + E[up])."""
+        names, base, ends = self._link_table
+        return names, self._E, base, ends
 
     def link_energy(self) -> dict[str, float]:
         """Energy held by each link since it was made (waves in flight), ``down->up`` (J).

@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from smart.errors import SmartError
 from smart.recording_process import OPEN
+from smart.recording_taps import Tap, Taps
 
 SLOW_EVERY = 5  # recorded ticks per sample of the diagnostic signals (errors, waves, energies)
 ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
@@ -119,13 +120,8 @@ class Recorder:
         self._check_sinks(spawn)
         self.flush_ticks, self.every = flush_ticks, max(1, every)
         self._series: dict[str, _Series] = {}
-        self._taps: list[tuple[str, int]] = []  # tapped entities and their widths, in row order
-        self._tap_rows = np.zeros((0, 6), dtype=np.int64)  # their gather rows (`smart.kernels.gather`)
-        self._tap_sources: list[np.ndarray] = []  # the arrays they read, kept alive
-        self._tap_block = np.zeros((0, 0))  # a row of them each tick kept, from `_tap_from` on
-        self._tap_from = 0  # the batch's index of the first tick in the block
-        self._tap_n = 0  # rows in the block
-        self._gather = None
+        self._taps = Taps(flush_ticks + 1)  # entities read where they are kept, every tick kept
+        self._slow_taps = Taps(flush_ticks // SLOW_EVERY + 1)  # and every `SLOW_EVERY`
         self._times: list[float] = []
         self._ticks: list[int] = []
         self._closed = False
@@ -212,41 +208,24 @@ class Recorder:
     def signal(self, entity: str, values: float | np.ndarray) -> None:
         """This tick's value(s) of ``entity`` (copied), the same number of values every time;
         a tick that `keeps` nothing records nothing."""
-        s = self._series.get(entity)
-        if s is None:
-            s = self._series[entity] = _Series(int(np.size(values)))
+        s = self._series_of(entity, int(np.size(values)))
         s.rows.append(values.copy() if values.__class__ is np.ndarray else float(values))
         s.at.append(len(self._ticks))
 
-    def tap(self, sources: list[tuple[str, np.ndarray]]) -> None:
-        """From this tick on, read each entity from its array at every tick kept, instead of
-        a `signal` a tick: one compiled copy a tick for them all (`smart.kernels.gather`).  The
-        arrays (float64) must keep their place until the next call, which replaces them all."""
-        from smart.kernels.gather import gather
-        from smart.kernels.jit import Bound
-        from smart.kernels.layout import gather_rows
+    def tap(self, taps: list[Tap], slow: bool = False) -> None:
+        """From this tick on, read each entity from its array (a `smart.recording_taps.Tap`) at
+        every tick kept (``slow``: every `SLOW_EVERY`), instead of a `signal` a tick: one
+        compiled copy a tick for them all.  The arrays (float64) must keep their place until
+        the next call, which replaces all those of the cadence."""
+        taps_now = self._slow_taps if slow else self._taps
+        taps_now.close(self._series_of)
+        taps_now.set(taps)
 
-        self._close_taps()
-        widths = [int(np.size(a)) for _, a in sources]
-        starts = np.cumsum([0, *widths])
-        self._taps = [(e, w) for (e, _), w in zip(sources, widths, strict=True)]
-        self._tap_sources = [a for _, a in sources]
-        self._tap_rows = gather_rows([(a, int(at)) for (_, a), at in zip(sources, starts, strict=False)])
-        self._tap_block = np.empty((self.flush_ticks + 1, int(starts[-1])))
-        self._gather = self._gather or Bound(gather)
-
-    def _close_taps(self) -> None:
-        """The tapped rows of the batch under way, into their entities' series."""
-        n, at = self._tap_n, np.arange(self._tap_from, self._tap_from + self._tap_n)
-        col = 0
-        for entity, width in self._taps:
-            if n:
-                s = self._series.get(entity)
-                if s is None:
-                    s = self._series[entity] = _Series(width)
-                s.blocks.append((at, self._tap_block[:n, col : col + width].copy()))
-            col += width
-        self._tap_from, self._tap_n = len(self._ticks), 0
+    def _series_of(self, entity: str, width: int) -> _Series:
+        s = self._series.get(entity)
+        if s is None:
+            s = self._series[entity] = _Series(width)
+        return s
 
     def keeps(self, tick: int, slow: bool = False) -> bool:
         """Whether this tick's signals are kept (one tick in ``every``, or in ``every·SLOW_EVERY``
@@ -263,9 +242,10 @@ class Recorder:
 
     def end_tick(self, t_s: float, tick: int) -> None:
         if tick % self.every == 0:
-            if self._taps:
-                self._gather.call(self._tap_rows, self._tap_block[self._tap_n])
-                self._tap_n += 1
+            at = len(self._ticks)
+            self._taps.read(at)
+            if tick % (self.every * SLOW_EVERY) == 0:
+                self._slow_taps.read(at)
             self._times.append(t_s)
             self._ticks.append(tick)
         if len(self._ticks) >= self.flush_ticks:
@@ -279,14 +259,14 @@ class Recorder:
         with _interrupts_held():
             times = np.round(np.array(self._times) * 1e6).astype(np.int64)
             ended = len(self._ticks)  # a run stopped mid-tick sends the ticks it ended
-            self._close_taps()
+            self._taps.close(self._series_of)
+            self._slow_taps.close(self._series_of)
             batches = [(e, *s.batch(ended)) for e, s in self._series.items()]
             series = [(e, at, rows) for e, at, rows in batches if len(at)]
             self._send("batch", times, np.array(self._ticks), series)
             for s in self._series.values():
                 s.clear()
             self._times, self._ticks = [], []
-            self._tap_from = 0
 
     # -- what happens ---------------------------------------------------------------
     def event(self, t_s: float, tick: int, text: str, warning: bool = False) -> None:

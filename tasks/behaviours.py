@@ -9,9 +9,9 @@ DUAL-KINs per coordinated object.  A robot the state does not mention holds.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
-import numpy as np
 import pinocchio as pin
 
 from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
@@ -96,7 +96,7 @@ class Tails:
     def tracking(self, robot: str) -> tuple[float, float] | None:
         """How far the robot's tool is from where its chain commands it (mm, degrees)."""
         gap = self.pairs[robot][0].tracking()
-        return None if gap is None else (1e3 * gap[0], float(np.degrees(gap[1])))
+        return None if gap is None else (1e3 * gap[0], math.degrees(gap[1]))
 
     def yield_rate(self, robot: str, rate: float) -> None:
         joints = self.pairs[robot][1]

@@ -3,7 +3,7 @@ and the signals a user needs to see why the run went as it did."""
 
 from __future__ import annotations
 
-from math import sqrt
+from functools import partial
 
 import numpy as np
 
@@ -29,12 +29,14 @@ class RunRecording:
     def __init__(self, rec: Recorder, ctl: TaskController, world: Cell, net: Network) -> None:
         self.rec, self.ctl, self.world, self.net = rec, ctl, world, net
         self._visits = 0
+        self._operated = True  # whether a head of the states under way is operated
         self._log = 0
         self._held: dict[str, tuple[str, str]] = {}  # robot → (object, grasp point)
         self._grasp_revision = -1  # the world's, when `_held` was taken
         self._grasps: list[tuple[str, CellGrasp]] = []  # each grasp's wrench plot, and the grasp
         self._joints: list[tuple[str, JointIO]] = []  # each robot's joints plot, and its signals
         self._tapped: tuple[int, int] | None = None  # (grasps, bindings) the recorder's taps are for
+        self._slow_tapped = -1  # the network's layout its diagnostics' taps are for
         self._plans: set[str] = set()
         self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries
         for name, r in world.robots.items():
@@ -71,6 +73,8 @@ class RunRecording:
             self._holders(t, tick)
         if (self.world.grasp_revision, JointIO.bindings) != self._tapped:
             self._tap()
+        if self.net.layout_revision != self._slow_tapped:
+            self._tap_diagnostics()
         if self.rec.keeps(tick):
             if self.rec.animates(tick):
                 self._poses()
@@ -104,6 +108,22 @@ class RunRecording:
         self.rec.tap(sources)
         self._tapped = (world.grasp_revision, JointIO.bindings)
 
+    def _tap_diagnostics(self) -> None:
+        """Reflected waves, commanded joint speeds and link energies, read where the network
+        keeps them (`Recorder.tap`, every `SLOW_EVERY` ticks kept), from its layout now; and
+        whether any head is operated."""
+        taps = []
+        for robot, (kin, joints) in self.ctl.tails.pairs.items():
+            _, waves, qd_cmd = self._tail_entities[robot]
+            taps += [(waves, kin.task.b, _norm), (qd_cmd, joints.qd_cmd)]
+        self._energy_entity = self._link_entities()
+        names, E, base, ends = self.net.link_energy_parts()
+        for name, held, (i, j) in zip(names, base.tolist(), ends.tolist(), strict=True):
+            taps.append((self._energy_entity[name], E, partial(_held, held, i, j)))
+        self.rec.tap(taps, slow=True)
+        self._slow_tapped = self.net.layout_revision
+        self._operated = any(scope.heads.teleops for scope in self.ctl.scopes)  # heads change with it
+
     def _poses(self) -> None:
         """The objects' poses, on the 3D cell's frames."""
         for _, pose, obj, _ in self._moving_entities:
@@ -118,10 +138,7 @@ class RunRecording:
 
     def _operator(self) -> None:
         """Each operated head's command and the wrench fed back to the operator."""
-        for scope in self.ctl.scopes:
-            if scope.heads.teleops:
-                break
-        else:  # none operated (most runs: a loop, not a list, each tick)
+        if not self._operated:  # most runs
             return
         for subject, teleop in self.ctl.teleops():
             entity = f"operator/{subject}"
@@ -133,18 +150,13 @@ class RunRecording:
             self.rec.signal(f"{entity}/command", teleop.v_cmd)
 
     def _diagnostics(self) -> None:
-        """Tool errors, reflected waves and link energies (at a slower rate: they are bulky)."""
-        rec = self.rec
-        for robot, (kin, joints) in self.ctl.tails.pairs.items():
-            errors, waves, qd_cmd = self._tail_entities[robot]
-            tracking = self.ctl.tails.tracking(robot)
+        """Tool errors once each robot has a goal, runway clearances (at a slower rate: they
+        are bulky; the waves and energies are tapped)."""
+        rec, tails = self.rec, self.ctl.tails
+        for robot, (errors, _, _) in self._tail_entities.items():
+            tracking = tails.tracking(robot)
             if tracking is not None:
                 rec.signal(errors, np.array(tracking))
-            b = kin.task.b
-            rec.signal(waves, sqrt(float(b @ b)))
-            rec.signal(qd_cmd, joints.qd_cmd)
-        for link, e in self.net.link_energy().items():
-            rec.signal(self._energy_entity[link], e)
         clearance = self.ctl.tails.clearance
         if clearance is not None:
             for pair, gap in clearance.gaps_m.items():
@@ -159,7 +171,6 @@ class RunRecording:
         nodes = [(m.name, f"{m.KIND} {m.name}") for m in self.net.modules.values()]
         edges = [(link.down.split(".")[0], link.up.split(".")[0]) for link in self.net.links]
         self.rec.graph(t, tick, nodes, edges)
-        self._energy_entity = self._link_entities()
         plans = self._plan_points()
         for key in self._plans - plans.keys():
             self.rec.plan(t, tick, key, None)
@@ -199,6 +210,17 @@ class RunRecording:
                 if np.linalg.norm(points[-1] - points[0]) > 1e-3:
                     out["+".join(scope.heads.robots_of[m.name])] = points
         return out
+
+
+def _norm(waves: np.ndarray) -> np.ndarray:
+    """Each row's length (a port's reflected wave, each tick)."""
+    return np.sqrt(np.einsum("ij,ij->i", waves, waves))
+
+
+def _held(base: float, down: int, up: int, E: np.ndarray) -> np.ndarray:
+    """A link's energy held at each tick (`smart.network.Network.link_energy`) from its ports'
+    energies, rows of ``E``."""
+    return base - (E[:, down] + E[:, up])
 
 
 def _lanes(program: prog.Program) -> dict[str, dict[str, str]]:

@@ -143,10 +143,7 @@ def run(
 
     ``progress(state, t_s, wall_s, note)`` is called every 100 ticks; the note says what the
     run waits for, or what the operator feels."""
-    from smart.kernels.warm import warm_up
-
-    warm_up()  # the compiled kernels loaded before the clock starts
-    world = build_world(program, options.gui)
+    # The recording's process first: it imports Rerun while this one builds the cell.
     recorder = (
         Recorder(
             options.rerun,
@@ -158,6 +155,15 @@ def run(
         if options.rerun or options.spawn
         else None
     )
+    try:
+        from smart.kernels.warm import warm_up
+
+        warm_up()  # the compiled kernels loaded before the clock starts
+        world = build_world(program, options.gui)
+    except BaseException:
+        if recorder is not None:
+            recorder.close()  # an empty recording, finished
+        raise
     recording: RunRecording | None = None
     sources: list[InputSource] = []
     try:

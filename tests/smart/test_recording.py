@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from rrd import column, read_rrd
 
-from smart.recording import Recorder
+from smart.recording import SLOW_EVERY, Recorder
 
 TICKS = 20_000
 
@@ -77,3 +77,32 @@ def test_tapped_arrays_are_recorded_as_they_are_at_each_tick_and_a_new_tap_takes
     ]
     q = [np.ravel(v).tolist() for v in column(chunks["/joints/q"], "Scalars:scalars")]
     assert q == [[t, -t, 2 * t] for t in range(100)], "each tick's values, through the new tap too"
+
+
+def test_slow_taps_read_every_fifth_tick_kept_and_post_turns_an_arrays_rows_into_the_entitys(tmp_path):
+    """A diagnostic tapped at the slow cadence (`SLOW_EVERY` ticks kept, here with every second
+    tick kept) is read at those ticks only; ``post`` turns the rows read into the entity's (a
+    norm here, a sum of two of its values there), over the whole batch at once; a slow tap
+    replaced mid-batch leaves the fast ones alone."""
+    path = tmp_path / "slow.rrd"
+    recorder = Recorder(path, flush_ticks=40, every=2)
+    b, q = np.zeros(2), np.zeros(1)
+    recorder.tap([("/joints/q", q)])
+    norm = lambda rows: np.linalg.norm(rows, axis=1)  # noqa: E731
+    recorder.tap([("/waves", b, norm), ("/sum", b, lambda rows: rows[:, 0] + rows[:, 1])], slow=True)
+    for tick in range(120):
+        if tick == 61:
+            b = np.zeros(2)  # the network laid out again: its waves elsewhere
+            recorder.tap([("/waves", b, norm), ("/sum", b, lambda rows: rows[:, 0] + rows[:, 1])], slow=True)
+        b[:] = 3.0 * tick, 4.0 * tick
+        q[0] = tick
+        recorder.end_tick(tick * 1e-3, tick)
+    recorder.close()
+    chunks = read_rrd(path)
+    slow = list(range(0, 120, 2 * SLOW_EVERY))
+    for entity in ("/waves", "/sum"):
+        assert sorted(t for c in chunks[entity] if "tick" in c for t in c["tick"]) == slow, entity
+    assert [np.ravel(v)[0] for v in column(chunks["/waves"], "Scalars:scalars")] == [5.0 * t for t in slow]
+    assert [np.ravel(v)[0] for v in column(chunks["/sum"], "Scalars:scalars")] == [7.0 * t for t in slow]
+    kept = sorted(t for c in chunks["/joints/q"] if "tick" in c for t in c["tick"])
+    assert kept == list(range(0, 120, 2))
