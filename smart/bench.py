@@ -50,34 +50,38 @@ TRIPLE = ("puma_a", "puma_b", "par_a"), ("left", "right", "middle")
 
 def lift_samples_ns(seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, str]:
     """The triple lift's carry in the simulated cell, each tick's wall time (ns): pybullet's
-    step alone, the whole physics step (servos, grasps, pybullet), network and physics; then the
-    same motion in a plain hand-written pybullet + Pinocchio loop, and how far off it tracked (mm);
-    then how the robots called pybullet."""
+    step alone and the whole physics step (`World.step`: servos, grasps, pybullet) on
+    alternate ticks (one compiled call has the whole step, so its pybullet step cannot be
+    timed inside it), pair by pair; network and physics; then the same motion in a plain
+    hand-written pybullet + Pinocchio loop, and how far off it tracked (mm); then how the
+    robots called pybullet."""
     from smart.sim.lift import Lift, LiftPlan
     from smart.sim.plain_loop import PlainLoop
 
-    ticks = round(seconds / 1e-3)
+    pairs = round(seconds / 1e-3) // 2
     clock = time.perf_counter_ns
     with Lift(LiftPlan(*TRIPLE)) as lift:
         lift.build()
         net, world = lift.network, lift.world
         io = "pybullet's C API" if world.api is not None else f"pybullet's Python module: {world.api_why}"
-        bare, phys, whole = np.empty(ticks), np.empty(ticks), np.empty(ticks)
-        for i in range(ticks):  # World.step, its pybullet step timed alone
+        bare, phys, whole = np.empty(pairs), np.empty(pairs), np.empty(pairs)
+        for i in range(pairs):
             t0 = clock()
             net.step()
             t1 = clock()
-            world.servo()
+            world.step()
             t2 = clock()
+            phys[i], whole[i] = t2 - t1, t2 - t0
+            net.step()  # the next tick one phase at a time, its pybullet step timed alone
+            world.servo()
+            t0 = clock()
             world.physics()
-            t3 = clock()
+            bare[i] = clock() - t0
             world.sense()
-            t4 = clock()
-            bare[i], phys[i], whole[i] = t3 - t2, t4 - t1, t4 - t0
     with Lift(LiftPlan(*TRIPLE)) as lift:
         loop = PlainLoop(lift)
-        plain = np.empty(ticks)
-        for i in range(ticks):
+        plain = np.empty(2 * pairs)
+        for i in range(2 * pairs):
             t0 = clock()
             loop.tick()
             plain[i] = clock() - t0

@@ -1,6 +1,7 @@
 """The robot side's calls into pybullet, compiled: the C calls its Python module makes for
-``getJointStates``, ``setJointMotorControlArray(TORQUE_CONTROL)`` and ``getConstraintState``,
-made on the connection's C handle (`smart.sim.bullet_capi` finds it and lays out ``api``)."""
+``getJointStates``, ``setJointMotorControlArray(TORQUE_CONTROL)``, ``getConstraintState`` and
+``stepSimulation``, made on the connection's C handle (`smart.sim.bullet_capi` finds it and
+lays out ``api``)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from smart.kernels.views import mat
 
 # ``api``: the addresses of `smart.sim.bullet_capi.FUNCTIONS`, then two status codes.
 SUBMIT, STATUS_TYPE, REQUEST_STATE, JOINT_STATE, CONTROL_INIT, SET_FORCE, WELD_INIT, WELD_STATE = range(8)
-ACTUAL_STATE, LINK_STATE, STATE_OK, WELD_OK = 8, 9, 10, 11
+ACTUAL_STATE, LINK_STATE, STEP_INIT, STATE_OK, WELD_OK = 8, 9, 10, 11, 12
 TORQUE_MODE = 1  # pybullet.TORQUE_CONTROL
 JOINT_STATE_DOUBLES = 9  # b3JointSensorState: q, q̇, reaction wrench (6), motor torque
 WELD_STATE_DOUBLES = 7  # b3UserConstraintState: the weld's wrench (6), its rows (an int)
@@ -65,6 +66,13 @@ def link_pose(api, handle: int, status: int, link: int, buf, p, R) -> bool:
         p[i] = buf[14 + i]
     quaternion_matrix(buf[17], buf[18], buf[19], buf[20], R)
     return True
+
+
+@kernel
+def step(api, handle: int) -> None:
+    """One physics step, as ``stepSimulation`` makes it (which reads no status either: a
+    connection that cannot step cannot answer the readings after it)."""
+    ptr_call(api[SUBMIT], handle, ptr_call(api[STEP_INIT], handle))
 
 
 @kernel

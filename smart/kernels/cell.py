@@ -1,5 +1,6 @@
 """A cell's per-tick calls over all its robots, welds and held parts at once: the drives
-before pybullet's step, the joints, wrist readings and squeezes after it.
+before pybullet's step, the joints, wrist readings and squeezes after it; or all three, the
+step too, in one call (`tick_all`).
 
 Each is the very kernel a robot, a weld or a held part calls on its own (`smart.kernels.
 bullet`), in a loop over their bundles (`CellArrays`): one call from Python a phase instead
@@ -12,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba.typed import List
 
-from smart.kernels.bullet import drive, sense_joints, sense_weld
+from smart.kernels.bullet import drive, sense_joints, sense_weld, step
 from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.grasp import squeeze_held
 from smart.kernels.jit import compiled, kernel
@@ -129,3 +130,18 @@ def sense_all(api, handle: int, cell) -> bool:
     for k in range(len(cell.held)):
         squeeze_held(cell.held[k])
     return nominal
+
+
+TICKED, DRIVEN, READ = 0, 1, 2  # what `tick_all` returns
+
+
+@kernel
+def tick_all(api, handle: int, cell, dt_s: float) -> int:
+    """`drive_all`, pybullet's step and `sense_all` in one call: `TICKED` when every one was
+    nominal; `DRIVEN` when a drive was not (nothing stepped: the caller acts on ``codes``,
+    then steps); `READ` when a reading was not (stepped and read: the caller acts on
+    ``codes``)."""
+    if not drive_all(api, handle, cell, dt_s):
+        return DRIVEN
+    step(api, handle)
+    return TICKED if sense_all(api, handle, cell) else READ

@@ -71,6 +71,8 @@ _ENTRIES = (
     bullet.sense_joints,
     cell.drive_all,
     cell.sense_all,
+    cell.tick_all,
+    bullet.step,
     bullet.sense_weld,
     bullet.send_torques,
     grasp.squeeze_held,
@@ -190,6 +192,8 @@ def _bind_bullet() -> None:
     call pybullet): those before the physics step, then those after it."""
     _bind_drives()
     _bind_senses()
+    _, _, _, arrays = _cell_arrays()
+    entry(cell.tick_all, _I, _N, arrays, 1e-3)  # the drives and the readings, and the step
 
 
 _V, _I, _N = np.zeros(0), np.zeros(0, dtype=np.int64), 0  # empty data; a handle or an id

@@ -36,6 +36,7 @@ FUNCTIONS = (
     "b3GetStatusUserConstraintState",
     "b3GetStatusActualState",
     "b3GetLinkState",
+    "b3InitStepSimulationCommand",
 )
 STATE_OK, CONSTRAINT_OK = len(FUNCTIONS), len(FUNCTIONS) + 1
 _CLIENTS = "sPhysicsClients1"  # pybullet.c: the handle of each connection id

@@ -1,5 +1,6 @@
-"""The cell's robots, welds and held parts driven and read in one compiled call a phase
-(`smart.kernels.cell`) while every one is nominal; else the world takes them one by one.
+"""The cell's robots, welds and held parts driven, stepped and read in one compiled call a
+tick, or one a phase (`smart.kernels.cell`), while every one is nominal; else the world
+takes them one by one.
 
 Both ways run the same kernels on the same arrays in the same order, so a run is the
 same to the bit whichever is taken.
@@ -32,8 +33,10 @@ class CellCalls:
         self._enabled = enabled
         self._kernels = cell
         self._drive_all, self._sense_all = Bound(cell.drive_all), Bound(cell.sense_all)
+        self._tick_all = Bound(cell.tick_all)
         self._key: tuple[int, int, int, int] | None = None
-        self._driven = -1  # the tick whose drives went through one call, every one nominal
+        self.driven = -1  # the tick whose drives went through one call, every one nominal
+        self.drove = -1  # the tick whose drives went through `tick`'s call, whatever they found
 
     def _current(self) -> bool:
         """The bundles made again if anything they hold changed; whether they were."""
@@ -64,25 +67,48 @@ class CellCalls:
             for g in self.grasps:
                 g.read_by_cell()
 
+    def tick(self, dt_s: float) -> bool | None:
+        """Every robot's drive, pybullet's step and every reading in one call (`smart.kernels.
+        cell.tick_all`): True when all were nominal, False when the caller is to act on the
+        readings' ``codes``; None when it was not taken or stopped at the drives (acted on
+        here): then the caller steps and reads."""
+        if not self._ready() or not self._sensing:
+            return None
+        api, w = self._world.api, self._world
+        code = self._tick_all.call(api.table, api.handle, self._arrays, dt_s)
+        self.driven = self.drove = w.tick
+        if code == self._kernels.DRIVEN:
+            self._drove(dt_s)
+            return None
+        return code == self._kernels.TICKED
+
     def servo(self, dt_s: float) -> bool:
         """Every robot's drive in one call (False: not nominal, nothing done: one by one)."""
-        self._current()
-        if self._arrays is None:
+        if not self._ready():
             return False
-        for r in self.robots:
-            if not r.before_drive():
-                return False
         api, w = self._world.api, self._world
         if self._drive_all.call(api.table, api.handle, self._arrays, dt_s):
-            self._driven = w.tick
-            return True
+            self.driven = w.tick
+        else:
+            self._drove(dt_s)
+        return True
+
+    def _ready(self) -> bool:
+        """The bundles current, and every robot nominal (`SimRobot.before_drive`: its gravity
+        torque found on the way)."""
+        self._current()
+        return self._arrays is not None and all(r.before_drive() for r in self.robots)
+
+    def _drove(self, dt_s: float) -> None:
+        """What each drive of the one call returned that was not nominal, acted on as the robot
+        would on its own; the readings may follow in one call if that was all done again."""
         stale = self._stale  # not a change of state: the drive done again
         codes = self.codes.tolist()
-        self._driven = w.tick if all(code in (-1, stale) for code in codes[: len(self.robots)]) else -1
+        done_again = all(code in (-1, stale) for code in codes[: len(self.robots)])
+        self.driven = self._world.tick if done_again else -1
         for r, code in zip(self.robots, codes, strict=False):
             if code != -1:
                 r.after_drive(code, dt_s)
-        return True
 
     def sense(self) -> bool | None:
         """Every robot's joints, every weld's wrist reading and every held part's squeeze in one
@@ -91,7 +117,7 @@ class CellCalls:
         caller is to act on ``codes``."""
         w = self._world
         # Who holds what is all that may change between a tick's drives and its readings.
-        if self._driven != w.tick or not self._sensing or self._key[3] != w.grasp_revision:
+        if self.driven != w.tick or not self._sensing or self._key[3] != w.grasp_revision:
             return None
         api = w.api
         return bool(self._sense_all.call(api.table, api.handle, self._arrays))

@@ -262,15 +262,32 @@ class World:
     # -- running --------------------------------------------------------------
     def step(self) -> None:
         """One physics step.  Payload shares are refreshed and slips checked every
-        ``check_every`` ticks (5 ms): the geometry moves slowly, a slip is seen within that."""
-        self.servo()
-        self.physics()
-        self.sense()
+        ``check_every`` ticks (5 ms): the geometry moves slowly, a slip is seen within that.
+        While everything is nominal, the drives, pybullet's step and the readings are one
+        compiled call (`CellCalls.tick`); else one phase at a time, as `servo`, `physics` and
+        `sense` take them."""
+        self._refresh_shares()
+        read = self._calls.tick(self.dt_s)
+        if read is None:  # not taken, or stopped at the drives
+            if self._calls.drove != self.tick:
+                self._drive()
+            self.physics()
+            self.sense()
+            return
+        if not read:
+            self._act_on(self._calls)
+        self._sensed(True)
 
     def servo(self) -> None:
         """Before the physics step: payload shares, and every robot's servo torque."""
+        self._refresh_shares()
+        self._drive()
+
+    def _refresh_shares(self) -> None:
         if self.payload_feedforward and self.tick % self.check_every == 0:
             self._share_payloads()
+
+    def _drive(self) -> None:
         if self._calls.servo(self.dt_s):
             return
         for r in self.robots.values():
@@ -283,7 +300,6 @@ class World:
     def sense(self) -> None:
         """After it: joints and wrist sensors read (and their watchdogs), the squeeze on each
         part two robots hold found, grasps announced, slips found; the clock moves on."""
-        checking = self.tick % self.check_every == 0
         calls = self._calls
         nominal = calls.sense()
         if nominal is None:  # one by one
@@ -294,13 +310,19 @@ class World:
                 self._wrist_fault(name, g.sense())
         elif not nominal:
             self._act_on(calls)
+        self._sensed(nominal is not None)
+
+    def _sensed(self, by_cell: bool) -> None:
+        """The clock moved on, the squeezes found (``by_cell``: in the cell's call), grasps
+        announced, slips checked (every ``check_every`` ticks)."""
+        checking = self.tick % self.check_every == 0
         self.tick += 1
         self.t_s = self.tick * self.dt_s
-        if nominal is None:
+        if not by_cell:
             for obj in self.squeezed:
                 self.held(obj).internal_W(self.tick)
         else:
-            for held in calls.held:
+            for held in self._calls.held:
                 held.found(self.tick)
         while self._announce and self._announce[0][0] <= self.t_s + 1e-9:
             _, robot, message = self._announce.pop(0)

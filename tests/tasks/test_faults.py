@@ -141,10 +141,11 @@ def _at(fault: str) -> str:
 @pytest.fixture
 def torques(monkeypatch):
     """Every torque a servoing robot sends to pybullet (through its C API: the torque the
-    servo leaves in ``tau`` is the one sent), checked as it goes (a spy on the cell's servo
-    phase, whether it drives the robots in one call or one by one: the real call is made)."""
+    servo leaves in ``tau`` is the one sent), checked as it goes (a spy on the cell's step,
+    whether it drives the robots in the one call of the step, one call a phase or one by
+    one: the real step is made)."""
     sent = {"n": 0, "bad": 0}
-    real = World.servo
+    real = World.step
 
     def spy(world):
         servoing = [r for r in world.robots.values() if not r.braked]
@@ -154,7 +155,7 @@ def torques(monkeypatch):
             sent["n"] += 1
             sent["bad"] += not np.isfinite(robot.tau).all()
 
-    monkeypatch.setattr(World, "servo", spy)
+    monkeypatch.setattr(World, "step", spy)
     return sent
 
 
