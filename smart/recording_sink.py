@@ -179,5 +179,10 @@ class RerunSink:
         )
 
     def close(self) -> None:
+        """The file finished: everything logged flushed, the sinks closed, and Rerun shut down,
+        which waits for the file's writer (a flush waits for what this thread logged to reach
+        the sinks, not for the writer to write it; the process ends without Rerun's own
+        shutdown at exit)."""
         self.rec.flush()
         self.rec.disconnect()
+        rr.rerun_shutdown()
