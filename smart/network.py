@@ -591,9 +591,9 @@ class Network:
         return out
 
     def link_energy_parts(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
-        """What `link_energy` is found from: the links' names, every port's energy (kept in
-        place each tick until the next layout, `layout_revision`), each link's energy when it
-        was made and its two ports' rows: held = base − (E[down] + E[up])."""
+        """What `link_energy` is found from (`held_energy`): the links' names, every port's
+        energy (kept in place each tick until the next layout, `layout_revision`), each link's
+        energy when it was made and its two ports' places."""
         names, base, ends = self._link_table
         return names, self._E, base, ends
 
@@ -603,8 +603,13 @@ class Network:
         Never below minus the waves it was primed with (a bounded initial store).
         """
         names, base, ends = self._link_table
-        held = base - self._E[ends].sum(axis=1)
-        return dict(zip(names, held.tolist(), strict=True))
+        return dict(zip(names, held_energy(base, ends, self._E).tolist(), strict=True))
+
+
+def held_energy(base: np.ndarray, ends: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """The energy each link holds (`Network.link_energy`): what its two ports' energies ``E``
+    (one row of every port's, or a row a tick) gave since it was made with ``base``."""
+    return base - (E[..., ends[:, 0]] + E[..., ends[:, 1]])
 
 
 FADE_TICKS = 50  # a failed module's waves fade to zero over this many ticks

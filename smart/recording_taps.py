@@ -27,20 +27,27 @@ class Taps:
         self._gather = None
 
     def set(self, taps: list[Tap]) -> None:
-        """Read these from now on (what was read before is to be `close`\\ d first)."""
+        """Read these from now on (what was read before is to be `close`\\ d first); an array
+        given for several entities is read once, each entity's ``post`` taking it from there."""
         from smart.kernels.gather import gather
         from smart.kernels.jit import Bound
         from smart.kernels.layout import gather_rows
 
-        widths = [int(np.size(tap[1])) for tap in taps]
-        starts = np.cumsum([0, *widths]).tolist()
-        self._outs = [
-            (tap[0], slice(at, at + w), tap[2] if len(tap) > 2 else None)  # type: ignore[misc]
-            for tap, at, w in zip(taps, starts, widths, strict=False)
-        ]
-        self._sources = [tap[1] for tap in taps]
-        self._rows = gather_rows([(tap[1], at) for tap, at in zip(taps, starts, strict=False)])
-        self._block = np.empty((self._capacity, starts[-1]))
+        columns: dict[int, slice] = {}  # each array's columns in the block, by its identity
+        sources: list[tuple[np.ndarray, int]] = []
+        width = 0
+        self._outs = []
+        for tap in taps:
+            a = tap[1]
+            cols = columns.get(id(a))
+            if cols is None:
+                cols = columns[id(a)] = slice(width, width + int(np.size(a)))
+                sources.append((a, width))
+                width = cols.stop
+            self._outs.append((tap[0], cols, tap[2] if len(tap) > 2 else None))  # type: ignore[misc]
+        self._sources = [a for a, _ in sources]
+        self._rows = gather_rows(sources)
+        self._block = np.empty((self._capacity, width))
         self._gather = self._gather or Bound(gather)
 
     def read(self, at: int) -> None:

@@ -8,7 +8,7 @@ from functools import partial
 import numpy as np
 
 from smart.modules import Path as PathModule
-from smart.network import Network
+from smart.network import Network, held_energy
 from smart.recording import Recorder
 from smart.robot import JointIO
 from smart.workcell import Cell, CellGrasp
@@ -118,8 +118,9 @@ class RunRecording:
             taps += [(waves, kin.task.b, _norm), (qd_cmd, joints.qd_cmd)]
         self._energy_entity = self._link_entities()
         names, E, base, ends = self.net.link_energy_parts()
-        for name, held, (i, j) in zip(names, base.tolist(), ends.tolist(), strict=True):
-            taps.append((self._energy_entity[name], E, partial(_held, held, i, j)))
+        for k, name in enumerate(names):  # E read once for all, each link's energy from it
+            energy = partial(held_energy, base[k : k + 1], ends[k : k + 1])
+            taps.append((self._energy_entity[name], E, energy))
         self.rec.tap(taps, slow=True)
         self._slow_tapped = self.net.layout_revision
         self._operated = any(scope.heads.teleops for scope in self.ctl.scopes)  # heads change with it
@@ -215,12 +216,6 @@ class RunRecording:
 def _norm(waves: np.ndarray) -> np.ndarray:
     """Each row's length (a port's reflected wave, each tick)."""
     return np.sqrt(np.einsum("ij,ij->i", waves, waves))
-
-
-def _held(base: float, down: int, up: int, E: np.ndarray) -> np.ndarray:
-    """A link's energy held at each tick (`smart.network.Network.link_energy`) from its ports'
-    energies, rows of ``E``."""
-    return base - (E[:, down] + E[:, up])
 
 
 def _lanes(program: prog.Program) -> dict[str, dict[str, str]]:

@@ -8,6 +8,7 @@ same to the bit whichever is taken.
 
 from __future__ import annotations
 
+from enum import Enum
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,6 +19,15 @@ from smart.sim.sim_robot import SimRobot
 
 if TYPE_CHECKING:
     from smart.sim.world import World
+
+
+class Ticked(Enum):
+    """What `CellCalls.tick` did, and so what is left to do."""
+
+    NOT_TAKEN = "not taken"  # nothing done: drive, step and read a phase at a time
+    DRIVEN = "driven"  # a drive was not nominal (acted on): step and read
+    READ = "read"  # stepped and read: act on the readings' codes
+    ALL = "all"  # stepped and read, everything nominal
 
 
 class CellCalls:
@@ -36,7 +46,6 @@ class CellCalls:
         self._tick_all = Bound(cell.tick_all)
         self._key: tuple[int, int, int, int] | None = None
         self.driven = -1  # the tick whose drives went through one call, every one nominal
-        self.drove = -1  # the tick whose drives went through `tick`'s call, whatever they found
 
     def _current(self) -> bool:
         """The bundles made again if anything they hold changed; whether they were."""
@@ -67,20 +76,19 @@ class CellCalls:
             for g in self.grasps:
                 g.read_by_cell()
 
-    def tick(self, dt_s: float) -> bool | None:
+    def tick(self, dt_s: float) -> Ticked:
         """Every robot's drive, pybullet's step and every reading in one call (`smart.kernels.
-        cell.tick_all`): True when all were nominal, False when the caller is to act on the
-        readings' ``codes``; None when it was not taken or stopped at the drives (acted on
-        here): then the caller steps and reads."""
+        cell.tick_all`), and what is left for the caller to do (`Ticked`); drives that were
+        not nominal are acted on here."""
         if not self._ready() or not self._sensing:
-            return None
+            return Ticked.NOT_TAKEN
         api, w = self._world.api, self._world
         code = self._tick_all.call(api.table, api.handle, self._arrays, dt_s)
-        self.driven = self.drove = w.tick
+        self.driven = w.tick
         if code == self._kernels.DRIVEN:
             self._drove(dt_s)
-            return None
-        return code == self._kernels.TICKED
+            return Ticked.DRIVEN
+        return Ticked.ALL if code == self._kernels.TICKED else Ticked.READ
 
     def servo(self, dt_s: float) -> bool:
         """Every robot's drive in one call (False: not nominal, nothing done: one by one)."""

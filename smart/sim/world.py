@@ -15,7 +15,7 @@ from smart.events import Event, EventKind
 from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
 from smart.sim.bullet_capi import open_api
-from smart.sim.cell_calls import CellCalls
+from smart.sim.cell_calls import CellCalls, Ticked
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.held import G, HeldObject
 from smart.sim.objects import BoxSpec, SimObject
@@ -267,14 +267,14 @@ class World:
         compiled call (`CellCalls.tick`); else one phase at a time, as `servo`, `physics` and
         `sense` take them."""
         self._refresh_shares()
-        read = self._calls.tick(self.dt_s)
-        if read is None:  # not taken, or stopped at the drives
-            if self._calls.drove != self.tick:
+        done = self._calls.tick(self.dt_s)
+        if done in (Ticked.NOT_TAKEN, Ticked.DRIVEN):
+            if done is Ticked.NOT_TAKEN:
                 self._drive()
             self.physics()
             self.sense()
             return
-        if not read:
+        if done is Ticked.READ:
             self._act_on(self._calls)
         self._sensed(True)
 
