@@ -54,6 +54,7 @@ class RobotModel:
         self.joint_names = list(self.model.names[1:])
         self.prismatic = np.array([j.shortname().startswith("JointModelP") for j in self.model.joints[1:]])
         self._fk_key = b""
+        self._dynamics_data: pin.Data | None = None  # `tool_dynamics`', made when first asked
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
@@ -133,6 +134,25 @@ class RobotModel:
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def tool_dynamics(
+        self, q: np.ndarray, qd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """At ``q``, ``q̇`` (base axes, at the tool point): the joint-space mass matrix, the bias
+        torques (gravity, Coriolis and centrifugal), the tool Jacobian, its drift (the tool's
+        classical acceleration at zero joint acceleration) and the tool point; Pinocchio's, in
+        a ``Data`` of their own."""
+        if self._dynamics_data is None:
+            self._dynamics_data = self.model.createData()
+        m, d = self.model, self._dynamics_data
+        M = pin.crba(m, d, q)
+        M = np.triu(M) + np.triu(M, 1).T  # Pinocchio fills the upper triangle
+        h = pin.nonLinearEffects(m, d, q, qd).copy()
+        J = pin.computeFrameJacobian(m, d, q, self.tool_id, _LWA).copy()
+        pin.forwardKinematics(m, d, q, qd, np.zeros(self.dof))
+        X = pin.updateFramePlacement(m, d, self.tool_id)
+        drift = pin.getFrameClassicalAcceleration(m, d, self.tool_id, _LWA).vector.copy()
+        return M, h, J, drift, X.translation.copy()
 
     def within_limits(self, q: np.ndarray, margin: float = 0.0) -> bool:
         return bool(np.all(q >= self.q_min + margin) and np.all(q <= self.q_max - margin))

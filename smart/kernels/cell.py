@@ -17,6 +17,7 @@ from smart.kernels.bullet import drive, sense_joints, sense_weld, step
 from smart.kernels.bundle import Bundle, BundleType, declare
 from smart.kernels.grasp import squeeze_held
 from smart.kernels.jit import compiled, kernel
+from smart.kernels.servo import short
 
 
 class WeldIOType(BundleType):
@@ -99,13 +100,15 @@ def bundles(items: list, like) -> List:
 @kernel
 def drive_all(api, handle: int, cell, dt_s: float) -> bool:
     """Each robot's drive (`smart.kernels.bullet.drive`: ``ids`` its body and stall ticks), what
-    it returned into ``codes``; whether every one drove as commanded."""
+    it returned into ``codes``; whether every one drove as commanded, and none that holds a
+    part with others (``ids[4]``) fell short of its servo (`smart.kernels.servo.short`: the
+    group is then driven together before the step)."""
     nominal = True
     for k in range(len(cell.robots)):
         r = cell.robots[k]
         code = drive(api, handle, r.ids[0], r, dt_s, r.ids[1])
         cell.codes[k] = code
-        nominal = nominal and code == -1
+        nominal = nominal and code == -1 and not (r.ids[4] != 0 and short(r.servo, r.tau))
     return nominal
 
 
@@ -139,8 +142,8 @@ TICKED, DRIVEN, READ = 0, 1, 2  # what `tick_all` returns
 def tick_all(api, handle: int, cell, dt_s: float) -> int:
     """`drive_all`, pybullet's step and `sense_all` in one call: `TICKED` when every one was
     nominal; `DRIVEN` when a drive was not (nothing stepped: the caller acts on ``codes``,
-    then steps); `READ` when a reading was not (stepped and read: the caller acts on
-    ``codes``)."""
+    drives a group together where a holder fell short, then steps); `READ` when a reading
+    was not (stepped and read: the caller acts on ``codes``)."""
     if not drive_all(api, handle, cell, dt_s):
         return DRIVEN
     step(api, handle)

@@ -40,6 +40,18 @@ def drives(saturated, qd, tau, counts, qd_prev, has_prev, stall_ticks: int) -> i
     return at if best == stall_ticks else -1
 
 
+@kernel
+def short(servo, tau) -> bool:
+    """Whether a drive gives all it can this step: at its limit, or off (a brake holds its
+    joint); ``servo`` as `torque` lays it out, ``tau`` what it gave."""
+    n = tau.shape[0]
+    for j in range(n):
+        cap = servo[3 * n + j] * servo[4 * n + j]
+        if cap == 0.0 or abs(tau[j]) >= cap:
+            return True
+    return False
+
+
 NOT_FINITE, NOT_MEASURED = -2, -3  # what `torque` returns for a command it refuses, for joint
 # readings it cannot servo on
 

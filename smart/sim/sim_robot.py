@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SimError
+from smart.group_torques import HolderDynamics, JointDrive
 from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointIO, JointState
 from smart.sim.bullet_capi import BulletAPI
@@ -81,6 +82,7 @@ class SimRobot:
 
         self._kernel = servo
         self._torque = Bound(servo.torque)
+        self._short = Bound(servo.short)
         self._api = api
         self._g = model.data.g  # Pinocchio's gravity, updated in place at each call
         from smart.kernels import bullet
@@ -120,7 +122,8 @@ class SimRobot:
         self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
         self._stall_ticks = self.watch.limits.stall_ticks
         moving, frozen_ticks = self._limits
-        self._ids = np.array([body, self._stall_ticks, frozen_ticks, -1], dtype=np.int64)  # `kernels.cell`
+        # `kernels.cell`: its body, stall ticks, frozen ticks, tool link, whether it holds a part with others
+        self._ids = np.array([body, self._stall_ticks, frozen_ticks, -1, 0], dtype=np.int64)
         # Its tool's position and rotation (world), read with its joints while it holds a part.
         self.tool_W, self.tool_R = np.zeros(3), np.eye(3)
         self._link_buf = np.zeros(self._bullet.LINK_STATE_DOUBLES)
@@ -287,6 +290,50 @@ class SimRobot:
             pb.VELOCITY_CONTROL,
             targetVelocity=0.0,
             force=float(self.model.effort[j]),
+            physicsClientId=self._client,
+        )
+
+    @property
+    def torque_caps_Nm(self) -> np.ndarray:
+        """What each drive can give now: its effort times what a fault left it (0: off)."""
+        n = self.model.dof
+        return self._servo[3 * n : 4 * n] * self._servo[4 * n : 5 * n]
+
+    def group_dynamics(self) -> HolderDynamics:
+        """Its dynamics at the measured joints and its servo's torques for this step, as
+        `smart.group_torques` takes a holder's (world axes): a drive at its limit gives what
+        it gives, a joint its brake holds stays still."""
+        io, R = self.io, self.X_W_B.rotation
+        M, h, J_B, drift_B, p_B = self.model.tool_dynamics(io.q, io.qd)
+        J_W = np.vstack([R @ J_B[:3], R @ J_B[3:]])
+        drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
+        caps = self.torque_caps_Nm
+        drive = np.where((caps > 0.0) & (np.abs(self.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
+        drive[[j for j in self.locked if caps[j] == 0.0]] = JointDrive.BRAKED
+        p_W = self.X_W_B.act(p_B)
+        return HolderDynamics(M, h, J_W, drift_W, p_W, io.qd.copy(), self.tau.copy(), drive, caps)
+
+    def hold_with_others(self, grouped: bool) -> None:
+        """Whether it holds a part with others: a drive of it falling short then stops the cell's
+        one call before the step, for the group to be driven together (`smart.sim.group_drive`)."""
+        self._ids[4] = int(grouped)
+
+    def short(self) -> bool:
+        """Whether a drive of it gave all it can this step (at its limit, or off)."""
+        return bool(self._short.call(self._servo, self.tau))
+
+    def add_torques(self, delta_Nm: np.ndarray) -> None:
+        """``tau`` changed by ``delta_Nm`` for the step its torques were sent for (pybullet adds
+        the torques sent for a step, until it steps)."""
+        self.tau += delta_Nm
+        if self._api is not None:
+            self._send_torques.call(*self._c_body, self._dofs, np.ascontiguousarray(delta_Nm))
+            return
+        pb.setJointMotorControlArray(
+            self.body,
+            self.joint_ids,
+            pb.TORQUE_CONTROL,
+            forces=delta_Nm.tolist(),
             physicsClientId=self._client,
         )
 

@@ -17,6 +17,7 @@ from smart.operator.keyboard import KeyboardInput
 from smart.sim.bullet_capi import open_api
 from smart.sim.cell_calls import CellCalls, Ticked
 from smart.sim.grasp import Grasp, GripSpec
+from smart.sim.group_drive import GroupDrive
 from smart.sim.held import G, HeldObject
 from smart.sim.objects import BoxSpec, SimObject
 from smart.sim.quiet_pybullet import pb
@@ -82,6 +83,7 @@ class World:
         self.grasps: dict[str, Grasp] = {}
         self.grasp_revision = 0  # counts grasps and releases: who holds what changed
         self._held: dict[str, HeldObject] = {}  # by object; changes only at a grasp or a release
+        self._groups: dict[str, GroupDrive] = {}  # by object two or more hold, made when first needed
         self._announce: list[tuple[float, str, str]] = []  # GRASPED events due (time, robot, text)
         self._read_through: dict[str, float] = {}  # a lost joint's last reading, by robot
         for placement in cell.robots:
@@ -231,8 +233,12 @@ class World:
     def _holding_changed(self) -> None:
         self.grasp_revision += 1
         self._held.clear()
+        self._groups.clear()
         names = [g.obj.name for g in self.grasps.values()]
         self.squeezed = [name for name in dict.fromkeys(names) if names.count(name) > 1]
+        for r in self.robots.values():
+            g = self.grasps.get(r.name)
+            r.hold_with_others(g is not None and g.obj.name in self.squeezed)
 
     def holders(self, obj: str) -> list[Grasp]:
         return [g for g in self.grasps.values() if g.obj.name == obj]
@@ -271,6 +277,8 @@ class World:
         if done in (Ticked.NOT_TAKEN, Ticked.DRIVEN):
             if done is Ticked.NOT_TAKEN:
                 self._drive()
+            else:
+                self._together()
             self.physics()
             self.sense()
             return
@@ -288,10 +296,20 @@ class World:
             self._share_payloads()
 
     def _drive(self) -> None:
-        if self._calls.servo(self.dt_s):
-            return
-        for r in self.robots.values():
-            r.apply(self.dt_s)
+        if not self._calls.servo(self.dt_s):
+            for r in self.robots.values():
+                r.apply(self.dt_s)
+        self._together()
+
+    def _together(self) -> None:
+        """Each part's holders driven together where one of them falls short of its servo
+        (`GroupDrive`)."""
+        for obj in self.squeezed:
+            group = self._groups.get(obj)
+            if group is None:
+                group = self._groups[obj] = GroupDrive(self.held(obj), self.client, self.dt_s)
+            if group.needed():
+                group.drive()
 
     def physics(self) -> None:
         """pybullet's step alone."""

@@ -54,13 +54,13 @@ CASES = {
         24,
         0.02,  # the robot that lost the beam; its partner still holds one end of it
     ),
-    "stall:puma_a.j2": (  # held where it is, then its brake: the group stops along it
+    "stall:puma_a.j2": (  # the group driven with it from its first tick; held, then its brake
         "stopped",
         11,
         "puma_a: joint j2 stalled: its drive has been at its torque limit (150.0) for 10 ticks; "
         "held there, its brake on once it is still",
-        104,
-        0.07,
+        4,
+        0.12,  # the wrists roll the beam back and forth as the hold ends (6.5°/s, 0.5 s after)
     ),
     "ft-nan:puma_a": (
         "stopped",

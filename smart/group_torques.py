@@ -1,0 +1,188 @@
+"""The joint torques of a held part's holders found together, for a tick where one of them
+cannot do its share: a drive at its torque limit gives what it gives, a braked joint stays
+still, and every other joint's torque is its servo's as nearly as lets the part go
+unsqueezed.
+
+The holders and the rigid part are one closed chain.  Each motion it can make is a part
+acceleration (and, for a redundant arm, its self-motion); for each, the wrenches at the
+grasps that squeeze nothing are the grasp matrix's minimum-norm split of what the part
+needs (`smart.grasp_matrix`), and each arm's torques follow from its dynamics.  Of those
+motions the one taken changes the servos' torques least in each arm's inverse mass metric
+(``Δτᵀ M⁻¹ Δτ``: Gauss's least constraint, the smallest change of what the servos meant the
+arms to do).  A servo's torque beyond its drive's limit is held at the limit and the rest
+found again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from smart.grasp_matrix import load_shares
+from smart.scattering import skew
+
+G_W = np.array([0.0, 0.0, -9.81])  # m/s², as the cell's gravity
+
+
+class JointDrive(IntEnum):
+    """What decides a holder's joint torque in `group_torques`."""
+
+    SERVO = 0  # its servo's torque, changed as little as the group needs
+    AT_LIMIT = 1  # the torque its drive gives: all it can
+    BRAKED = 2  # its brake holds it still, stopped within the step (its drive is off)
+
+
+@dataclass(frozen=True)
+class HolderDynamics:
+    """One holder at this tick (world axes, at its tool point): the joint-space mass matrix
+    ``M``, the bias torques ``h_Nm`` (gravity, Coriolis and centrifugal), the tool Jacobian
+    ``J_W`` (6×n, ``[v; ω]``) and its drift ``drift_W`` (the tool's acceleration at zero joint
+    acceleration), the tool point ``p_W``, the joint speeds ``qd``; its servo's torques
+    ``tau_Nm``, what decides each joint's (``drive``: `JointDrive` values) and each drive's
+    limit ``cap_Nm``."""
+
+    M: np.ndarray
+    h_Nm: np.ndarray
+    J_W: np.ndarray
+    drift_W: np.ndarray
+    p_W: np.ndarray
+    qd: np.ndarray
+    tau_Nm: np.ndarray
+    drive: np.ndarray
+    cap_Nm: np.ndarray
+
+    @property
+    def short(self) -> bool:
+        """Whether a joint of it cannot follow its servo (at its limit, or braked)."""
+        return bool((self.drive != JointDrive.SERVO).any())
+
+
+@dataclass(frozen=True)
+class PartDynamics:
+    """The held part: its mass, its inertia about its centre of mass (world axes), where that
+    centre is and how fast the part turns (rad/s, world)."""
+
+    mass_kg: float
+    I_W: np.ndarray
+    c_W: np.ndarray
+    omega_W: np.ndarray
+
+
+def group_torques(
+    holders: Sequence[HolderDynamics], part: PartDynamics, dt_s: float
+) -> list[np.ndarray] | None:
+    """Each holder's torques for a step of ``dt_s`` (a braked joint's: its servo's, which its
+    drive does not give; its brake stops it within the step); None when the chain has no such
+    motion (nothing finite solves it).  Servo torques beyond their drives' limits are held at
+    them, one pass each, and the rest found again."""
+    if not all(_finite(h) for h in holders) or not _finite(part):
+        return None
+    drives = [h.drive.copy() for h in holders]
+    taus = [h.tau_Nm.copy() for h in holders]
+    for _ in range(1 + sum(len(h.tau_Nm) for h in holders)):
+        out = _solve(holders, part, drives, taus, dt_s)
+        if out is None:
+            return None
+        over = False
+        for h, d, t, new in zip(holders, drives, taus, out, strict=True):
+            beyond = (d == JointDrive.SERVO) & (np.abs(new) > h.cap_Nm)
+            if beyond.any():
+                over = True
+                d[beyond] = JointDrive.AT_LIMIT
+                t[beyond] = np.sign(new[beyond]) * h.cap_Nm[beyond]
+        if not over:
+            for h, d, t, new in zip(holders, drives, taus, out, strict=True):
+                braked, limit = d == JointDrive.BRAKED, d == JointDrive.AT_LIMIT
+                new[braked], new[limit] = h.tau_Nm[braked], t[limit]  # exactly: what the drives give
+            return out
+    return None
+
+
+def _solve(
+    holders: Sequence[HolderDynamics],
+    part: PartDynamics,
+    drives: list[np.ndarray],
+    taus: list[np.ndarray],
+    dt_s: float,
+) -> list[np.ndarray] | None:
+    """The least-constraint torques with the joints ``drives`` says at ``taus`` or braked."""
+    T, t, kin, kin_rhs = _chain(holders, part)
+    N, nz = T.shape
+    drive, tau = np.concatenate(drives), np.concatenate(taus)
+    free, limit, still = drive == JointDrive.SERVO, drive == JointDrive.AT_LIMIT, drive == JointDrive.BRAKED
+    metric = np.zeros((N, N))  # each arm's inverse mass matrix, over its joints that servo
+    k = 0
+    for h in holders:
+        n = len(h.tau_Nm)
+        metric[k : k + n, k : k + n] = np.linalg.inv(h.M)
+        k += n
+    Wf = metric[np.ix_(free, free)]
+    Tf = T[free]
+    H = Tf.T @ Wf @ Tf
+    g = Tf.T @ Wf @ (tau[free] - t[free])
+    accel = np.zeros((int(still.sum()), nz))  # a braked joint: at rest after the step
+    accel[np.arange(accel.shape[0]), 6 + np.flatnonzero(still)] = 1.0
+    stop = -np.concatenate([h.qd for h in holders])[still] / dt_s
+    C = np.vstack([kin, T[limit], accel])
+    e = np.concatenate([kin_rhs, tau[limit] - t[limit], stop])
+    m = C.shape[0]
+    K = np.block([[H, C.T], [C, np.zeros((m, m))]])
+    try:
+        sol = np.linalg.lstsq(K, np.concatenate([g, e]), rcond=1e-12)[0]
+    except np.linalg.LinAlgError:
+        return None
+    z = sol[:nz]
+    missed = np.abs(C @ z - e).max(initial=0.0)
+    if not np.isfinite(z).all() or missed > 1e-6 * (1.0 + np.abs(e).max(initial=0.0)):
+        return None
+    new = T @ z + t
+    out, k = [], 0
+    for h in holders:
+        n = len(h.tau_Nm)
+        out.append(new[k : k + n])
+        k += n
+    return out
+
+
+def _finite(values: HolderDynamics | PartDynamics) -> bool:
+    return all(np.isfinite(np.asarray(v, dtype=float)).all() for v in vars(values).values())
+
+
+def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
+    """The closed chain as linear maps of ``z = [part acceleration (a_c, α); each arm's q̈]``:
+    the torques ``T z + t`` that squeeze nothing, and the grasps' kinematics ``kin z = kin_rhs``."""
+    k = len(holders)
+    ns = [len(h.tau_Nm) for h in holders]
+    N = sum(ns)
+    nz = 6 + N
+    points = np.array([h.p_W for h in holders])
+    w = part.omega_W
+    # The part's wrench from its holders, ``D x + d``: m (a_c − g); I α + ω × I ω.
+    D = np.zeros((6, 6))
+    D[:3, :3] = part.mass_kg * np.eye(3)
+    D[3:, 3:] = part.I_W
+    d = np.concatenate([-part.mass_kg * G_W, np.cross(w, part.I_W @ w)])
+    # Each holder's share of a part wrench (minimum norm: no squeeze), column by column.
+    S = np.stack([load_shares(points, part.c_W, e).reshape(6 * k) for e in np.eye(6)], axis=1)
+    T, t = np.zeros((N, nz)), np.zeros(N)
+    kin, kin_rhs = np.zeros((6 * k, nz)), np.zeros(6 * k)
+    row = 0
+    for i, h in enumerate(holders):
+        n, cols = ns[i], slice(6 + row, 6 + row + ns[i])
+        S_i = S[6 * i : 6 * i + 6]
+        T[row : row + n, :6] = h.J_W.T @ S_i @ D
+        T[row : row + n, cols] = h.M
+        t[row : row + n] = h.h_Nm + h.J_W.T @ S_i @ d
+        r = h.p_W - part.c_W
+        # The tool's acceleration is the part's at its grasp: J q̈ + drift = [a_c + α × r + ω × (ω × r); α].
+        kin[6 * i : 6 * i + 6, cols] = h.J_W
+        kin[6 * i : 6 * i + 3, :3] = -np.eye(3)
+        kin[6 * i : 6 * i + 3, 3:6] = skew(r)  # −(α × r) = r × α
+        kin[6 * i + 3 : 6 * i + 6, 3:6] = -np.eye(3)
+        kin_rhs[6 * i : 6 * i + 3] = np.cross(w, np.cross(w, r))
+        kin_rhs[6 * i : 6 * i + 6] -= h.drift_W
+        row += n
+    return T, t, kin, kin_rhs

@@ -1,0 +1,52 @@
+"""A held part's holders driven together in a tick where one cannot do its share.
+
+A drive at its torque limit (a stalled drive's, its torque cut by a fault) or a joint its
+brake holds leaves the rest of its arm, its partners and the part to take what it does not
+give.  Left to their servos, each pushes on along its own path and the difference goes into
+the welds: a 20 kg beam squeezed with 104 N in the five ticks after a shoulder drive kept a
+tenth of its torque.  Found together (`smart.group_torques`), the group's torques move it
+along what the short joint allows, with nothing squeezed; the servos' torques are changed
+as little as that needs, in the very step the drive falls short (its limit is the servo's
+to know: the drive says what it can give).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smart.group_torques import PartDynamics, group_torques
+from smart.sim.held import HeldObject
+from smart.sim.quiet_pybullet import pb
+
+
+class GroupDrive:
+    """The holders of one part (``held``) and the part, for `group_torques` when needed."""
+
+    def __init__(self, held: HeldObject, client: int, dt_s: float) -> None:
+        self._held, self._client, self._dt_s = held, client, dt_s
+        self._robots = [g.robot for g in held.grasps]
+        spec = held.obj.spec
+        sx, sy, sz = spec.size_m
+        m = spec.mass_kg
+        self._mass_kg = m
+        self._I_obj = m / 12.0 * np.diag([sy * sy + sz * sz, sx * sx + sz * sz, sx * sx + sy * sy])  # a box
+        self.driven = 0  # the ticks it drove its group
+
+    def needed(self) -> bool:
+        """Whether a holder's joint cannot follow its servo this step, every holder servoing."""
+        return not any(r.braked for r in self._robots) and any(r.short() for r in self._robots)
+
+    def drive(self) -> bool:
+        """Each holder's torques for this step found together and sent (what its servo sent
+        changed); False, nothing changed, when the chain has no finite answer."""
+        holders = [r.group_dynamics() for r in self._robots]
+        c_W, R = self._held.placement_W()
+        _, omega = pb.getBaseVelocity(self._held.obj.body, physicsClientId=self._client)
+        part = PartDynamics(self._mass_kg, R @ self._I_obj @ R.T, np.array(c_W), np.array(omega))
+        taus = group_torques(holders, part, self._dt_s)
+        if taus is None:
+            return False
+        for r, h, tau in zip(self._robots, holders, taus, strict=True):
+            r.add_torques(tau - h.tau_Nm)
+        self.driven += 1
+        return True
