@@ -83,7 +83,7 @@ def torque(
             for i in range(6):
                 t += J[i, j] * wrench_B[i]
         cap = effort[j] * keeps[j]
-        saturated[j] = cap > 0.0 and abs(t) >= cap  # a drive switched off is not watched
+        saturated[j] = effort[j] > 0.0 and abs(t) >= cap  # a drive switched off (braked) is not watched
         tau[j] = min(max(t, -cap), cap)
     return drives(
         saturated, qd, tau, servo[5 * n : 6 * n], servo[6 * n : 7 * n], servo[7 * n : 7 * n + 1], stall_ticks

@@ -303,13 +303,13 @@ class SimRobot:
         """Its dynamics at the measured joints and its servo's torques for this step, as
         `smart.group_torques` takes a holder's (world axes): a drive at its limit gives what
         it gives, a joint its brake holds stays still."""
-        io, R = self.io, self.X_W_B.rotation
+        io, R, n = self.io, self.X_W_B.rotation, self.model.dof
         M, h, J_B, drift_B, p_B = self.model.tool_dynamics(io.q, io.qd)
         J_W = np.vstack([R @ J_B[:3], R @ J_B[3:]])
         drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
         caps = self.torque_caps_Nm
         drive = np.where((caps > 0.0) & (np.abs(self.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
-        drive[[j for j in self.locked if caps[j] == 0.0]] = JointDrive.BRAKED
+        drive[self._servo[3 * n : 4 * n] == 0.0] = JointDrive.BRAKED  # its drive off: its brake holds it
         p_W = self.X_W_B.act(p_B)
         return HolderDynamics(M, h, J_W, drift_W, p_W, io.qd.copy(), self.tau.copy(), drive, caps)
 

@@ -62,6 +62,14 @@ CASES = {
         4,
         0.12,  # the wrists roll the beam back and forth as the hold ends (6.5°/s, 0.5 s after)
     ),
+    "stall:puma_a.j2=0": (  # a drive that gives nothing is watched too (one braked is not)
+        "stopped",
+        10,
+        "puma_a: joint j2 stalled: its drive has been at its torque limit (0.0) for 10 ticks; "
+        "held there, its brake on once it is still",
+        5,
+        0.12,
+    ),
     "ft-nan:puma_a": (
         "stopped",
         1,
@@ -127,7 +135,10 @@ CASES = {
         0.1,
     ),
 }
-LOCKED = {"stall:puma_a.j2": ("puma_a", 1)}  # the robot and joint a fault leaves to its brake
+LOCKED = {
+    "stall:puma_a.j2": ("puma_a", 1),
+    "stall:puma_a.j2=0": ("puma_a", 1),
+}  # the robot and joint a fault leaves to its brake
 LOCKED_REST_RAD_S = 1e-4  # that joint, from 0.1 s after detection
 
 
