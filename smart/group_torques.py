@@ -32,7 +32,7 @@ class JointDrive(IntEnum):
 
     SERVO = 0  # its servo's torque, changed as little as the group needs
     AT_LIMIT = 1  # the torque its drive gives: all it can
-    BRAKED = 2  # its brake holds it still, stopped within the step (its drive is off)
+    BRAKED = 2  # its brake stops it within the step, or slips at its holding torque (its drive off)
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ class HolderDynamics:
     ``J_W`` (6×n, ``[v; ω]``) and its drift ``drift_W`` (the tool's acceleration at zero joint
     acceleration), the tool point ``p_W``, the joint speeds ``qd``; its servo's torques
     ``tau_Nm``, what decides each joint's (``drive``: `JointDrive` values) and each drive's
-    limit ``cap_Nm``."""
+    limit ``cap_Nm`` (a braked joint's: its brake's holding torque)."""
 
     M: np.ndarray
     h_Nm: np.ndarray
@@ -75,29 +75,52 @@ def group_torques(
     holders: Sequence[HolderDynamics], part: PartDynamics, dt_s: float
 ) -> list[np.ndarray] | None:
     """Each holder's torques for a step of ``dt_s`` (a braked joint's: its servo's, which its
-    drive does not give; its brake stops it within the step); None when the chain has no such
-    motion (nothing finite solves it).  Servo torques beyond their drives' limits are held at
-    them, one pass each, and the rest found again."""
+    drive does not give); None when the chain has no such motion (nothing finite solves it).
+
+    A brake that cannot stop its joint within the step slips at its holding torque (as a
+    friction brake, and pybullet's velocity motor, do); a servo torque beyond its drive's
+    limit is held at it.  One at a time, a slipping brake first, else the torque furthest
+    beyond its limit, the rest found again; None where no motion is left that keeps to them
+    (the servos' torques stand)."""
     if not all(_finite(h) for h in holders) or not _finite(part):
         return None
     drives = [h.drive.copy() for h in holders]
-    taus = [h.tau_Nm.copy() for h in holders]
+    taus = [h.tau_Nm.copy() for h in holders]  # an AT_LIMIT joint's whole torque, a slipping brake's too
     for _ in range(1 + sum(len(h.tau_Nm) for h in holders)):
         out = _solve(holders, part, drives, taus, dt_s)
         if out is None:
             return None
-        over = False
-        for h, d, t, new in zip(holders, drives, taus, out, strict=True):
-            beyond = (d == JointDrive.SERVO) & (np.abs(new) > h.cap_Nm)
-            if beyond.any():
-                over = True
-                d[beyond] = JointDrive.AT_LIMIT
-                t[beyond] = np.sign(new[beyond]) * h.cap_Nm[beyond]
-        if not over:
+        worst = _worst(holders, drives, out)
+        if worst is None:
             for h, d, t, new in zip(holders, drives, taus, out, strict=True):
-                braked, limit = d == JointDrive.BRAKED, d == JointDrive.AT_LIMIT
-                new[braked], new[limit] = h.tau_Nm[braked], t[limit]  # exactly: what the drives give
+                limit = d == JointDrive.AT_LIMIT
+                new[limit] = t[limit]  # exactly: what the drives give
+                braked = h.drive == JointDrive.BRAKED
+                new[braked] = h.tau_Nm[braked]  # a brake's torque is not sent
             return out
+        i, j, base = worst
+        drives[i][j] = JointDrive.AT_LIMIT
+        taus[i][j] = base + np.sign(out[i][j] - base) * holders[i].cap_Nm[j]
+    return None
+
+
+def _worst(
+    holders: Sequence[HolderDynamics], drives: list[np.ndarray], out: list[np.ndarray]
+) -> tuple[int, int, float] | None:
+    """The next joint to hold at its limit: a brake that slips (the one furthest beyond its
+    holding torque), else the servo torque furthest beyond its drive's; with the torque its
+    limit adds to (a brake's: its drive's).  None when all are within."""
+    best: tuple[float, int, int, float] | None = None
+    for brakes in (True, False):
+        for i, (h, d, new) in enumerate(zip(holders, drives, out, strict=True)):
+            mode = JointDrive.BRAKED if brakes else JointDrive.SERVO
+            base = h.tau_Nm if brakes else np.zeros_like(new)
+            over = np.where(d == mode, np.abs(new - base) / np.maximum(h.cap_Nm, 1e-12), 0.0)
+            j = int(np.argmax(over))
+            if over[j] > 1.0 and (best is None or over[j] > best[0]):
+                best = (float(over[j]), i, j, float(base[j]))
+        if best is not None:
+            return best[1:]
     return None
 
 

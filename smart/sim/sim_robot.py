@@ -117,7 +117,7 @@ class SimRobot:
         self.frozen: dict[int, float] = {}
         self.lost_joint, self.lost_why = -1, ""  # a frozen encoder's joint, and what was found
         self.locked: dict[int, float] = {}  # joints a stalled drive left where they are
-        self._stall: tuple[int, int] | None = None  # a stalled joint whose brake is due, ticks left
+        self._stall: tuple[int, int, float] | None = None  # a stalled joint due its brake: ticks left, speed
         self.watch = JointWatch(name, list(model.joint_names))
         self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
         self._stall_ticks = self.watch.limits.stall_ticks
@@ -272,13 +272,15 @@ class SimRobot:
         """Joint ``j``'s drive cannot keep up: held where it is, its brake due once it is still."""
         self.faults.append(f"{self.watch.stalled(j, self.tau)}; held there, its brake on once it is still")
         self.locked[j] = float(self.io.q[j])
-        self._stall = (j, self.watch.limits.brake_within_ticks)
+        self._stall = (j, self.watch.limits.brake_within_ticks, abs(float(self.io.qd[j])))
 
     def _settle_stall(self) -> None:
-        """A stalled joint's brake, once the joint is still or its time is up."""
-        j, left = self._stall  # type: ignore[misc]
-        if abs(self.io.qd[j]) >= self.watch.limits.still_rad_s and left > 1:
-            self._stall = (j, left - 1)
+        """A stalled joint's brake, once the joint is still, or speeds up (its load overpowers
+        its drive: it will not come to rest on its own), or its time is up."""
+        j, left, was = self._stall  # type: ignore[misc]
+        speed = abs(float(self.io.qd[j]))
+        if self.watch.limits.still_rad_s <= speed <= was and left > 1:
+            self._stall = (j, left - 1, speed)
             return
         self._stall = None
         self._servo[3 * self.model.dof + j] = 0.0  # its drive off: no torque, no watch
@@ -309,7 +311,9 @@ class SimRobot:
         drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
         caps = self.torque_caps_Nm
         drive = np.where((caps > 0.0) & (np.abs(self.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
-        drive[self._servo[3 * n : 4 * n] == 0.0] = JointDrive.BRAKED  # its drive off: its brake holds it
+        braked = self._servo[3 * n : 4 * n] == 0.0  # its drive off: its brake holds it, up to the effort
+        drive[braked] = JointDrive.BRAKED
+        caps = np.where(braked, self.model.effort, caps)
         p_W = self.X_W_B.act(p_B)
         return HolderDynamics(M, h, J_W, drift_W, p_W, io.qd.copy(), self.tau.copy(), drive, caps)
 

@@ -152,17 +152,36 @@ def test_the_servos_torques_change_least_in_each_arms_inverse_mass_metric():
         assert _cost(holders, best) < _cost(holders, other)
 
 
-def test_a_braked_joint_stops_within_the_step_and_the_group_squeezes_nothing():
-    holders, part = _pair()
+def _braked(holders, j=1):
     a = holders[0]
     drive = a.drive.copy()
-    drive[1] = JointDrive.BRAKED
-    holders[0] = _with(a, drive=drive)
+    drive[j] = JointDrive.BRAKED
+    return [_with(a, drive=drive), *holders[1:]]
+
+
+def test_a_braked_joint_stops_within_the_step_and_the_group_squeezes_nothing():
+    holders, part = _pair(v_c=(0.0005, 0.0011, 0.0013), omega=(0.0002, -0.0001, 0.0014))  # slow
+    holders = _braked(holders)
+    a = holders[0]
     taus = group_torques(holders, part, DT_S)
     assert taus[0][1] == a.tau_Nm[1], "a braked joint's torque is its brake's, not its drive's"
     assert _squeeze_N(holders, part, taus, braked={0: [1]}) < 1e-6
     qdd, _, _ = _forward(holders, part, taus, braked={0: [1]})
-    assert qdd[0][1] == pytest.approx(-a.qd[1] / DT_S)
+    assert abs(a.qd[1]) > 1e-4 and qdd[0][1] == pytest.approx(-a.qd[1] / DT_S)
+
+
+def test_a_brake_that_cannot_stop_its_joint_within_the_step_slips_at_its_holding_torque():
+    holders, part = _pair()  # the shoulder at 0.1 rad/s: stopping it in a step takes far more
+    holders = _braked(holders)
+    a = holders[0]
+    taus = group_torques(holders, part, DT_S)
+    assert taus[0][1] == a.tau_Nm[1]
+    slipping = a.tau_Nm[1] - np.sign(a.qd[1]) * a.cap_Nm[1]  # the brake's torque against the motion
+    with_brake = [taus[0].copy(), taus[1]]
+    with_brake[0][1] = slipping
+    assert _squeeze_N(holders, part, with_brake) < 1e-6
+    qdd, _, _ = _forward(holders, part, with_brake)
+    assert qdd[0][1] * a.qd[1] < 0.0, "the brake slows its joint"
 
 
 def test_a_servo_torque_beyond_its_drive_is_held_at_its_limit():
