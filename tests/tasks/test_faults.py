@@ -262,6 +262,51 @@ def test_a_fault_is_found_by_its_detector_handled_and_the_robots_held(fault, tor
     assert s.as_dict()["faults"][0]["detected_ticks"] == report.detected_ticks
 
 
+LIFT_AND_LOWER = CARRY.replace(
+    """    when done -> finished
+    when slip -> dropped
+    when fault -> stopped
+}""",
+    """    when done -> lower
+    when slip -> dropped
+    when fault -> stopped
+}
+pose low = (1.25, 0.4, 0.98) yaw 0 deg
+state lower {
+    coordinate puma_a, puma_b holding beam
+    carry beam to low in 3 s
+    when done -> finished
+    when slip -> dropped
+    when fault -> stopped
+}""",
+)
+WEIGHT_N = 20.0 * 9.81
+
+
+@pytest.mark.parametrize("at_s", [AT, 6.6], ids=["lifting", "lowering"])
+@pytest.mark.parametrize("joint", ["puma_a.j2", "puma_b.j2", "puma_a.j3", "puma_b.j3"])
+def test_a_stalled_shoulder_or_elbow_of_either_arm_squeezes_the_beam_under_a_quarter_of_its_weight(
+    joint, at_s
+):
+    """Lifting, the stalled joint slows with its group to rest; lowering, its load overpowers
+    it and its brake takes it at once, slipping: either way the group moves with it, together."""
+    watch = Watch()
+    program = tasklang.check(tasklang.parse(LIFT_AND_LOWER, "carry.task"))
+    options = RunOptions(
+        faults=(parse_fault(f"stall:{joint}@{at_s}"),), max_seconds=12.0, probe=watch, settle_s=SETTLE_S
+    )
+    s = run(program, options)
+    (report,) = s.faults
+    assert report.event.startswith(f"{joint.split('.')[0]}: joint {joint.split('.')[1]} stalled")
+    assert s.final_state == "stopped"
+    assert s.peak_internal_N["beam"] <= 0.25 * WEIGHT_N
+    assert watch.held == {"puma_a": "beam", "puma_b": "beam"}, "no slip"
+    robot, j = joint.split(".")
+    assert watch.locked == {robot: [int(j[1:]) - 1]}
+    for r in ("puma_a", "puma_b"):
+        assert watch.fastest(r, report.detected_s + 0.8) <= 0.12, r
+
+
 def test_a_short_link_delay_is_no_fault_the_waves_keep_it_stable():
     s = _run(f"link-delay:puma_a@{AT}+1=0.005")
     assert s.outcome == "success"
