@@ -12,9 +12,11 @@ to know: the drive says what it can give).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from smart.group_torques import PartDynamics, group_torques
+from smart.group_torques import HolderDynamics, JointDrive, PartDynamics, group_torques
 from smart.sim.held import HeldObject
 from smart.sim.quiet_pybullet import pb
 
@@ -43,10 +45,39 @@ class GroupDrive:
         c_W, R = self._held.placement_W()
         _, omega = pb.getBaseVelocity(self._held.obj.body, physicsClientId=self._client)
         part = PartDynamics(self._mass_kg, R @ self._I_obj @ R.T, np.array(c_W), np.array(omega))
-        taus = group_torques(holders, part, self._dt_s)
+        taus, share = group_torques(holders, part, self._dt_s), 1.0
+        if taus is None and any((h.drive == JointDrive.BRAKED).any() for h in holders):
+            share, taus = self._gentler(holders, part)
         if taus is None:
             return False
         for r, h, tau in zip(self._robots, holders, taus, strict=True):
             r.add_torques(tau - h.tau_Nm)
+            r.brake_with(share)
         self.driven += 1
         return True
+
+    def _gentler(self, holders: list[HolderDynamics], part: PartDynamics) -> tuple[float, list | None]:
+        """The largest share of its holding torque a brake can slip at while the group, within
+        its drives' limits, slows with it (a brake stopping a heavy joint at once outruns its
+        partners, and the part is wrenched from their grips), and the group's torques then."""
+        lo, found = 0.0, group_torques([_braking(h, 0.0) for h in holders], part, self._dt_s)
+        if found is None:
+            return 0.0, None
+        hi = 1.0
+        for _ in range(BRAKE_SEARCH_STEPS):
+            mid = 0.5 * (lo + hi)
+            taus = group_torques([_braking(h, mid) for h in holders], part, self._dt_s)
+            if taus is None:
+                hi = mid
+            else:
+                lo, found = mid, taus
+        return lo, found
+
+
+BRAKE_SEARCH_STEPS = 8  # halvings of the brake's share: to within 0.4 % of its holding torque
+
+
+def _braking(h: HolderDynamics, share: float) -> HolderDynamics:
+    """``h`` with its brakes slipping at ``share`` of their holding torque at most."""
+    cap = np.where(h.drive == JointDrive.BRAKED, share * h.cap_Nm, h.cap_Nm)
+    return replace(h, cap_Nm=cap)

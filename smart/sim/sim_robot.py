@@ -317,6 +317,20 @@ class SimRobot:
         p_W = self.X_W_B.act(p_B)
         return HolderDynamics(M, h, J_W, drift_W, p_W, io.qd.copy(), self.tau.copy(), drive, caps)
 
+    def brake_with(self, share: float) -> None:
+        """Its brakes on joints whose drive is off hold with ``share`` of their holding torque
+        (its joints' effort) this step: what its group can follow (`smart.sim.group_drive`)."""
+        n = self.model.dof
+        for j in np.flatnonzero(self._servo[3 * n : 4 * n] == 0.0):
+            pb.setJointMotorControl2(
+                self.body,
+                self.joint_ids[j],
+                pb.VELOCITY_CONTROL,
+                targetVelocity=0.0,
+                force=share * float(self.model.effort[j]),
+                physicsClientId=self._client,
+            )
+
     def hold_with_others(self, grouped: bool) -> None:
         """Whether it holds a part with others: a drive of it falling short then stops the cell's
         one call before the step, for the group to be driven together (`smart.sim.group_drive`)."""
