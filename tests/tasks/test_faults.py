@@ -367,3 +367,17 @@ def test_a_frozen_encoder_held_with_a_partner_is_read_through_it_and_the_part():
     s = _run(_at("encoder:puma_a.j2"), probe=probe)
     assert s.faults[0].event.endswith("read through puma_b and beam from now on")
     assert len(gaps) >= 900 and max(gaps) < 1e-5, max(gaps)
+
+
+def test_a_gantry_stalling_in_the_paper_demos_triple_carry_is_braked_no_harder_than_its_partners_follow():
+    """par_a's vertical drive keeps a tenth of its force mid carry_all: the gantry falls, is
+    found, and its brake takes it at once; braking at its full holding force stopped it faster
+    than the PUMAs could follow and wrenched the beam from its grip (360 N)."""
+    from pathlib import Path
+
+    program = tasklang.load(Path(__file__).resolve().parents[2] / "examples" / "paper_demo.task")
+    s = run(program, RunOptions(faults=(parse_fault("stall:par_a.z@27"),)))
+    assert s.faults[0].event.startswith("par_a: joint z stalled")
+    assert s.final_state == "fault"
+    assert not [line for line in s.log if "slipped" in line], "every grip holds"
+    assert s.peak_internal_N["beam"] < 60.0, "under the demo's own guard"
