@@ -19,6 +19,7 @@ import numpy as np
 from smart.group_torques import HolderDynamics, JointDrive, PartDynamics, group_torques
 from smart.sim.held import HeldObject
 from smart.sim.quiet_pybullet import pb
+from smart.sim.sim_robot import SimRobot
 
 
 class GroupDrive:
@@ -41,7 +42,7 @@ class GroupDrive:
     def drive(self) -> bool:
         """Each holder's torques for this step found together and sent (what its servo sent
         changed); False, nothing changed, when the chain has no finite answer."""
-        holders = [r.group_dynamics() for r in self._robots]
+        holders = [holder_dynamics(r) for r in self._robots]
         c_W, R = self._held.placement_W()
         _, omega = pb.getBaseVelocity(self._held.obj.body, physicsClientId=self._client)
         part = PartDynamics(self._mass_kg, R @ self._I_obj @ R.T, np.array(c_W), np.array(omega))
@@ -72,6 +73,22 @@ class GroupDrive:
             else:
                 lo, found = mid, taus
         return lo, found
+
+
+def holder_dynamics(r: SimRobot) -> HolderDynamics:
+    """Robot ``r``'s dynamics at its measured joints and its servo's torques for this step,
+    as `group_torques` takes a holder's (world axes): a drive at its limit gives what it
+    gives, a joint under its brake is stopped by it (or slows as it slips at its holding
+    torque, the joint's effort)."""
+    io, R = r.io, r.X_W_B.rotation
+    M, h, J_B, drift_B, p_B = r.model.tool_dynamics(io.q, io.qd)
+    J_W = np.vstack([R @ J_B[:3], R @ J_B[3:]])
+    drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
+    caps, braked = r.torque_caps_Nm, r.drives_off
+    drive = np.where((caps > 0.0) & (np.abs(r.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
+    drive[braked] = JointDrive.BRAKED
+    caps = np.where(braked, r.model.effort, caps)
+    return HolderDynamics(M, h, J_W, drift_W, r.X_W_B.act(p_B), io.qd.copy(), r.tau.copy(), drive, caps)
 
 
 BRAKE_SEARCH_STEPS = 8  # halvings of the brake's share: to within 0.4 % of its holding torque

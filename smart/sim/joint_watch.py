@@ -19,7 +19,8 @@ class WatchLimits:
     the way it pushes (a drive braking a heavy carriage hard is at its limit too, but it
     slows the carriage each tick).  A stalled joint's brake engages once the joint is still
     (slower than ``still_rad_s``: a brake catching a joint that moves with its group
-    strikes the part they hold), at most ``brake_within_ticks`` after the stall is found.
+    strikes the part they hold), at once if it speeds up (it would never be still), at most
+    ``brake_within_ticks`` after the stall is found.
     """
 
     frozen_ticks: int = 1

@@ -8,7 +8,6 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SimError
-from smart.group_torques import HolderDynamics, JointDrive
 from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointIO, JointState
 from smart.sim.bullet_capi import BulletAPI
@@ -27,14 +26,16 @@ class SimRobot:
     the partner and the part (``lost_joint``, ``lost_why``) and the robot keeps servoing.
     A stalled drive leaves its joint to the network as at a limit, where it is
     (``locked``: ROBOT-JOINTS holds it there, so a group stops along what the joint
-    allows), and that joint's brake engages once the joint is still; the other joints
-    keep servoing.  ``wrench_ff_W`` is the wrench (world
-    axes, at the tool point) the servo adds by feedforward: its share of a held
-    payload's weight.  ``excess_load`` is what its wrist senses of a squeeze: the internal
-    force in its load (base axes; moments left out: they come from the wrist's own compliance,
-    and yielding to them would let the held part's orientation wander), from the wrist
-    sensors of every robot holding the same part, then 1 while it holds a part (7 floats,
-    written by the world after each physics step).
+    allows), and that joint's brake engages once the joint is still, or at once if its load
+    overpowers it; the other joints keep servoing.  Holding a part with others, a drive at
+    its limit or a joint under its brake has the group's torques found together
+    (`smart.sim.group_drive`: `add_torques`, `brake_with`).
+    ``wrench_ff_W`` is the wrench (world axes, at the tool point) the servo adds by
+    feedforward: its share of a held payload's weight.  ``excess_load`` is what its wrist
+    senses of a squeeze: the internal force in its load (base axes; moments left out: they
+    come from the wrist's own compliance, and yielding to them would let the held part's
+    orientation wander), from the wrist sensors of every robot holding the same part, then 1
+    while it holds a part (7 floats, written by the world after each physics step).
 
     ``frozen`` and ``effort_scale`` are where faults are injected: joints whose
     encoder keeps reporting one value, and what is left of each drive's torque.
@@ -269,8 +270,9 @@ class SimRobot:
         return self.tau
 
     def _stalled(self, j: int) -> None:
-        """Joint ``j``'s drive cannot keep up: held where it is, its brake due once it is still."""
-        self.faults.append(f"{self.watch.stalled(j, self.tau)}; held there, its brake on once it is still")
+        """Joint ``j``'s drive cannot keep up: held where it is, its brake due (`_settle_stall`)."""
+        brake = "its brake on once it is still (at once if it speeds up)"
+        self.faults.append(f"{self.watch.stalled(j, self.tau)}; held there, {brake}")
         self.locked[j] = float(self.io.q[j])
         self._stall = (j, self.watch.limits.brake_within_ticks, abs(float(self.io.qd[j])))
 
@@ -301,27 +303,16 @@ class SimRobot:
         n = self.model.dof
         return self._servo[3 * n : 4 * n] * self._servo[4 * n : 5 * n]
 
-    def group_dynamics(self) -> HolderDynamics:
-        """Its dynamics at the measured joints and its servo's torques for this step, as
-        `smart.group_torques` takes a holder's (world axes): a drive at its limit gives what
-        it gives, a joint its brake holds stays still."""
-        io, R, n = self.io, self.X_W_B.rotation, self.model.dof
-        M, h, J_B, drift_B, p_B = self.model.tool_dynamics(io.q, io.qd)
-        J_W = np.vstack([R @ J_B[:3], R @ J_B[3:]])
-        drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
-        caps = self.torque_caps_Nm
-        drive = np.where((caps > 0.0) & (np.abs(self.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
-        braked = self._servo[3 * n : 4 * n] == 0.0  # its drive off: its brake holds it, up to the effort
-        drive[braked] = JointDrive.BRAKED
-        caps = np.where(braked, self.model.effort, caps)
-        p_W = self.X_W_B.act(p_B)
-        return HolderDynamics(M, h, J_W, drift_W, p_W, io.qd.copy(), self.tau.copy(), drive, caps)
+    @property
+    def drives_off(self) -> np.ndarray:
+        """The joints whose drive is off: their brake holds them (bools)."""
+        n = self.model.dof
+        return self._servo[3 * n : 4 * n] == 0.0
 
     def brake_with(self, share: float) -> None:
         """Its brakes on joints whose drive is off hold with ``share`` of their holding torque
         (its joints' effort) this step: what its group can follow (`smart.sim.group_drive`)."""
-        n = self.model.dof
-        for j in np.flatnonzero(self._servo[3 * n : 4 * n] == 0.0):
+        for j in np.flatnonzero(self.drives_off):
             pb.setJointMotorControl2(
                 self.body,
                 self.joint_ids[j],

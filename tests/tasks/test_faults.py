@@ -58,7 +58,7 @@ CASES = {
         "stopped",
         11,
         "puma_a: joint j2 stalled: its drive has been at its torque limit (150.0) for 10 ticks; "
-        "held there, its brake on once it is still",
+        "held there, its brake on once it is still (at once if it speeds up)",
         4,
         0.12,  # the wrists roll the beam back and forth as the hold ends (6.5°/s, 0.5 s after)
     ),
@@ -66,7 +66,7 @@ CASES = {
         "stopped",
         10,
         "puma_a: joint j2 stalled: its drive has been at its torque limit (0.0) for 10 ticks; "
-        "held there, its brake on once it is still",
+        "held there, its brake on once it is still (at once if it speeds up)",
         5,
         0.12,
     ),

@@ -69,7 +69,9 @@ def test_a_stalled_drive_is_found_after_its_tick_limit_and_its_brake_holds_the_j
         assert faults[0].message.startswith(
             "puma_a: joint j2 stalled: its drive has been at its torque limit"
         )
-        assert faults[0].message.endswith("; held there, its brake on once it is still")
+        assert faults[0].message.endswith(
+            "; held there, its brake on once it is still (at once if it speeds up)"
+        )
         assert np.abs(r.tau[1]) == pytest.approx(0.1 * r.model.effort[1])
         assert list(r.locked) == [1] and not r.braked, "the other joints keep servoing"
         _tick(w, net, WatchLimits().brake_within_ticks)
