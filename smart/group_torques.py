@@ -21,7 +21,6 @@ from enum import IntEnum
 
 import numpy as np
 
-from smart.grasp_matrix import load_shares
 from smart.scattering import skew
 
 G_W = np.array([0.0, 0.0, -9.81])  # m/s², as the cell's gravity
@@ -153,10 +152,14 @@ def _solve(
     e = np.concatenate([kin_rhs, tau[limit] - t[limit], stop])
     m = C.shape[0]
     K = np.block([[H, C.T], [C, np.zeros((m, m))]])
+    rhs = np.concatenate([g, e])
     try:
-        sol = np.linalg.lstsq(K, np.concatenate([g, e]), rcond=1e-12)[0]
-    except np.linalg.LinAlgError:
-        return None
+        sol = np.linalg.solve(K, rhs)
+    except np.linalg.LinAlgError:  # constraints that repeat one another: the least-squares answer
+        try:
+            sol = np.linalg.lstsq(K, rhs, rcond=1e-12)[0]
+        except np.linalg.LinAlgError:
+            return None
     z = sol[:nz]
     missed = np.abs(C @ z - e).max(initial=0.0)
     if not np.isfinite(z).all() or missed > 1e-6 * (1.0 + np.abs(e).max(initial=0.0)):
@@ -171,7 +174,7 @@ def _solve(
 
 
 def _finite(values: HolderDynamics | PartDynamics) -> bool:
-    return all(np.isfinite(np.asarray(v, dtype=float)).all() for v in vars(values).values())
+    return bool(np.isfinite(np.concatenate([np.ravel(v) for v in vars(values).values()])).all())
 
 
 def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
@@ -189,7 +192,12 @@ def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
     D[3:, 3:] = part.I_W
     d = np.concatenate([-part.mass_kg * G_W, np.cross(w, part.I_W @ w)])
     # Each holder's share of a part wrench (minimum norm: no squeeze), column by column.
-    S = np.stack([load_shares(points, part.c_W, e).reshape(6 * k) for e in np.eye(6)], axis=1)
+    from smart.kernels.grasp import load_into  # `smart.grasp_matrix`'s, compiled: here, not at the top
+
+    S, share = np.empty((6 * k, 6)), np.empty((k, 6))
+    for col, e in enumerate(np.eye(6)):
+        load_into(points, part.c_W, e, share)
+        S[:, col] = share.reshape(6 * k)
     T, t = np.zeros((N, nz)), np.zeros(N)
     kin, kin_rhs = np.zeros((6 * k, nz)), np.zeros(6 * k)
     row = 0
