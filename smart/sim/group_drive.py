@@ -36,8 +36,9 @@ class GroupDrive:
         self.driven = 0  # the ticks it drove its group
 
     def needed(self) -> bool:
-        """Whether a holder's joint cannot follow its servo this step, every holder servoing."""
-        return not any(r.braked for r in self._robots) and any(r.short() for r in self._robots)
+        """Whether a holder's joint cannot follow its servo this step (at its limit, braked, or
+        left by a stalled drive), every holder servoing."""
+        return not any(r.braked for r in self._robots) and any(r.short() or r.locked for r in self._robots)
 
     def drive(self) -> bool:
         """Each holder's torques for this step found together and sent (what its servo sent
@@ -77,15 +78,16 @@ class GroupDrive:
 
 def holder_dynamics(r: SimRobot) -> HolderDynamics:
     """Robot ``r``'s dynamics at its measured joints and its servo's torques for this step,
-    as `group_torques` takes a holder's (world axes): a drive at its limit gives what it
-    gives, a joint under its brake is stopped by it (or slows as it slips at its holding
-    torque, the joint's effort)."""
+    as `group_torques` takes a holder's (world axes): a drive at its limit, or one found
+    stalled, gives what it gives, a joint under its brake is stopped by it (or slows as it
+    slips at its holding torque, the joint's effort)."""
     io, R = r.io, r.X_W_B.rotation
     M, h, J_B, drift_B, p_B = r.model.tool_dynamics(io.q, io.qd)
     J_W = np.vstack([R @ J_B[:3], R @ J_B[3:]])
     drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
     caps, braked = r.torque_caps_Nm, r.drives_off
     drive = np.where((caps > 0.0) & (np.abs(r.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
+    drive[list(r.locked)] = JointDrive.AT_LIMIT  # a stalled drive: what it gives is all it gives
     drive[braked] = JointDrive.BRAKED
     caps = np.where(braked, r.model.effort, caps)
     return HolderDynamics(M, h, J_W, drift_W, r.X_W_B.act(p_B), io.qd.copy(), r.tau.copy(), drive, caps)

@@ -381,3 +381,20 @@ def test_a_gantry_stalling_in_the_paper_demos_triple_carry_is_braked_no_harder_t
     assert s.final_state == "fault"
     assert not [line for line in s.log if "slipped" in line], "every grip holds"
     assert s.peak_internal_N["beam"] < 60.0, "under the demo's own guard"
+
+
+@pytest.mark.parametrize(
+    "joint", ["left.lbr_iiwa_joint_2", "left.lbr_iiwa_joint_4", "right.lbr_iiwa_joint_2"]
+)
+def test_a_stalled_iiwa_joint_mid_carry_squeezes_the_box_under_a_quarter_of_its_weight(joint):
+    """Seven joints an arm (redundant): the group's torques are found with each arm's
+    self-motion free (88-91 N for a shoulder before; 30 N for an elbow, whose drive gains at
+    its limit for 140 ticks before it is found)."""
+    from pathlib import Path
+
+    program = tasklang.load(Path(__file__).resolve().parents[2] / "examples" / "iiwa_carry.task")
+    s = run(program, RunOptions(faults=(parse_fault(f"stall:{joint}@5.5"),)))
+    assert s.faults[0].event.startswith(f"{joint.split('.')[0]}: joint {joint.split('.')[1]} stalled")
+    assert s.final_state == "fault"
+    assert not [line for line in s.log if "slipped" in line]
+    assert s.peak_internal_N["box"] <= 0.25 * 8.0 * 9.81
