@@ -1,7 +1,7 @@
 """The joint torques of a held part's holders found together, for a tick where one of them
-cannot do its share: a drive at its torque limit gives what it gives, a braked joint stays
-still, and every other joint's torque is its servo's as nearly as lets the part go
-unsqueezed.
+cannot do its share: a drive at its torque limit gives what it gives, a braked joint is
+stopped by its brake (or slows as the brake slips), and every other joint's torque is its
+servo's as nearly as lets the part go unsqueezed.
 
 The holders and the rigid part are one closed chain.  Each motion it can make is a part
 acceleration (and, for a redundant arm, its self-motion); for each, the wrenches at the
@@ -85,8 +85,9 @@ def group_torques(
         return None
     drives = [h.drive.copy() for h in holders]
     taus = [h.tau_Nm.copy() for h in holders]  # an AT_LIMIT joint's whole torque, a slipping brake's too
+    chain = _chain(holders, part)
     for _ in range(1 + sum(len(h.tau_Nm) for h in holders)):
-        out = _solve(holders, part, drives, taus, dt_s)
+        out = _solve(holders, chain, drives, taus, dt_s)
         if out is None:
             return None
         worst = _worst(holders, drives, out)
@@ -125,13 +126,14 @@ def _worst(
 
 def _solve(
     holders: Sequence[HolderDynamics],
-    part: PartDynamics,
+    chain: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     drives: list[np.ndarray],
     taus: list[np.ndarray],
     dt_s: float,
 ) -> list[np.ndarray] | None:
-    """The least-constraint torques with the joints ``drives`` says at ``taus`` or braked."""
-    T, t, kin, kin_rhs = _chain(holders, part)
+    """The least-constraint torques with the joints ``drives`` says at ``taus`` or braked,
+    on the closed chain ``_chain`` made."""
+    T, t, kin, kin_rhs = chain
     N, nz = T.shape
     drive, tau = np.concatenate(drives), np.concatenate(taus)
     free, limit, still = drive == JointDrive.SERVO, drive == JointDrive.AT_LIMIT, drive == JointDrive.BRAKED
