@@ -48,14 +48,21 @@ def viewer_unavailable() -> str | None:
 
 
 @contextlib.contextmanager
-def _interrupts_held() -> Iterator[None]:
+def _interrupts_held(second_raises: bool = False) -> Iterator[None]:
     """A Ctrl-C held back until the block is done, then raised: a message half-written would
-    end the file there, and everything sent after it would be lost."""
+    end the file there, and everything sent after it would be lost.  With ``second_raises``,
+    a second Ctrl-C is raised at once (the user will not wait)."""
     if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
         yield
         return
     held: list[tuple] = []
-    before = signal.signal(signal.SIGINT, lambda *sig: held.append(sig))
+
+    def hold(*sig) -> None:
+        if held and second_raises:
+            raise KeyboardInterrupt
+        held.append(sig)
+
+    before = signal.signal(signal.SIGINT, hold)
     try:
         yield
     finally:
@@ -163,13 +170,6 @@ class Recorder:
         except (BrokenPipeError, OSError):
             self._closed = True
             raise RecordingError(f"the recording stopped: {self._child_error()}") from None
-
-    def _wait_for_child(self) -> int:
-        try:
-            return self._child.wait()
-        except KeyboardInterrupt:
-            self._child.wait()
-            raise
 
     def _child_error(self) -> str:
         self._child.wait()
@@ -292,11 +292,12 @@ class Recorder:
         if self._closed:
             return
         self._closed = True
-        try:
-            self.flush()
-        finally:
-            with contextlib.suppress(OSError):
-                self._child.stdin.close()
-            status = self._wait_for_child()
+        with _interrupts_held(second_raises=True):  # the pipe closed and the file waited for, whole
+            try:
+                self.flush()
+            finally:
+                with contextlib.suppress(OSError):
+                    self._child.stdin.close()
+                status = self._child.wait()
         if status != 0:
             raise RecordingError(f"the recording could not be finished: {self._child_error()}")

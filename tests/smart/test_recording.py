@@ -29,6 +29,33 @@ def test_a_ctrl_c_while_the_file_is_finished_is_raised_once_every_tick_is_in_it(
     assert ticks == list(range(TICKS))
 
 
+def test_a_second_ctrl_c_while_the_file_is_finished_stops_waiting_and_the_recording_finishes_it_alone(
+    tmp_path, monkeypatch
+):
+    path = tmp_path / "signals.rrd"
+    recorder = Recorder(path, flush_ticks=1000)
+    for tick in range(200):
+        recorder.signal("/joints/q", np.full(6, float(tick)))
+        recorder.end_tick(tick * 1e-3, tick)
+    child, waited = recorder._child, []
+    real_wait = child.wait
+
+    def wait(*args, **kw):
+        os.kill(os.getpid(), signal.SIGINT)  # held: the file is waited for
+        os.kill(os.getpid(), signal.SIGINT)  # raised at once: not waited for
+        waited.append(True)
+        return real_wait(*args, **kw)
+
+    monkeypatch.setattr(child, "wait", wait)
+    with pytest.raises(KeyboardInterrupt):
+        recorder.close()
+    assert not waited, "the second Ctrl-C is raised before the wait"
+    monkeypatch.undo()
+    assert child.wait(timeout=30) == 0, "the recording's process finishes the file alone"
+    ticks = sorted(t for c in read_rrd(path)["/joints/q"] if "tick" in c for t in c["tick"])
+    assert ticks == list(range(200))
+
+
 def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(tmp_path, monkeypatch):
     """The Ctrl-C lands in the middle of making up the batch (before a byte of it is sent):
     the batch is still sent, once, and the Ctrl-C raised after."""
