@@ -51,6 +51,8 @@ class GroupDrive:
         if taus is None and any((h.drive == JointDrive.BRAKED).any() for h in holders):
             share, taus = self._gentler(holders, part)
         if taus is None:
+            for r in self._robots:
+                r.brake_with(1.0)
             return False
         for r, h, tau in zip(self._robots, holders, taus, strict=True):
             r.add_torques(tau - h.tau_Nm)

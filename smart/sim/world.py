@@ -239,6 +239,7 @@ class World:
         for r in self.robots.values():
             g = self.grasps.get(r.name)
             r.hold_with_others(g is not None and g.obj.name in self.squeezed)
+            r.brake_with(1.0)  # a brake eased for a group it no longer follows holds fully
 
     def holders(self, obj: str) -> list[Grasp]:
         return [g for g in self.grasps.values() if g.obj.name == obj]
