@@ -53,11 +53,6 @@ class HolderDynamics:
     drive: np.ndarray
     cap_Nm: np.ndarray
 
-    @property
-    def short(self) -> bool:
-        """Whether a joint of it cannot follow its servo (at its limit, or braked)."""
-        return bool((self.drive != JointDrive.SERVO).any())
-
 
 @dataclass(frozen=True)
 class PartDynamics:
@@ -126,24 +121,18 @@ def _worst(
 
 def _solve(
     holders: Sequence[HolderDynamics],
-    chain: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    chain: tuple[np.ndarray, ...],
     drives: list[np.ndarray],
     taus: list[np.ndarray],
     dt_s: float,
 ) -> list[np.ndarray] | None:
     """The least-constraint torques with the joints ``drives`` says at ``taus`` or braked,
     on the closed chain ``_chain`` made."""
-    T, t, kin, kin_rhs = chain
-    N, nz = T.shape
+    T, t, kin, kin_rhs, metric = chain
+    nz = T.shape[1]
     drive, tau = np.concatenate(drives), np.concatenate(taus)
     free, limit, still = drive == JointDrive.SERVO, drive == JointDrive.AT_LIMIT, drive == JointDrive.BRAKED
-    metric = np.zeros((N, N))  # each arm's inverse mass matrix, over its joints that servo
-    k = 0
-    for h in holders:
-        n = len(h.tau_Nm)
-        metric[k : k + n, k : k + n] = np.linalg.inv(h.M)
-        k += n
-    Wf = metric[np.ix_(free, free)]
+    Wf = metric[np.ix_(free, free)]  # over the joints that servo
     Tf = T[free]
     H = Tf.T @ Wf @ Tf
     g = Tf.T @ Wf @ (tau[free] - t[free])
@@ -181,7 +170,8 @@ def _finite(values: HolderDynamics | PartDynamics) -> bool:
 
 def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
     """The closed chain as linear maps of ``z = [part acceleration (a_c, α); each arm's q̈]``:
-    the torques ``T z + t`` that squeeze nothing, and the grasps' kinematics ``kin z = kin_rhs``."""
+    the torques ``T z + t`` that squeeze nothing, the grasps' kinematics ``kin z = kin_rhs``;
+    and the metric torques are changed in (each arm's inverse mass matrix, block by block)."""
     k = len(holders)
     ns = [len(h.tau_Nm) for h in holders]
     N = sum(ns)
@@ -202,6 +192,7 @@ def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
         S[:, col] = share.reshape(6 * k)
     T, t = np.zeros((N, nz)), np.zeros(N)
     kin, kin_rhs = np.zeros((6 * k, nz)), np.zeros(6 * k)
+    metric = np.zeros((N, N))
     row = 0
     for i, h in enumerate(holders):
         n, cols = ns[i], slice(6 + row, 6 + row + ns[i])
@@ -217,5 +208,6 @@ def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
         kin[6 * i + 3 : 6 * i + 6, 3:6] = -np.eye(3)
         kin_rhs[6 * i : 6 * i + 3] = np.cross(w, np.cross(w, r))
         kin_rhs[6 * i : 6 * i + 6] -= h.drift_W
+        metric[row : row + n, row : row + n] = np.linalg.inv(h.M)
         row += n
-    return T, t, kin, kin_rhs
+    return T, t, kin, kin_rhs, metric

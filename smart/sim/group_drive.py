@@ -33,7 +33,6 @@ class GroupDrive:
         m = spec.mass_kg
         self._mass_kg = m
         self._I_obj = m / 12.0 * np.diag([sy * sy + sz * sz, sx * sx + sz * sz, sx * sx + sy * sy])  # a box
-        self.driven = 0  # the ticks it drove its group
 
     def needed(self) -> bool:
         """Whether a holder's joint cannot follow its servo this step (at its limit, braked, or
@@ -57,7 +56,6 @@ class GroupDrive:
         for r, h, tau in zip(self._robots, holders, taus, strict=True):
             r.add_torques(tau - h.tau_Nm)
             r.brake_with(share)
-        self.driven += 1
         return True
 
     def _gentler(self, holders: list[HolderDynamics], part: PartDynamics) -> tuple[float, list | None]:

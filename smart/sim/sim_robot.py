@@ -288,14 +288,7 @@ class SimRobot:
         self._servo[3 * self.model.dof + j] = 0.0  # its drive off: no torque, no watch
         self.watch.unwatch(j)
         self.locked[j] = float(self.io.q[j])
-        pb.setJointMotorControl2(
-            self.body,
-            self.joint_ids[j],
-            pb.VELOCITY_CONTROL,
-            targetVelocity=0.0,
-            force=float(self.model.effort[j]),
-            physicsClientId=self._client,
-        )
+        self.brake_with(1.0)
 
     @property
     def torque_caps_Nm(self) -> np.ndarray:
