@@ -29,6 +29,27 @@ TASK_SIZE = 33  # the floats of the largest task-space trajectory (OFFSET)
 _TIMING = {Timing.MIN_JERK: MIN_JERK, Timing.TRAPEZOIDAL: TRAPEZOIDAL, Timing.STOP: MIN_JERK}
 
 
+HALF_TURN_TIE_RAD = 1e-6  # a turn this near half a turn goes the way `turn` chooses, not rounding's
+# A half turn goes about the axis on this direction's side: off every axis and diagonal, so that
+# no half turn a cell is built with sits on the edge; about the vertical, clockwise from above.
+_HALF_TURN_SIDE = np.array([-1.0, -np.sqrt(2.0), -np.pi]) / np.sqrt(3.0 + np.pi**2)
+
+
+def turn(R: np.ndarray) -> np.ndarray:
+    """The rotation vector ``w`` (``exp([w]×) = R``) of the way to turn by ``R``: the shorter way,
+    except for a half turn (within `HALF_TURN_TIE_RAD`), whose two ways are equally short and
+    which rounding would choose between (a PUMA facing another across a part turned its wrist
+    either way from a 1e-9 rad nudge): then the way about an axis on `_HALF_TURN_SIDE`'s side."""
+    w = np.asarray(pin.log3(R), dtype=float)
+    angle = float(np.linalg.norm(w))
+    if angle < np.pi - HALF_TURN_TIE_RAD:
+        return w
+    axis = w / angle
+    if axis @ _HALF_TURN_SIDE > 0.0:
+        return w
+    return -(2.0 * np.pi - angle) * axis
+
+
 def _task_sample(T: np.ndarray, t_s: float) -> tuple[pin.SE3, np.ndarray]:
     from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
 
@@ -53,7 +74,7 @@ class PoseTrajectory:
     @cached_property
     def floats(self) -> np.ndarray:
         p0, R0 = self.X0.translation, self.X0.rotation
-        dp, w = self.X1.translation - p0, pin.log3(self.X1.rotation @ R0.T)
+        dp, w = self.X1.translation - p0, turn(self.X1.rotation @ R0.T)
         return np.array([POSE, self.duration_s, _TIMING[self.timing], *pose_floats(self.X0), *dp, *w])
 
     def sample(self, t_s: float) -> tuple[pin.SE3, np.ndarray]:
