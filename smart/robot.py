@@ -15,6 +15,7 @@ import numpy as np
 
 from smart.fastmath import clip
 from smart.kinematics import RobotModel
+from smart.perturbation import Perturbation
 
 
 class JointState(NamedTuple):
@@ -94,7 +95,8 @@ class Robot(Protocol):
 
 
 class IdealRobot:
-    """Integrates the commanded velocity exactly, stopping hard at joint limits."""
+    """Integrates the commanded velocity exactly, stopping hard at joint limits; its start
+    joints perturbed as ``SMART_PERTURB`` asks (`smart.perturbation`)."""
 
     def __init__(self, name: str, model: RobotModel, q0: np.ndarray | None = None) -> None:
         self.name = name
@@ -102,6 +104,7 @@ class IdealRobot:
         q = np.zeros(model.dof) if q0 is None else np.array(q0, dtype=float)
         if q.shape != (model.dof,):
             raise ValueError(f"robot {name}: q0 needs {model.dof} values, got {q.shape}")
+        q = Perturbation.from_env().start_joints(name, q)
         self.io = JointIO(clip(q, model.q_min, model.q_max))
         from smart.kernels.ideal_robot import integrate
         from smart.kernels.jit import entry

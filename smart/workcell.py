@@ -13,6 +13,7 @@ import pinocchio as pin
 
 from smart.cells import BoxSpec, CellSpec
 from smart.events import Event, EventKind
+from smart.perturbation import Perturbation
 from smart.robot import Robot
 
 if TYPE_CHECKING:
@@ -92,11 +93,12 @@ class Cell(Protocol):
     def close(self) -> None: ...
 
 
-def open_cell(spec: CellSpec, *, gui: bool = False) -> Cell:
-    """The cell ``spec`` describes, simulated (pybullet; ``gui``: in a window)."""
+def open_cell(spec: CellSpec, *, gui: bool = False, perturbation: Perturbation | None = None) -> Cell:
+    """The cell ``spec`` describes, simulated (pybullet; ``gui``: in a window), moved by
+    ``perturbation`` (by default the one ``SMART_PERTURB`` asks for: `smart.perturbation`)."""
     from smart.sim.world import Mode, World
 
-    return World(spec, mode=Mode.GUI if gui else Mode.DIRECT)
+    return World(spec, mode=Mode.GUI if gui else Mode.DIRECT, perturbation=perturbation)
 
 
 __all__ = ["Cell", "CellGrasp", "CellObject", "CellRobot", "open_cell"]

@@ -20,6 +20,7 @@ from smart.operator import (
     SpaceMouseInput,
     StdinCommands,
 )
+from smart.perturbation import Perturbation
 from smart.recording import Recorder
 from smart.workcell import Cell, open_cell
 from tasklang import program as prog
@@ -54,6 +55,7 @@ class RunOptions:
     faults: tuple[FaultSpec, ...] = ()  # faults to inject (testing the task's fault handling)
     probe: Callable[[int, TaskController], None] | None = None  # after every tick (monitoring, soak)
     settle_s: float = SETTLE_S  # how long a run goes on once a final state is entered
+    perturbation: Perturbation | None = None  # the start moved by the last bits (None: SMART_PERTURB's)
 
 
 @dataclass
@@ -103,8 +105,8 @@ class RunSummary:
         }
 
 
-def build_world(program: prog.Program, gui: bool = False) -> Cell:
-    world = open_cell(program.cell, gui=gui)
+def build_world(program: prog.Program, gui: bool = False, perturbation: Perturbation | None = None) -> Cell:
+    world = open_cell(program.cell, gui=gui, perturbation=perturbation)
     for o in program.objects.values():
         world.add_object(BoxSpec(o.name, o.size_m, o.mass_kg, o.X_W, dict(o.grips)))
     return world
@@ -159,7 +161,7 @@ def run(
         from smart.kernels.warm import warm_up
 
         warm_up()  # the compiled kernels loaded before the clock starts
-        world = build_world(program, options.gui)
+        world = build_world(program, options.gui, options.perturbation)
     except BaseException:
         if recorder is not None:
             recorder.close()  # an empty recording, finished
@@ -332,7 +334,8 @@ def format_summary(s: RunSummary) -> str:
         )
         lines.append(f"fault {f.fault} injected at {f.injected_s:.3f} s: {seen}")
     lines.append(
-        f"simulated {s.sim_s:.2f} s in {s.wall_s:.1f} s (real-time factor {s.real_time_factor:.2f}); "
+        f"simulated {s.sim_s:.2f} s in {s.wall_s:.1f} s (real-time factor {s.real_time_factor:.2f}, "
+        "every tick's network, cell and task controller, the cell's build not counted); "
         f"result: {s.outcome} (final state {s.final_state})"
     )
     return "\n".join(lines)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import tempfile
 from enum import Enum
 from pathlib import Path
@@ -14,6 +15,7 @@ from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
+from smart.perturbation import Perturbation
 from smart.sim.bullet_capi import open_api
 from smart.sim.cell_calls import CellCalls, Ticked
 from smart.sim.grasp import Grasp, GripSpec
@@ -25,6 +27,7 @@ from smart.sim.servo import ServoGains
 from smart.sim.sim_robot import SimRobot
 
 JOIN_SETTLE_S = 0.3  # a robot joining others that hold a part is reported grasped this much later
+IO_ENV = "SMART_BULLET_IO"  # 'python': every world's robots through pybullet's Python module
 
 
 class Mode(Enum):
@@ -42,10 +45,14 @@ class World:
 
     The robots' per-tick calls go through pybullet's C API (`smart.sim.bullet_capi`), or,
     with ``compiled_io=False`` or where that API cannot be opened (``api_why`` says why),
-    through its Python module: the same calls, the same run.  Through the C API, every
+    through its Python module: the same calls, the same run (``compiled_io`` unset: the C API
+    unless the environment variable ``SMART_BULLET_IO`` is ``python``).  Through the C API, every
     robot, weld and held part is driven or read in one compiled call a phase while all are
     nominal (`smart.sim.cell_calls`), else, or with ``cell_calls=False``, one by one: the
     same kernels, the same run.
+
+    ``perturbation`` (by default the one ``SMART_PERTURB`` asks for, `smart.perturbation`)
+    moves the start joints and the gravity by the last bits, as another machine would.
     """
 
     def __init__(
@@ -56,8 +63,9 @@ class World:
         dt_s: float = 1e-3,
         payload_feedforward: bool = True,
         servo_ratio: float = 0.1,
-        compiled_io: bool = True,
+        compiled_io: bool | None = None,
         cell_calls: bool = True,
+        perturbation: Perturbation | None = None,
     ) -> None:
         self.cell = cell
         self.dt_s = dt_s
@@ -71,8 +79,11 @@ class World:
             raise SimError(f"pybullet could not open a {mode.value} connection (no display for GUI?)")
         self._tmp = tempfile.TemporaryDirectory(prefix="smart-cell-")
         c = self.client
+        if compiled_io is None:
+            compiled_io = os.environ.get(IO_ENV, "capi") != "python"
         self.api, self.api_why = open_api(c) if compiled_io else (None, "asked for pybullet's Python calls")
-        pb.setGravity(0.0, 0.0, -G, physicsClientId=c)
+        self.perturbation = perturbation or Perturbation.from_env()
+        pb.setGravity(0.0, 0.0, -self.perturbation.gravity(G), physicsClientId=c)
         pb.setPhysicsEngineParameter(
             fixedTimeStep=dt_s, numSolverIterations=50, deterministicOverlappingPairs=1, physicsClientId=c
         )
@@ -129,6 +140,8 @@ class World:
                 f"robot '{placement.name}': pybullet's joints {names} are not Pinocchio's {model.joint_names}"
             )
         q0 = placement.start_q()
+        if q0.shape == (model.dof,):
+            q0 = np.clip(self.perturbation.start_joints(placement.name, q0), model.q_min, model.q_max)
         if q0.shape != (model.dof,) or not model.within_limits(q0):
             raise SimError(f"robot '{placement.name}': start joints {np.round(q0, 4)} outside its limits")
         for j, qj in zip(joint_ids, q0, strict=True):
@@ -161,12 +174,14 @@ class World:
         return self.objects[name]
 
     def reset_joints(self, robot: str, q: np.ndarray) -> None:
-        """Teleport ``robot`` to joints ``q`` at rest (setting up a scene, never during a run)."""
+        """Teleport ``robot`` to joints ``q`` at rest (setting up a scene, never during a run), as
+        perturbed as its start joints."""
         r = self.robot(robot)
         if robot in self.grasps:
             raise SimError(
                 f"{robot} holds '{self.grasps[robot].obj.name}': release it before moving it by hand"
             )
+        q = np.clip(self.perturbation.start_joints(robot, q), r.model.q_min, r.model.q_max)
         for j, qj in zip(r.joint_ids, q, strict=True):
             pb.resetJointState(r.body, j, float(qj), 0.0, physicsClientId=self.client)
         r.read()

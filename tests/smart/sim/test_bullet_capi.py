@@ -33,7 +33,7 @@ def test_each_connection_has_its_own_handle_and_the_same_functions():
 
 
 def test_the_compiled_calls_read_what_pybullet_reads():
-    with Lift(TWO) as lift:
+    with Lift(TWO, compiled_io=True) as lift:
         w = lift.world
         assert w.api is not None, w.api_why
         for _ in range(50):
@@ -50,7 +50,7 @@ def test_the_compiled_calls_read_what_pybullet_reads():
 
 
 def test_a_body_or_weld_pybullet_does_not_know_is_a_failed_read_not_a_crash():
-    with Lift(TWO) as lift:
+    with Lift(TWO, compiled_io=True) as lift:
         w = lift.world
         q = np.zeros(6)
         assert not bullet.read_joints(w.api.table, w.api.handle, 999, np.arange(6), np.zeros(9), q, q.copy())
@@ -81,7 +81,7 @@ def test_a_carry_through_the_c_api_is_the_carry_through_the_python_module_to_the
 SCRIPT = """
 import json, numpy as np
 from smart.sim.lift import Lift, LiftPlan
-with Lift(LiftPlan(("puma_a", "puma_b"), ("left", "right"), duration_s=1.0)) as lift:
+with Lift(LiftPlan(("puma_a", "puma_b"), ("left", "right"), duration_s=1.0), compiled_io=True) as lift:
     assert lift.world.api is not None, lift.world.api_why
     lift.build()
     for _ in range(150):
