@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 
 from smart.cells import CellSpec
-from smart.kinematics import RobotModel, pose_error, solve_ik
+from smart.kinematics import RobotModel, solve_ik
+from smart.nearest import nearest
 from smart.robots import RobotDescription
 from tasklang import ast
 from tasklang.context import Checker
@@ -45,30 +46,23 @@ class Reach:
         return self._solve(robot, X_W_tool, self.start_joints(robot))[1]
 
     def shortfall(self, robot: str, X_W_tool: pin.SE3) -> str:
-        """Why the tool cannot be put at ``X_W_tool``, from the nearest poses found from many
-        starts: how far the point is beyond its reach, or how far it stays turned there, and
-        the joints at their limits; or that it is reached only from elsewhere than its start."""
+        """Why the tool cannot be put at ``X_W_tool``, from the nearest it gets over its whole
+        joint space (`smart.nearest`): how far the point is beyond its reach, or how far it
+        stays, and stays turned, facing that way, with the joints at their limits there; or
+        that it is reached only from elsewhere than its start."""
         m, X_B = self.model(robot), self.cell.robot(robot).X_W_B.inverse() * X_W_tool
-        spread = np.random.default_rng(SEED).uniform(0.0, 1.0, (12, m.dof))  # the same starts each time
-        seeds = [self.start_joints(robot), *(m.q_min + spread * (m.q_max - m.q_min))]
-        full = [solve_ik(m, X_B, q, iterations=300) for q in seeds]
-        q, _ = min(full, key=lambda r: r[1])
-        err = pose_error(X_B, m.fk(q))
-        if np.linalg.norm(err) <= TOLERANCE_M:
-            return f"it reaches there only from joints far from where it starts{_limits(m, full[0][0])}"
-        beyond_m = (
-            min(  # a heavy damping finds the nearest of a point out of reach, a light one a point in it
-                solve_ik(m, X_B, q0, iterations=300, position_only=True, damping=d)[1]
-                for q0 in seeds
-                for d in (1e-3, 1.0)
-            )
-        )
-        if beyond_m > TOLERANCE_M:
-            return f"the point is {beyond_m * 1e3:.1f} mm beyond its reach"
-        near_mm, turned = np.linalg.norm(err[:3]) * 1e3, np.degrees(np.linalg.norm(err[3:]))
+        start = self.start_joints(robot)
+        pose = nearest(m, X_B, start)
+        if pose.distance_m <= TOLERANCE_M:
+            stuck = self._solve(robot, X_W_tool, start)[0]  # where the descent from its start stops
+            return f"it reaches there only from joints far from where it starts{_limits(m, stuck)}"
+        point = nearest(m, X_B, start, position_only=True)
+        if point.distance_m > TOLERANCE_M:
+            return f"the point is {point.position_m * 1e3:.1f} mm beyond its reach"
         return (
-            f"it reaches the point, but not facing that way: the nearest it gets is {near_mm:.1f} mm "
-            f"from it, turned {turned:.1f}°{_limits(m, q)}"
+            f"it reaches the point, but not facing that way: the nearest it gets is "
+            f"{pose.position_m * 1e3:.1f} mm from it, turned {np.degrees(pose.angle_rad):.1f}°"
+            f"{_limits(m, pose.q)}"
         )
 
     def _solve(self, robot: str, X_W_tool: pin.SE3, seed: np.ndarray) -> tuple[np.ndarray, float]:
@@ -77,9 +71,6 @@ class Reach:
             X_B = self.cell.robot(robot).X_W_B.inverse() * X_W_tool
             self._solved[key] = solve_ik(self.model(robot), X_B, seed, iterations=300)
         return self._solved[key]
-
-
-SEED = 20261216
 
 
 def _limits(m: RobotModel, q: np.ndarray) -> str:

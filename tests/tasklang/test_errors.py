@@ -175,7 +175,7 @@ CASES = {  # name: (source, line, column, message)
         12,
         5,
         "puma_a cannot reach '(1.45, 0, 0.7)' at (1.450, 0.000, 0.700) m: it reaches the point, but not "
-        "facing that way: the nearest it gets is 207.4 mm from it, turned 0.0°",
+        "facing that way: the nearest it gets is 184.3 mm from it, turned 2.6°",
     ),
     "duplicate state": (
         BASE + "state lift { after 1 s -> finished }\n",
