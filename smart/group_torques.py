@@ -66,7 +66,7 @@ class PartDynamics:
 
 
 def group_torques(
-    holders: Sequence[HolderDynamics], part: PartDynamics, dt_s: float
+    holders: Sequence[HolderDynamics], part: PartDynamics, dt_s: float, *, rounds: int | None = None
 ) -> list[np.ndarray] | None:
     """Each holder's torques for a step of ``dt_s`` (a braked joint's: its servo's, which its
     drive does not give); None when the chain has no such motion (nothing finite solves it).
@@ -74,14 +74,17 @@ def group_torques(
     A brake that cannot stop its joint within the step slips at its holding torque (as a
     friction brake, and pybullet's velocity motor, do); a servo torque beyond its drive's
     limit is held at it.  One at a time, a slipping brake first, else the torque furthest
-    beyond its limit, the rest found again; None where no motion is left that keeps to them
-    (the servos' torques stand)."""
+    beyond its limit, the rest found again, for at most ``rounds`` solves (by default, one
+    more than the joints); None where no motion is left that keeps to them, or none was
+    found within the rounds (the servos' torques stand)."""
     if not all(_finite(h) for h in holders) or not _finite(part):
         return None
     drives = [h.drive.copy() for h in holders]
     taus = [h.tau_Nm.copy() for h in holders]  # an AT_LIMIT joint's whole torque, a slipping brake's too
     chain = _chain(holders, part)
-    for _ in range(1 + sum(len(h.tau_Nm) for h in holders)):
+    if rounds is None:
+        rounds = 1 + sum(len(h.tau_Nm) for h in holders)
+    for _ in range(rounds):
         out = _solve(holders, chain, drives, taus, dt_s)
         if out is None:
             return None

@@ -48,7 +48,7 @@ class GroupDrive:
         part = PartDynamics(self._mass_kg, R @ self._I_obj @ R.T, np.array(c_W), np.array(omega))
         taus, share = group_torques(holders, part, self._dt_s), 1.0
         if taus is None and any((h.drive == JointDrive.BRAKED).any() for h in holders):
-            share, taus = self._gentler(holders, part)
+            share, taus = gentlest_share(holders, part, self._dt_s)
         if taus is None:
             for r in self._robots:
                 r.brake_with(1.0)
@@ -57,23 +57,6 @@ class GroupDrive:
             r.add_torques(tau - h.tau_Nm)
             r.brake_with(share)
         return True
-
-    def _gentler(self, holders: list[HolderDynamics], part: PartDynamics) -> tuple[float, list | None]:
-        """The largest share of its holding torque a brake can slip at while the group, within
-        its drives' limits, slows with it (a brake stopping a heavy joint at once outruns its
-        partners, and the part is wrenched from their grips), and the group's torques then."""
-        lo, found = 0.0, group_torques([_braking(h, 0.0) for h in holders], part, self._dt_s)
-        if found is None:
-            return 0.0, None
-        hi = 1.0
-        for _ in range(BRAKE_SEARCH_STEPS):
-            mid = 0.5 * (lo + hi)
-            taus = group_torques([_braking(h, mid) for h in holders], part, self._dt_s)
-            if taus is None:
-                hi = mid
-            else:
-                lo, found = mid, taus
-        return lo, found
 
 
 def holder_dynamics(r: SimRobot) -> HolderDynamics:
@@ -94,6 +77,28 @@ def holder_dynamics(r: SimRobot) -> HolderDynamics:
 
 
 BRAKE_SEARCH_STEPS = 8  # halvings of the brake's share: to within 0.4 % of its holding torque
+
+
+def gentlest_share(
+    holders: list[HolderDynamics], part: PartDynamics, dt_s: float
+) -> tuple[float, list[np.ndarray] | None]:
+    """The largest share of their holding torque the holders' brakes can slip at while the
+    group, within its drives' limits, slows with them (a brake stopping a heavy joint at once
+    outruns its partners, and the part is wrenched from their grips), bisected to within
+    ``2**-BRAKE_SEARCH_STEPS``; and the group's torques then (None, share 0: not even a brake
+    let go entirely is followed)."""
+    lo, found = 0.0, group_torques([_braking(h, 0.0) for h in holders], part, dt_s)
+    if found is None:
+        return 0.0, None
+    hi = 1.0
+    for _ in range(BRAKE_SEARCH_STEPS):
+        mid = 0.5 * (lo + hi)
+        taus = group_torques([_braking(h, mid) for h in holders], part, dt_s)
+        if taus is None:
+            hi = mid
+        else:
+            lo, found = mid, taus
+    return lo, found
 
 
 def _braking(h: HolderDynamics, share: float) -> HolderDynamics:

@@ -199,14 +199,28 @@ def _pressed_on_wall(raw: bool, seconds: float = 10.0):
 def test_delayed_wave_loop_settles_where_the_raw_loop_keeps_oscillating():
     z_wave, scene_w = _pressed_on_wall(raw=False)
     z_raw, scene_r = _pressed_on_wall(raw=True)
-    last_w, last_r = z_wave[-1000:], z_raw[-1000:]
+    last_w = z_wave[-1000:]
     # Waves: bounded, settled against the table (15 mm in at the 150 N spring limit).
     assert np.all(np.abs(z_wave - 0.75) < 0.06)
     assert np.ptp(last_w) < 0.5e-3, f"wave loop still moves {np.ptp(last_w) * 1e3:.2f} mm"
     assert abs(last_w.mean() - (0.75 - 150.0 / 1e4)) < 3e-3
     assert max(np.abs(r.qd).max() for r in scene_w.robots) < 1e-3
-    # Raw velocity forward, force back, same delay: it never settles.
-    assert np.ptp(last_r) > 50e-3, f"raw loop moved only {np.ptp(last_r) * 1e3:.1f} mm"
+
+    # Raw velocity forward, force back, same delay: it never settles.  Its bursts are chaotic
+    # (their sizes change with the last bits of the start), so what is asserted is what they
+    # share: the motion's mean square over the last 5 s is no less than a quarter of the first
+    # 5 s's (it does not decay; the wave loop's falls a thousandfold), and no second of the
+    # last five is still (each moves over 20 times the wave loop's settled 0.5 mm).
+    def halves(z):
+        seconds = (z - z.mean()).reshape(-1, 1000)
+        ms = (seconds - seconds.mean(axis=1, keepdims=True)) ** 2
+        return ms[:5].mean(), ms[5:].mean(), np.ptp(seconds[5:], axis=1)
+
+    first_r, later_r, each_r = halves(z_raw)
+    first_w, later_w, _ = halves(z_wave)
+    assert later_w < 1e-3 * first_w
+    assert later_r >= 0.25 * first_r, f"raw loop decays: {np.sqrt(first_r / later_r):.1f}× in amplitude"
+    assert each_r.min() > 10e-3, f"raw loop nearly still for a second: {each_r.min() * 1e3:.1f} mm"
     assert all(np.all(np.isfinite(r.q)) for r in scene_r.robots)
 
 

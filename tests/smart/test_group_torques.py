@@ -205,3 +205,51 @@ def test_no_finite_answer_is_none():
     holders, part = _pair()
     holders[1] = _with(holders[1], M=np.full((6, 6), np.nan))
     assert group_torques(holders, part, DT_S) is None
+
+
+def test_constraints_no_motion_of_the_chain_meets_give_none():
+    """Every joint at its limit with the servos' squeezing torques: no motion of the closed
+    chain gives those torques and squeezes nothing, so there is no answer (not a least-squares
+    one that squeezes)."""
+    holders, part = _pair()
+    holders = [_with(h, drive=np.full(6, JointDrive.AT_LIMIT)) for h in holders]
+    assert group_torques(holders, part, DT_S) is None
+
+
+def test_a_limit_search_that_runs_out_of_rounds_gives_none_not_its_last_try():
+    holders, part = _pair()
+    a, b = holders
+    tau = a.tau_Nm.copy()
+    tau[1] = a.h_Nm[1] + 272.0
+    drive = a.drive.copy()
+    drive[1] = JointDrive.AT_LIMIT
+    free = group_torques([_with(a, tau_Nm=tau, drive=drive), b], part, DT_S)
+    cap = b.cap_Nm.copy()
+    cap[2] = 0.5 * abs(free[1][2])  # one joint to hold at its limit: two solves
+    holders = [_with(a, tau_Nm=tau, drive=drive), _with(b, cap_Nm=cap)]
+    assert group_torques(holders, part, DT_S, rounds=1) is None
+    taus = group_torques(holders, part, DT_S, rounds=2)
+    assert abs(taus[1][2]) == pytest.approx(cap[2])
+
+
+def test_a_brake_its_group_cannot_follow_slips_at_the_largest_share_the_group_can():
+    """puma_b's drives at a twentieth of their torque cannot follow puma_a's shoulder brake
+    stopping it at its full holding torque: the brake slips at the largest share they can
+    follow, to within the bisection's step, and the group's torques keep every drive within
+    its limit."""
+    from smart.sim.group_drive import BRAKE_SEARCH_STEPS, _braking, gentlest_share
+
+    holders, part = _pair()
+    holders = _braked(holders)
+    holders[1] = _with(holders[1], cap_Nm=0.05 * holders[1].cap_Nm)
+    assert group_torques(holders, part, DT_S) is None, "the full brake outruns puma_b"
+    share, taus = gentlest_share(holders, part, DT_S)
+    step = 2.0**-BRAKE_SEARCH_STEPS
+    assert 0.1 < share < 0.9
+    assert group_torques([_braking(h, share) for h in holders], part, DT_S) is not None
+    assert group_torques([_braking(h, share + step) for h in holders], part, DT_S) is None
+    assert (np.abs(taus[1]) <= holders[1].cap_Nm * (1 + 1e-9)).all()
+    with_brake = [taus[0].copy(), taus[1]]
+    a = holders[0]
+    with_brake[0][1] = a.tau_Nm[1] - np.sign(a.qd[1]) * share * a.cap_Nm[1]
+    assert _squeeze_N(holders, part, with_brake) < 1e-6

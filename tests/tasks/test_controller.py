@@ -242,7 +242,8 @@ def test_every_example_reaches_success_within_the_internal_force_goal(name):
     s = run(program)
     assert s.outcome == "success", "\n".join(s.log)
     assert not any("slip" in line for line in s.log)
-    for visit, forces in zip(s.visits, s.internal_by_visit, strict=False):
+    assert len(s.internal_by_visit) == len(s.visits), "a force figure for every state visited"
+    for visit, forces in zip(s.visits, s.internal_by_visit, strict=True):
         for obj, (peak, rms) in forces.items():
             kg = program.objects[obj].mass_kg
             weight = 9.81 * kg

@@ -6,6 +6,8 @@ ever reaches pybullet.
 Runs are bit-identical, so every figure is asserted at the README's value (`figures.readme`):
 detection ticks exactly, the peak squeeze within its rounding and 3 %."""
 
+import os
+
 import numpy as np
 import pytest
 from figures import readme
@@ -14,6 +16,7 @@ from task_sources import gripping_the_beam
 
 import tasklang
 from smart.faults import parse_fault
+from smart.grasp_matrix import internal_into
 from smart.sim.quiet_pybullet import pb
 from smart.sim.world import World
 from tasks.runner import RunOptions, format_summary, run
@@ -35,6 +38,7 @@ final failure state stopped { all hold }
 final failure state dropped { all hold }
 """
 )
+C_API = os.environ.get("SMART_BULLET_IO", "capi") != "python"  # CI runs the suite both ways
 AT = 3.0  # s: the carry is under way (it starts near 2.1 s)
 SETTLE_S = 1.0  # the run goes on this long in its final state: long enough to see the robots rest
 
@@ -162,7 +166,7 @@ def torques(monkeypatch):
         servoing = [r for r in world.robots.values() if not r.braked]
         real(world)
         for robot in servoing:
-            assert robot.compiled_io, "the robots send their torques through pybullet's C API"
+            assert robot.compiled_io == C_API, "the robots send their torques as the run asks"
             sent["n"] += 1
             sent["bad"] += not np.isfinite(robot.tau).all()
 
@@ -178,6 +182,7 @@ class Watch:
         self.t_s: list[float] = []
         self.speed: dict[str, list[np.ndarray]] = {}
         self.internal_N: list[float] = []
+        self.weld_N: list[float] = []  # the squeeze the welds put on the beam, read from pybullet
 
     def __call__(self, tick, ctl) -> None:
         w = ctl.world
@@ -186,6 +191,7 @@ class Watch:
             qd = [s[1] for s in pb.getJointStates(r.body, r.joint_ids, physicsClientId=w.client)]
             self.speed.setdefault(name, []).append(np.abs(qd))
         self.internal_N.append(w.internal_force_N("beam"))
+        self.weld_N.append(_weld_squeeze_N(w, "beam"))
         self.failed = dict(ctl.network.failed)
         self.waves_finite = all(
             np.isfinite(p.b).all() for m in ctl.network.modules.values() for p in m.ports.values()
@@ -200,6 +206,19 @@ class Watch:
         return max(
             float(np.max(v[at])) for t, v in zip(self.t_s, self.speed[robot], strict=True) if t >= from_s
         )
+
+
+def _weld_squeeze_N(w, obj: str) -> float:
+    """The largest internal force at any grasp of ``obj``, from what its welds apply (pybullet's
+    constraint forces, not the wrists' guarded readings: a sensor fault does not hide it)."""
+    grasps = [g for g in w.grasps.values() if g.obj.name == obj]
+    if len(grasps) < 2:
+        return 0.0
+    wrenches = np.array([-np.array(pb.getConstraintState(g.cid, physicsClientId=w.client)) for g in grasps])
+    points = np.array([g.robot.tool_pose_W().translation for g in grasps])
+    out = np.empty_like(wrenches)
+    internal_into(points, wrenches, out)
+    return float(np.linalg.norm(out[:, :3], axis=1).max())
 
 
 def _run(*faults: str, rerun: str | None = None, probe=None):
@@ -237,6 +256,9 @@ def test_a_fault_is_found_by_its_detector_handled_and_the_robots_held(fault, tor
     assert torques["n"] > 1000 and torques["bad"] == 0, "no NaN or Inf ever reaches pybullet"
     assert s.peak_internal_N["beam"] == squeeze(squeeze_N)
     assert np.isfinite(watch.internal_N).all(), "the squeeze is always known: the last plausible reading"
+    # The welds' own squeeze, unguarded: the wrists' figure is what the beam bore, a faulty
+    # wrist hiding none of it (within 1 N and 5 %: a reading lags its weld by a step).
+    assert max(watch.weld_N) == pytest.approx(squeeze_N, rel=0.05, abs=1.0)
     # What follows: the robots come to rest (the braked ones at once).
     holders = ("puma_a",) if spec.kind.value == "slip" else ("puma_a", "puma_b")
     for robot in holders:
@@ -283,6 +305,20 @@ state lower {
 WEIGHT_N = 20.0 * 9.81
 
 
+# The README's stall table (N): lifting at 3 s, lowering at 6.6 s; each under a quarter of the
+# beam's weight, the goal, and asserted at its figure, so that a change is seen.
+STALLS_N = {
+    ("puma_a.j2", AT): 3.6,
+    ("puma_b.j2", AT): 3.6,
+    ("puma_a.j3", AT): 23.1,
+    ("puma_b.j3", AT): 37.6,
+    ("puma_a.j2", 6.6): 15.3,
+    ("puma_b.j2", 6.6): 24.3,
+    ("puma_a.j3", 6.6): 32.8,
+    ("puma_b.j3", 6.6): 32.4,
+}
+
+
 @pytest.mark.parametrize("at_s", [AT, 6.6], ids=["lifting", "lowering"])
 @pytest.mark.parametrize("joint", ["puma_a.j2", "puma_b.j2", "puma_a.j3", "puma_b.j3"])
 def test_a_stalled_shoulder_or_elbow_of_either_arm_squeezes_the_beam_under_a_quarter_of_its_weight(
@@ -300,6 +336,7 @@ def test_a_stalled_shoulder_or_elbow_of_either_arm_squeezes_the_beam_under_a_qua
     assert report.event.startswith(f"{joint.split('.')[0]}: joint {joint.split('.')[1]} stalled")
     assert s.final_state == "stopped"
     assert s.peak_internal_N["beam"] <= 0.25 * WEIGHT_N
+    assert s.peak_internal_N["beam"] == readme(STALLS_N[joint, at_s], 0.05)
     assert watch.held == {"puma_a": "beam", "puma_b": "beam"}, "no slip"
     robot, j = joint.split(".")
     assert watch.locked == {robot: [int(j[1:]) - 1]}
@@ -369,23 +406,48 @@ def test_a_frozen_encoder_held_with_a_partner_is_read_through_it_and_the_part():
     assert len(gaps) >= 900 and max(gaps) < 1e-5, max(gaps)
 
 
-def test_a_gantry_stalling_in_the_paper_demos_triple_carry_is_braked_no_harder_than_its_partners_follow():
+def test_a_gantry_stalling_in_the_paper_demos_triple_carry_is_braked_no_harder_than_its_partners_follow(
+    monkeypatch,
+):
     """par_a's vertical drive keeps a tenth of its force mid carry_all: the gantry falls, is
     found, and its brake takes it at once; braking at its full holding force stopped it faster
-    than the PUMAs could follow and wrenched the beam from its grip (360 N)."""
+    than the PUMAs could follow and wrenched the beam from its grip (360 N).  Its brake slips
+    at 0.70 of its holding force for the few ticks the PUMAs could not follow more, then holds
+    fully again."""
+    from itertools import groupby
     from pathlib import Path
 
+    from smart.sim.sim_robot import SimRobot
+
+    shares = []
+    real = SimRobot.brake_with
+
+    def spy(robot, share):
+        if robot.drives_off.any():
+            shares.append((robot.name, share))
+        real(robot, share)
+
+    monkeypatch.setattr(SimRobot, "brake_with", spy)
     program = tasklang.load(Path(__file__).resolve().parents[2] / "examples" / "paper_demo.task")
     s = run(program, RunOptions(faults=(parse_fault("stall:par_a.z@27"),)))
     assert s.faults[0].event.startswith("par_a: joint z stalled")
     assert s.final_state == "fault"
     assert not [line for line in s.log if "slipped" in line], "every grip holds"
-    assert s.peak_internal_N["beam"] < 60.0, "under the demo's own guard"
+    assert s.peak_internal_N["beam"] == readme(49.1, 0.05), "under the demo's own guard (60 N)"
+    runs = [(name, share, len(list(ticks))) for (name, share), ticks in groupby(shares)]
+    eased = [r for r in runs if r[1] < 1.0]
+    assert {r[0] for r in runs} == {"par_a"}
+    assert len(eased) == 1 and eased[0][1] == pytest.approx(0.70, abs=0.01) and 1 <= eased[0][2] <= 20, runs
+    assert runs[-1][1] == 1.0 and runs[-1][2] > 100, "then its brake holds fully to the end"
 
 
-@pytest.mark.parametrize(
-    "joint", ["left.lbr_iiwa_joint_2", "left.lbr_iiwa_joint_4", "right.lbr_iiwa_joint_2"]
-)
+# The README's iiwa figures (N).  The redundant arms' carry is not settled to the last bit (a
+# start moved by 1e-9 rad gives 4.2 for 3.7, 5.6 for 6.1), so each is asserted within half
+# again its figure: far below the 30-91 N of the arms driven apart, and the goal's 19.6 N.
+IIWA_STALLS_N = {"left.lbr_iiwa_joint_2": 3.7, "left.lbr_iiwa_joint_4": 2.0, "right.lbr_iiwa_joint_2": 6.1}
+
+
+@pytest.mark.parametrize("joint", sorted(IIWA_STALLS_N))
 def test_a_stalled_iiwa_joint_mid_carry_squeezes_the_box_under_a_quarter_of_its_weight(joint):
     """Seven joints an arm (redundant): the group's torques are found with each arm's
     self-motion free (88-91 N for a shoulder before; 30 N for an elbow, whose drive gains at
@@ -398,3 +460,4 @@ def test_a_stalled_iiwa_joint_mid_carry_squeezes_the_box_under_a_quarter_of_its_
     assert s.final_state == "fault"
     assert not [line for line in s.log if "slipped" in line]
     assert s.peak_internal_N["box"] <= 0.25 * 8.0 * 9.81
+    assert s.peak_internal_N["box"] <= 1.5 * IIWA_STALLS_N[joint]
