@@ -7,7 +7,7 @@ import time
 from dataclasses import dataclass
 
 from tasklang.checker import check
-from tasklang.parser import parse
+from tasklang.parser import grammar_parser, parse
 
 _HEAD = """use cell sandia
 object box { box 0.12 x 0.12 x 0.1 m  mass 2 kg  at (1.15, 0.19, 0.85)
@@ -37,28 +37,44 @@ def generated_task(n_states: int, busy: bool = False) -> str:
 
 @dataclass(frozen=True)
 class ParseTiming:
+    """Parse + check of a generated task (ms), and Lark's own parse of the same text alone
+    (``lark_ms``, its median): what a machine's speed does to both, their ratio does not."""
+
     kind: str
     states: int
     lines: int
     median_ms: float
     min_ms: float
     max_ms: float
+    lark_ms: float
 
     @property
     def spread_ms(self) -> float:
         return self.max_ms - self.min_ms
 
+    @property
+    def over_lark(self) -> float:
+        return self.median_ms / self.lark_ms
+
 
 def time_parse(n_states: int = 1000, busy: bool = False, repeats: int = 5) -> ParseTiming:
-    """Median parse+check time of a generated task (ms), the first run included."""
+    """Median parse+check time of a generated task (ms), the first run included, and Lark's
+    parse of it into a tree (the grammar's LALR parser, nothing of ours), taken in turn."""
     src = generated_task(n_states, busy)
-    times = []
+    times, lark = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         check(parse(src, "generated.task"))
-        times.append((time.perf_counter() - t0) * 1e3)
+        t1 = time.perf_counter()
+        grammar_parser().parse(src)
+        t2 = time.perf_counter()
+        times.append((t1 - t0) * 1e3)
+        lark.append((t2 - t1) * 1e3)
     kind = "move, 3 transitions" if busy else "hold, 1 timeout"
-    return ParseTiming(kind, n_states, src.count("\n"), statistics.median(times), min(times), max(times))
+    lines = src.count("\n")
+    return ParseTiming(
+        kind, n_states, lines, statistics.median(times), min(times), max(times), statistics.median(lark)
+    )
 
 
 def format_parse(results: list[ParseTiming]) -> str:

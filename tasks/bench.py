@@ -124,21 +124,39 @@ def parse_check(states: int, repeats: int) -> list[Figure]:
         r = time_parse(states, busy, repeats=repeats)
         name = f"parse + check, {states} states ({r.kind})"
         out.append(Figure(name, "ms", r.median_ms, r.min_ms, r.max_ms, f"{repeats} runs; goal ≤ 500 ms"))
+        out.append(
+            Figure(
+                "  / Lark's own parse of the same file",
+                "×",
+                r.over_lark,
+                r.over_lark,
+                r.over_lark,
+                f"Lark alone: {r.lark_ms:.0f} ms (the machine's speed cancels out)",
+            )
+        )
     return out
 
 
 def editor(runs: int) -> list[Figure]:
     """What a user waits for while writing a task: the check command, and the language
     server's diagnostics after a change (both on the paper's demonstration)."""
-    from tasklang.lsp.bench import check_command_ms, diagnostics_latency_ms
+    from tasklang.lsp.bench import check_command_ms, diagnostics_latency_ms, python_start_ms
 
     demo = EXAMPLES / "paper_demo.task"
+    checks, starts = [], []
+    for _ in range(runs):  # in turn, so that the machine's drift touches both alike
+        checks += check_command_ms(demo, 1)
+        starts += python_start_ms(1)
+    ratio = statistics.median(checks) / statistics.median(starts)
     return [
-        _over_runs(
-            "smart check, paper demo (whole command)",
-            "ms",
-            check_command_ms(demo, runs),
-            f"{runs} runs; goal ≤ 500 ms",
+        _over_runs("smart check, paper demo (whole command)", "ms", checks, f"{runs} runs; goal ≤ 500 ms"),
+        Figure(
+            "  / Python's start-up (python -c pass)",
+            "×",
+            ratio,
+            ratio,
+            ratio,
+            f"Python alone: {statistics.median(starts):.0f} ms",
         ),
         _over_runs(
             "diagnostics after a change, paper demo (smart lsp)",

@@ -6,9 +6,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from smart.commands import cell, demo, modules
+from smart.commands import cell, modules
 from smart.errors import CellFileError, SmartError
-from tasks.commands import bench, check, fmt, graph, lsp
+from tasks.commands import bench, check, demo, fmt, graph, lsp
 from tasks.commands import run as run_cmd
 
 

@@ -1,6 +1,6 @@
 """The cell's reference job: robots grasp a beam on the table and carry it together.
 
-Used by the tests, `smart bench` and the demo, so the figures they report
+Used by the tests and `smart bench`, so the figures they report
 come from one scenario.
 """
 

@@ -61,6 +61,17 @@ async def _wait(event: asyncio.Event) -> None:
     await asyncio.wait_for(event.wait(), timeout=60)
 
 
+def python_start_ms(runs: int = 5) -> list[float]:
+    """Wall milliseconds of Python starting and doing nothing (``python -c pass``): what any
+    command of ours costs before it starts, on this machine."""
+    out = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], capture_output=True, check=True)
+        out.append((time.perf_counter() - start) * 1e3)
+    return out
+
+
 def check_command_ms(path: Path, runs: int = 5) -> list[float]:
     """Wall milliseconds of the whole ``smart check FILE`` command (Python's start included)."""
     out = []

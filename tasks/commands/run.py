@@ -46,18 +46,34 @@ def _progress(state: str, t_s: float, wall_s: float, note: str = "") -> None:
     print(f"\r{line:<100.100s}", end="", file=sys.stderr, flush=True)
 
 
+def _perturbation(text: str):
+    from smart.perturbation import Perturbation, PerturbationError
+
+    try:
+        return Perturbation.parse(text)
+    except PerturbationError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
 def cmd(args: argparse.Namespace) -> int:
     import tasklang
-    from smart.errors import SmartError
-    from smart.recording import viewer_unavailable
-    from tasks.runner import RunInterrupted, RunOptions, format_summary, run
 
     try:
         program = tasklang.load(args.file)
     except tasklang.TaskError as err:
         print(err, file=sys.stderr)
         return 1
-    print(f"smart run: {program.name}" + (f" ({program.title})" if program.title else ""))
+    return execute(program, args)
+
+
+def execute(program, args: argparse.Namespace) -> int:
+    """Run a checked ``program`` as `smart run` does, with ``args``' options: its log, its
+    summary and its exit status (also `smart demo`'s, whose task is made from its options)."""
+    from smart.errors import SmartError
+    from smart.recording import viewer_unavailable
+    from tasks.runner import RunInterrupted, RunOptions, format_summary, run
+
+    print(f"smart {args.command}: {program.name}" + (f" ({program.title})" if program.title else ""))
     spawn = args.spawn
     if spawn and (why := viewer_unavailable()) is not None:
         kept = f"recording to {args.rerun} only" if args.rerun else "running without a viewer"
@@ -76,6 +92,7 @@ def cmd(args: argparse.Namespace) -> int:
         spacemouse=args.spacemouse,
         commands=sys.stdin if sys.stdin.isatty() else None,
         faults=tuple(args.fault),
+        perturbation=args.perturb,
     )
     from smart.kernels.warm import compiled_already
 
@@ -105,18 +122,8 @@ def cmd(args: argparse.Namespace) -> int:
     return 0 if summary.outcome == "success" else 3
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "run",
-        help="run a .task file on the simulated cell (headless unless --gui)",
-        description="Check, then run a .task file on its cell in pybullet, rebuilding the SMART network "
-        "on every state entry. Prints the states visited, the events and the peak internal force "
-        "per object. While it runs in a terminal, type pause, resume, abort or confirm (or any "
-        "event name) and Enter.",
-        epilog=EXIT_HELP,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    p.add_argument("file", help="the .task file")
+def add_run_options(p: argparse.ArgumentParser) -> None:
+    """The options of a run (`smart run`'s, `smart demo`'s)."""
     p.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display)")
     p.add_argument("--realtime", action="store_true", help="run no faster than the wall clock")
     p.add_argument(
@@ -151,6 +158,15 @@ def add_parser(sub) -> None:
         "link-delay:ROBOT (V s), raise:MODULE, nan:MODULE (a robot names its ROBOT-KIN). "
         "The summary says when each was detected",
     )
+    p.add_argument(
+        "--perturb",
+        type=_perturbation,
+        default=None,
+        metavar="joints=RAD,gravity=REL,seed=N",
+        help="move the run by the last bits, as another machine's CPU or libraries would: each "
+        "start joint by ±RAD (e.g. 1e-9), the physics' gravity by 1 + REL (e.g. 1e-12); a result "
+        "that changes with it is not one to rely on (default: the SMART_PERTURB variable's, else none)",
+    )
     p.add_argument("--max-seconds", type=float, default=600.0, help="stop after this much simulated time")
     p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
     p.add_argument(
@@ -169,4 +185,19 @@ def add_parser(sub) -> None:
         help="record the per-tick signals (joints, forces, errors, energies) every N ticks "
         "(default 1; the 3D cell moves every 10 recorded ticks)",
     )
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "run",
+        help="run a .task file on the simulated cell (headless unless --gui)",
+        description="Check, then run a .task file on its cell in pybullet, rebuilding the SMART network "
+        "on every state entry. Prints the states visited, the events and the peak internal force "
+        "per object. While it runs in a terminal, type pause, resume, abort or confirm (or any "
+        "event name) and Enter.",
+        epilog=EXIT_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("file", help="the .task file")
+    add_run_options(p)
     p.set_defaults(func=cmd)

@@ -1,6 +1,7 @@
 """The `smart` command as a user runs it: exit codes and what it prints."""
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -33,11 +34,26 @@ def test_modules_lists_every_module_with_ports_and_constants(capsys):
     assert "force_max_N=300" in out
 
 
-def test_demo_lifts_the_beam_in_the_simulated_cell_and_exits_zero(capsys):
-    assert main(["demo", "--seconds", "2"]) == 0
+def test_demo_lifts_the_beam_in_the_simulated_cell_and_exits_zero(capsys, tmp_path):
+    assert main(["demo", "--seconds", "2", "--json", str(tmp_path / "demo.json")]) == 0
     out = capsys.readouterr().out
-    assert "puma_a + puma_b lift a 20 kg beam" in out and "beam_dual1" in out
+    assert "smart demo: demo (puma_a + puma_b lift a 20 kg beam 0.3 m" in out
     assert "grasped at puma_b" in out and "result: success" in out
+
+
+def test_the_demo_is_the_task_it_prints_run_as_smart_run_runs_a_file(capsys, tmp_path):
+    """One path: the demo's task, saved and run by `smart run`, gives the same summary to the
+    last digit (but for the wall clock's figures)."""
+    argv = ["--robots", "puma_a,puma_b,par_a", "--seconds", "2"]
+    assert main(["demo", *argv, "--print-task"]) == 0
+    task = tmp_path / "demo.task"
+    task.write_text(capsys.readouterr().out)
+    assert main(["demo", *argv, "--json", str(tmp_path / "demo.json")]) == 0
+    assert main(["run", str(task), "--json", str(tmp_path / "run.json")]) == 0
+    demo, ran = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("demo", "run"))
+    for summary in (demo, ran):
+        summary.pop("wall_s", None), summary.pop("real_time_factor", None)
+    assert demo == ran
 
 
 def test_bad_arguments_exit_two_with_a_message_and_no_traceback():
@@ -119,8 +135,12 @@ def test_bench_prints_one_table_of_medians_with_their_spread(capsys):
         assert float(rows[name][0]) > 0
     tick = rows["network tick, 3 robots, 2 DUAL-KIN"]
     assert tick[1] == "µs" and rows["framework / plain loop"][1] == "×"
-    assert " ".join(rows["physics step (servos, grasps, pybullet)"]).endswith("pybullet's C API"), "says how"
+    how = "pybullet's Python module" if os.environ.get("SMART_BULLET_IO") == "python" else "pybullet's C API"
+    assert how in " ".join(rows["physics step (servos, grasps, pybullet)"]), "says how"
     assert float(tick[2]) <= float(tick[0]) <= float(tick[4]), "the median lies within its spread"
+    # Goals in milliseconds name the machine; their ratios to a baseline timed beside them do not.
+    for ratio in ("/ Lark's own parse of the same file", "/ Python's start-up (python -c pass)"):
+        assert rows[ratio][1] == "×" and float(rows[ratio][0]) > 1.0, rows[ratio]
 
 
 TASK = """
