@@ -36,3 +36,19 @@ def test_the_cell_file_example_is_a_cell_file(tmp_path):
         ("right", "puma760"),
     ]
     assert [o.name for o in cell.obstacles] == ["table"]
+
+
+def test_ci_runs_the_readmes_test_command_with_the_locked_versions():
+    (block,) = re.findall(r"## Quick start \(Python 3.11\)\n\n```sh\n(.*?)```", README.read_text(), re.S)
+    install_and_run, install_and_test = block.strip().splitlines()
+    ci = (README.parent / ".ci" / "run").read_text()
+    assert install_and_test in ci
+    assert "-c constraints.txt" in install_and_run and "-c constraints.txt" in install_and_test
+    pinned = dict(
+        line.split("==")
+        for line in (README.parent / "constraints.txt").read_text().splitlines()
+        if "==" in line
+    )
+    words = " ".join(README.read_text().split())
+    for name in ("numpy", "pin", "pybullet", "numba", "lark"):
+        assert f"{name} {pinned[name]}" in words, f"the README names {name}'s locked version"
