@@ -128,3 +128,32 @@ def test_a_force_spike_is_held_out_and_a_fault_only_when_it_persists():
     assert whys[:-1] == [""] * (limits.persist_ticks - 1)
     assert whys[-1].startswith("wrist force/torque reading jumped 1999 N in one tick (3 implausible")
     assert guard.good[0] == 1.0
+
+
+def test_a_brake_eased_for_its_group_holds_fully_again_once_the_part_is_let_go():
+    """puma_a's shoulder drive fails under the beam two PUMAs hold, and its brake takes the
+    joint; a group that cannot follow a full brake eases it (`GroupDrive`: here by hand, to a
+    quarter of its holding torque, less than the shoulder needs).  Once puma_b lets go, no
+    group is driven together any more, and the brake holds with its full torque: the shoulder
+    stops.  Left eased, it would slip on under the whole beam."""
+    from smart.sim.lift import Lift, LiftPlan
+
+    with Lift(LiftPlan(("puma_a", "puma_b"), ("left", "right"))) as lift:
+        w = lift.world
+        r = w.robot("puma_a")
+        for _ in range(200):
+            w.step()
+        r.effort_scale[1] = 0.02  # the shoulder's drive keeps 2 % of its torque: it stalls
+        for _ in range(400):
+            w.step()
+            if r.drives_off[1]:
+                break
+        assert r.drives_off[1], "the stalled shoulder is under its brake"
+        r.brake_with(0.25)
+        w.release("puma_b")
+        for _ in range(100):  # the brake stops what slipped meanwhile
+            w.step()
+        q = _true_q(w, r)[1]
+        for _ in range(300):
+            w.step()
+        assert abs(_true_q(w, r)[1] - q) < 1e-4, "the brake holds the shoulder under the whole beam"
