@@ -13,7 +13,7 @@ import numpy as np
 from smart.kernels.base import flag
 from smart.kernels.handover import blend
 from smart.kernels.jit import kernel
-from smart.kernels.kmath import tool_kinematics
+from smart.kernels.kmath import dls, tool_kinematics
 from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
 from smart.kernels.views import mat
 from smart.modules import robot_joints as _declared
@@ -46,7 +46,7 @@ def _kept_off(S, keep: int, count: int, n: int, v, dt_s: float, lead, has_lead: 
 
 def scratch_size(n: int) -> int:
     """The room the update needs in the scratch it is lent, for ``n`` joints."""
-    return 8 * n + 12
+    return 8 * n + 12 + 3 * n + 54  # and a redundant arm's yield (`_yield`)
 
 
 @kernel
@@ -180,6 +180,7 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
                 sJ,
                 sQ_OFF,
                 sQD_OFF,
+                T[8 * n + 12 :],
             )
             for j in range(n):
                 q_ref[j] += S[s + sQ_OFF + j]
@@ -238,20 +239,40 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
 
 @kernel
 def _yield(
-    P, p, S, s, n, dt_s, pY, pBUMPLESS, pADM_RATE, pADM_LEAK, pADM_MAX, sW, sHAS_W, sJ, sQ_OFF, sQD_OFF
+    P, p, S, s, n, dt_s, pY, pBUMPLESS, pADM_RATE, pADM_LEAK, pADM_MAX, sW, sHAS_W, sJ, sQ_OFF, sQD_OFF, T
 ):
     """The reference offset that yields to the sensed excess wrist load (fading out when the
-    robot holds nothing): ``q̇_off = rate · Jᵀw · Y − leak · q_off``, bounded."""
+    robot holds nothing): ``q̇_off = rate · Jᵀw · Y − leak · q_off``, bounded.
+
+    A redundant arm's offset also fades, over the bumpless time, along its self-motion (the
+    part of it ``J⁺J`` leaves out): weighted by ``Y``, ``Jᵀw · Y`` turns the arm along its
+    self-motion too, which moves no tool and so nothing else brings back; it grew until the
+    drift correction saturated joint by joint and turned it into a squeeze (an iiwa pair's
+    box, 9 N for 3 N, from a start moved by 1e-9 rad).  ``T``: 3n + 54 floats."""
     q_off, qd_off = S[s + sQ_OFF : s + sQ_OFF + n], S[s + sQD_OFF : s + sQD_OFF + n]
     bound = P[p + pADM_MAX]
+    held = S[s + sHAS_W] != 0.0
+    yielded = mat(T, 0, n, 1)
     for j in range(n):
-        if S[s + sHAS_W] == 0.0:
-            rate = -q_off[j] / P[p + pBUMPLESS]
-        else:
+        if held:
             tau = 0.0
             for i in range(6):
                 tau += S[s + sJ + i * n + j] * S[s + sW + i]
-            rate = P[p + pADM_RATE] * tau * P[p + pY + j] - P[p + pADM_LEAK] * q_off[j]
+            yielded[j, 0] = P[p + pADM_RATE] * tau * P[p + pY + j]
+    if held and n > 6:
+        J = mat(S, s + sJ, 6, n)
+        twist = mat(T, n, 6, 1)
+        for i in range(6):
+            acc = 0.0
+            for j in range(n):
+                acc += J[i, j] * q_off[j]
+            twist[i, 0] = acc
+        moving = mat(T, 2 * n + 54, n, 1)
+        dls(J, twist, 1e-12, moving, T[n + 6 :])  # the offset's part that moves the tool
+        for j in range(n):
+            yielded[j, 0] -= (q_off[j] - moving[j, 0]) / P[p + pBUMPLESS]
+    for j in range(n):
+        rate = yielded[j, 0] - P[p + pADM_LEAK] * q_off[j] if held else -q_off[j] / P[p + pBUMPLESS]
         new = min(max(q_off[j] + dt_s * rate, -bound), bound)
         qd_off[j] = (new - q_off[j]) / dt_s
         q_off[j] = new

@@ -313,7 +313,24 @@ def test_two_iiwas_from_pybullets_urdf_carry_their_box_with_the_readme_figures()
     assert {program.cell.robot(r).model for r in program.robots} == {"kuka_iiwa/model.urdf"}
     s = run(program)
     assert s.outcome == "success"
-    (lift,) = [f for v, f in zip(s.visits, s.internal_by_visit, strict=False) if v.state == "lift"]
+    (lift,) = [f for v, f in zip(s.visits, s.internal_by_visit, strict=True) if v.state == "lift"]
     peak, rms = lift["box"]
-    assert peak == readme(3.2, 0.05) and rms == readme(1.0, 0.05)
+    assert peak == readme(3.0, 0.05) and rms == readme(0.64, 0.005)
     assert peak <= 0.05 * 9.81 * 8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [3, 8])
+def test_two_iiwas_carry_their_box_the_same_whatever_the_last_bits_of_their_start(seed):
+    """Starts moved by 1e-9 rad that once turned a redundant arm along its self-motion until
+    its drift correction saturated and squeezed the box with 9.4 N (4.2 N RMS, over the 5 %
+    goal) for 3.2 (1.0): the same squeeze now as from the exact start."""
+    from figures import readme
+
+    from smart.perturbation import Perturbation
+
+    program = tasklang.load(EXAMPLES / "iiwa_carry.task")
+    s = run(program, RunOptions(perturbation=Perturbation(joints_rad=1e-9, seed=seed)))
+    (lift,) = [f for v, f in zip(s.visits, s.internal_by_visit, strict=True) if v.state == "lift"]
+    peak, rms = lift["box"]
+    assert peak == readme(3.0, 0.05) and rms == readme(0.64, 0.005)

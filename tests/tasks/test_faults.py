@@ -441,10 +441,7 @@ def test_a_gantry_stalling_in_the_paper_demos_triple_carry_is_braked_no_harder_t
     assert runs[-1][1] == 1.0 and runs[-1][2] > 100, "then its brake holds fully to the end"
 
 
-# The README's iiwa figures (N).  The redundant arms' carry is not settled to the last bit (a
-# start moved by 1e-9 rad gives 4.2 for 3.7, 5.6 for 6.1), so each is asserted within half
-# again its figure: far below the 30-91 N of the arms driven apart, and the goal's 19.6 N.
-IIWA_STALLS_N = {"left.lbr_iiwa_joint_2": 3.7, "left.lbr_iiwa_joint_4": 2.0, "right.lbr_iiwa_joint_2": 6.1}
+IIWA_STALLS_N = {"left.lbr_iiwa_joint_2": 3.7, "left.lbr_iiwa_joint_4": 1.9, "right.lbr_iiwa_joint_2": 5.5}
 
 
 @pytest.mark.parametrize("joint", sorted(IIWA_STALLS_N))
@@ -460,4 +457,4 @@ def test_a_stalled_iiwa_joint_mid_carry_squeezes_the_box_under_a_quarter_of_its_
     assert s.final_state == "fault"
     assert not [line for line in s.log if "slipped" in line]
     assert s.peak_internal_N["box"] <= 0.25 * 8.0 * 9.81
-    assert s.peak_internal_N["box"] <= 1.5 * IIWA_STALLS_N[joint]
+    assert s.peak_internal_N["box"] == readme(IIWA_STALLS_N[joint], 0.05)
