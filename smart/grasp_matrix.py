@@ -12,6 +12,7 @@ from math import sqrt
 
 import numpy as np
 
+from smart.gravity import G_MPS2
 from smart.scattering import skew
 
 
@@ -104,7 +105,7 @@ def load_shares(points_W: np.ndarray, ref_W: np.ndarray, wrench_W: np.ndarray) -
     return out
 
 
-def payload_shares(points_W: np.ndarray, com_W: np.ndarray, mass_kg: float, g: float = 9.81) -> np.ndarray:
+def payload_shares(points_W: np.ndarray, com_W: np.ndarray, mass_kg: float, g: float = G_MPS2) -> np.ndarray:
     """What each grasp must apply (k×6, world axes) to hold up ``mass_kg`` with no internal force."""
     return load_shares(points_W, com_W, np.array([0.0, 0.0, mass_kg * g, 0.0, 0.0, 0.0]))
 

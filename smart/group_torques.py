@@ -21,9 +21,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from smart.gravity import G_W
 from smart.scattering import skew
-
-G_W = np.array([0.0, 0.0, -9.81])  # m/s², as the cell's gravity
 
 
 class JointDrive(IntEnum):

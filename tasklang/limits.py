@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from smart.cells import CellSpec
 from smart.grasp_matrix import payload_shares
+from smart.gravity import G_MPS2
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Checker
@@ -25,7 +26,7 @@ from tasklang.places import Poses, declared, places_on_entry, target_W
 from tasklang.reach import Reach, need_reach
 
 PEAK = 1.875  # peak / mean speed of a minimum-jerk profile
-G = 9.81
+G = G_MPS2
 
 
 def check_limits(c: Checker, reach: Reach, tree: ast.TaskFile, objects, states, initial: str) -> None:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import pinocchio as pin
 
 from smart.errors import SimError
+from smart.gravity import G_MPS2
 
 
 @dataclass(frozen=True)
@@ -32,4 +33,4 @@ class BoxSpec:
 
     @property
     def weight_N(self) -> float:
-        return 9.81 * self.mass_kg
+        return G_MPS2 * self.mass_kg

@@ -8,11 +8,12 @@ from math import degrees
 import numpy as np
 
 from smart.errors import SimError
+from smart.gravity import G_MPS2
 from smart.sim.bullet_capi import BulletAPI
 from smart.sim.grasp import Grasp
 from smart.sim.objects import SimObject
 
-G = 9.81  # m/s², as pybullet's gravity is set
+G = G_MPS2  # m/s², as pybullet's gravity is set
 
 
 class HeldObject:

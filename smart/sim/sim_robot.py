@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SimError
+from smart.gravity import G_W
 from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointIO, JointState
 from smart.sim.bullet_capi import BulletAPI
@@ -129,7 +130,7 @@ class SimRobot:
         self.tool_W, self.tool_R = np.zeros(3), np.eye(3)
         self._link_buf = np.zeros(self._bullet.LINK_STATE_DOUBLES)
         self._moving = np.array([moving])
-        model.model.gravity.linear = X_W_B.rotation.T @ np.array([0.0, 0.0, -9.81])
+        model.model.gravity.linear = X_W_B.rotation.T @ G_W
         self.read()
         self.hold_here()
 

@@ -7,6 +7,7 @@ from math import degrees
 import numpy as np
 import pinocchio as pin
 
+from smart.gravity import G_MPS2
 from tasklang.lsp.document import Analysis
 from tasklang.symbols import Occurrence, Outline, SymbolKind
 from tasklang.units import SCALE
@@ -76,7 +77,7 @@ def _object(a: Analysis, name: str) -> str | None:
         return None
     size = " x ".join(f"{s:g}" for s in o.size_m)
     return (
-        f"**object** `{name}`: box {size} m, {o.mass_kg:g} kg (weight {o.mass_kg * 9.81:.0f} N), "
+        f"**object** `{name}`: box {size} m, {o.mass_kg:g} kg (weight {o.mass_kg * G_MPS2:.0f} N), "
         f"at {_xyz(o.X_W.translation)}\n\ngrips: {', '.join(o.grips) or 'none'}"
     )
 

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import argparse
 
+from smart.gravity import G_MPS2
 from tasks.commands.run import EXIT_HELP, add_run_options, execute
 
 GRIPS = {"left": -0.45, "right": 0.45, "middle": 0.0}  # along the beam, from its centre (m)
 PEAK_SHARE = 0.15  # of the beam's weight: the squeeze beyond which the lift is a failure
-G_MPS2 = 9.81
 
 TEMPLATE = """\
 # Made by `smart demo`: {names} lift a {mass:g} kg beam through DUAL-KIN.
