@@ -107,11 +107,6 @@ def _all_states(states: dict[str, prog.State]):
             yield from region.states.values()
 
 
-def _region_decls(tree: ast.TaskFile, name: str):
-    decl = next(d for d in tree.states if d.name == name)
-    return [_RegionTree(tree, r) for r in decl.regions]
-
-
 class _RegionTree:
     """A region seen as a small task file (its states), for the graph and reach checks."""
 

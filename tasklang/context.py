@@ -18,8 +18,6 @@ from tasklang import program as prog
 from tasklang.errors import Diagnostic
 from tasklang.units import Kind, si
 
-EVENTS_WITH_ACTORS = {"done", "grasped", "released", "slip", "limit", "fault"}
-
 
 def did_you_mean(name: str, choices: Iterable[str]) -> str:
     choices = sorted(set(choices))

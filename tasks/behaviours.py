@@ -37,8 +37,7 @@ from tasklang import program as prog
 HOLD_S = 0.5  # a hold eases to a stop over this long
 TELEOP = TeleopConstants()  # how operator input moves a tool or a held object
 # Three or more robots holding one part follow the operator's changes of speed less quickly
-# than a pair: at the single robot's rate limit (0.5 m/s², 1.5 rad/s²) the paper demo's triple
-# squeezed its beam with 23 % of its weight; at a fifth of it, 9 % (full speed within 1 s).
+# than a pair (full speed within 1 s): the more holders, the more a change of speed squeezes.
 TELEOP_GROUP = dataclasses.replace(TELEOP, accel_m_per_s2=0.1, turn_accel_rad_per_s2=0.3)
 ALONE_YIELD_PER_S = group_yield_rate_per_s(2)  # a robot not in a group yields as in a pair
 

@@ -26,7 +26,7 @@ BODY_P, VEL, STRETCH, OFFSET, ANCHOR_P, FORCE, SATURATED, S_SIZE = 0, 12, 18, 24
 
 @dataclass(frozen=True)
 class KbiConstants:
-    """Filter constants (SI).  Defaults from the working dual-lift prototype (NOTES.md).
+    """Filter constants (SI).  The defaults are those of a working dual-lift prototype.
 
     The spring force saturates at ``force_max_N`` / ``torque_max_Nm`` per axis:
     it must exceed the robots' damping at the top speed (``Z_c v_max``).

@@ -1,6 +1,7 @@
 """The robots of the seed paper's Sandia cell, as parameter tables.
 
-Kinematics follow the published tables (``shared/design/NOTES.md``).  Masses,
+Kinematics follow the published tables (Craig's modified DH for the PUMA 760, Corke's
+standard DH for the PUMA 560).  Masses,
 inertias, torque limits and the PaR travels are *estimates* (not published),
 sized so each arm carries the payload named in its table with margin.
 """
