@@ -30,6 +30,14 @@ class Ticked(Enum):
     ALL = "all"  # stepped and read, everything nominal
 
 
+class Sensed(Enum):
+    """What `CellCalls.sense` did, and so what is left to do."""
+
+    NOT_TAKEN = "not taken"  # nothing read: read a robot and a weld at a time
+    READ = "read"  # read: act on the readings' codes
+    ALL = "all"  # read, everything nominal
+
+
 class CellCalls:
     """The bundles of a world's robots, welds and held parts (`smart.kernels.cell.CellArrays`),
     made again whenever a robot's arrays or who holds what changed."""
@@ -118,17 +126,17 @@ class CellCalls:
             if code != -1:
                 r.after_drive(code, dt_s)
 
-    def sense(self) -> bool | None:
+    def sense(self) -> Sensed:
         """Every robot's joints, every weld's wrist reading and every held part's squeeze in one
-        call, if this tick's drives went through one, all nominal, and nothing changed since
-        (None: not taken, nothing done); True when everything read was nominal, False when the
-        caller is to act on ``codes``."""
+        call, if this tick's drives went through one, all nominal, and nothing changed since:
+        whether it was taken, and whether everything read was nominal (else the caller is to
+        act on ``codes``)."""
         w = self._world
         # Who holds what is all that may change between a tick's drives and its readings.
         if self.driven != w.tick or not self._sensing or self._key[3] != w.grasp_revision:
-            return None
+            return Sensed.NOT_TAKEN
         api = w.api
-        return bool(self._sense_all.call(api.table, api.handle, self._arrays))
+        return Sensed.ALL if self._sense_all.call(api.table, api.handle, self._arrays) else Sensed.READ
 
 
 def _like(kind: str):

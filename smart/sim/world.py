@@ -17,7 +17,7 @@ from smart.kinematics import RobotModel, joint_for_tool
 from smart.operator.keyboard import KeyboardInput
 from smart.perturbation import Perturbation
 from smart.sim.bullet_capi import open_api
-from smart.sim.cell_calls import CellCalls, Ticked
+from smart.sim.cell_calls import CellCalls, Sensed, Ticked
 from smart.sim.grasp import Grasp, GripSpec
 from smart.sim.group_drive import GroupDrive
 from smart.sim.held import G, HeldObject
@@ -335,16 +335,16 @@ class World:
         """After it: joints and wrist sensors read (and their watchdogs), the squeeze on each
         part two robots hold found, grasps announced, slips found; the clock moves on."""
         calls = self._calls
-        nominal = calls.sense()
-        if nominal is None:  # one by one
+        sensed = calls.sense()
+        if sensed is Sensed.NOT_TAKEN:  # one by one
             for r in self.robots.values():
                 r.read()
             self._robot_faults()
             for name, g in self.grasps.items():
                 self._wrist_fault(name, g.sense())
-        elif not nominal:
+        elif sensed is Sensed.READ:
             self._act_on(calls)
-        self._sensed(nominal is not None)
+        self._sensed(sensed is not Sensed.NOT_TAKEN)
 
     def _sensed(self, by_cell: bool) -> None:
         """The clock moved on, the squeezes found (``by_cell``: in the cell's call), grasps
