@@ -64,6 +64,20 @@ class PartDynamics:
     omega_W: np.ndarray
 
 
+@dataclass(frozen=True)
+class ClosedChain:
+    """The holders and the part as linear maps of ``z = [part acceleration (a_c, α); each
+    arm's q̈]``: the torques ``T z + t`` that squeeze nothing, the grasps' kinematics
+    ``kin z = kin_rhs``, and the ``metric`` torques are changed in (each arm's inverse mass
+    matrix, block by block)."""
+
+    T: np.ndarray
+    t: np.ndarray
+    kin: np.ndarray
+    kin_rhs: np.ndarray
+    metric: np.ndarray
+
+
 def group_torques(
     holders: Sequence[HolderDynamics], part: PartDynamics, dt_s: float, *, rounds: int | None = None
 ) -> list[np.ndarray] | None:
@@ -123,14 +137,14 @@ def _worst(
 
 def _solve(
     holders: Sequence[HolderDynamics],
-    chain: tuple[np.ndarray, ...],
+    chain: ClosedChain,
     drives: list[np.ndarray],
     taus: list[np.ndarray],
     dt_s: float,
 ) -> list[np.ndarray] | None:
     """The least-constraint torques with the joints ``drives`` says at ``taus`` or braked,
     on the closed chain ``_chain`` made."""
-    T, t, kin, kin_rhs, metric = chain
+    T, t, kin, kin_rhs, metric = chain.T, chain.t, chain.kin, chain.kin_rhs, chain.metric
     nz = T.shape[1]
     drive, tau = np.concatenate(drives), np.concatenate(taus)
     free, limit, still = drive == JointDrive.SERVO, drive == JointDrive.AT_LIMIT, drive == JointDrive.BRAKED
@@ -170,10 +184,8 @@ def _finite(values: HolderDynamics | PartDynamics) -> bool:
     return bool(np.isfinite(np.concatenate([np.ravel(v) for v in vars(values).values()])).all())
 
 
-def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
-    """The closed chain as linear maps of ``z = [part acceleration (a_c, α); each arm's q̈]``:
-    the torques ``T z + t`` that squeeze nothing, the grasps' kinematics ``kin z = kin_rhs``;
-    and the metric torques are changed in (each arm's inverse mass matrix, block by block)."""
+def _chain(holders: Sequence[HolderDynamics], part: PartDynamics) -> ClosedChain:
+    """The closed chain of ``holders`` and ``part`` (`ClosedChain`)."""
     k = len(holders)
     ns = [len(h.tau_Nm) for h in holders]
     N = sum(ns)
@@ -212,4 +224,4 @@ def _chain(holders: Sequence[HolderDynamics], part: PartDynamics):
         kin_rhs[6 * i : 6 * i + 6] -= h.drift_W
         metric[row : row + n, row : row + n] = np.linalg.inv(h.M)
         row += n
-    return T, t, kin, kin_rhs, metric
+    return ClosedChain(T=T, t=t, kin=kin, kin_rhs=kin_rhs, metric=metric)
