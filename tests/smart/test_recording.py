@@ -59,7 +59,7 @@ def test_a_second_ctrl_c_while_the_file_is_finished_stops_waiting_and_the_record
 def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(tmp_path, monkeypatch):
     """The Ctrl-C lands in the middle of making up the batch (before a byte of it is sent):
     the batch is still sent, once, and the Ctrl-C raised after."""
-    import smart.recording as recording
+    import smart.recording.recorder as recording
 
     path = tmp_path / "signals.rrd"
     recorder = Recorder(path, flush_ticks=1000)

@@ -1,6 +1,6 @@
 """A Rerun recording of a run, off the control path: per-tick signals buffered in numpy and
 sent in batches, events and state changes as they happen, all to the recording's own process
-(`smart.recording_process`), which does every Rerun call on the other core.  Timelines
+(`smart.recording.process`), which does every Rerun call on the other core.  Timelines
 ``sim_time`` and ``tick`` only (no wall clock): the same run gives the same file contents."""
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SmartError
-from smart.recording_process import OPEN
-from smart.recording_taps import Tap, Taps
+from smart.recording.process import OPEN
+from smart.recording.taps import Tap, Taps
 
 SLOW_EVERY = 5  # recorded ticks per sample of the diagnostic signals (errors, waves, energies)
 ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
@@ -135,7 +135,7 @@ class Recorder:
         self._entity: dict[str, str] = {}  # a robot's or object's animated entity, named once
         self._errors = tempfile.TemporaryFile()  # noqa: SIM115 - open while the child runs
         self._child = subprocess.Popen(
-            [sys.executable, "-m", "smart.recording_process"],
+            [sys.executable, "-m", "smart.recording.process"],
             stdin=subprocess.PIPE,
             bufsize=0,  # each message on its way at once: a run that dies loses none it sent
             stdout=subprocess.DEVNULL,
@@ -213,7 +213,7 @@ class Recorder:
         s.at.append(len(self._ticks))
 
     def tap(self, taps: list[Tap], slow: bool = False) -> None:
-        """From this tick on, read each entity from its array (a `smart.recording_taps.Tap`) at
+        """From this tick on, read each entity from its array (a `smart.recording.taps.Tap`) at
         every tick kept (``slow``: every `SLOW_EVERY`), instead of a `signal` a tick: one
         compiled copy a tick for them all.  The arrays (float64) must keep their place until
         the next call, which replaces all those of the cadence."""

@@ -1,6 +1,6 @@
 """The Rerun side of a recording: the streams, the blueprint and every call into Rerun.
 
-It runs in the recording's own process (`smart.recording_process`), fed by the
+It runs in the recording's own process (`smart.recording.process`), fed by the
 `smart.recording.Recorder` of the run, so that Rerun's encoding and its threads
 never share a core with the control loop.  Poses arrive as 4×4 matrices.
 """
@@ -13,8 +13,8 @@ import numpy as np
 import pinocchio as pin
 import rerun as rr
 
-from smart import recording_scene as scene
-from smart.recording import ANIMATE_EVERY
+from smart.recording import scene
+from smart.recording.recorder import ANIMATE_EVERY
 
 EYE_OFFSET_M = np.array([2.6, -2.6, 1.4])  # where the 3D view looks from, relative to what it looks at
 POSE_ENTITY = "/tf/objects/"  # the animated entities of objects: rows of [x, y, z, qx, qy, qz, qw]

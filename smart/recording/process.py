@@ -1,6 +1,6 @@
-"""The recording's own process: ``python -m smart.recording_process`` reads the messages a
+"""The recording's own process: ``python -m smart.recording.process`` reads the messages a
 `smart.recording.Recorder` pickles to its standard input and carries them out on a
-`smart.recording_sink.RerunSink`, in order.
+`smart.recording.sink.RerunSink`, in order.
 
 It runs in its own session, so a Ctrl-C at the terminal reaches only the run, which then
 sends what it still holds and closes the pipe; at the end of its input (the run closed it,
@@ -38,7 +38,7 @@ def serve(stream) -> None:
     """Carry out every message on ``stream``: ``(OPEN, kwargs)`` first, then ``(method, args)``."""
     messages: queue.SimpleQueue = queue.SimpleQueue()
     threading.Thread(target=_read, args=(stream, messages), daemon=True).start()
-    from smart.recording_sink import RerunSink
+    from smart.recording.sink import RerunSink
 
     sink = None
     try:

@@ -58,7 +58,7 @@ class Taps:
 
     def close(self, series_of: Callable[[str, int], object]) -> None:
         """The rows read since the last close into their entities' series (``series_of(entity,
-        width)``: a `smart.recording._Series`), with the batch's indexes of their ticks."""
+        width)``: a `smart.recording.recorder._Series`), with the batch's indexes of their ticks."""
         n = len(self._at)
         if n:
             at = np.array(self._at, dtype=np.intp)
