@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     )
     from smart.events import Event, EventKind
     from smart.kinematics import RobotModel, pose_error, solve_ik
-    from smart.link import LinkSpec
+    from smart.links import LinkSpec
     from smart.module import Module
     from smart.network import Network, NetworkEdit
     from smart.port import Port, PortSpec, PortState, Reference, Role, Space
@@ -38,7 +38,7 @@ _WHERE = {
     "JointCommand": "smart.robot",
     "JointState": "smart.robot",
     "JointTrajectory": "smart.trajectory",
-    "LinkSpec": "smart.link",
+    "LinkSpec": "smart.links",
     "Module": "smart.module",
     "Network": "smart.network",
     "NetworkEdit": "smart.network",

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from smart.link import LinkSpec
+from smart.links import LinkSpec
 from smart.module import Module
 from smart.modules import (
     DualKin,

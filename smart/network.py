@@ -15,8 +15,7 @@ import numpy as np
 from smart.errors import PortConnectionError, TopologyError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.kernels.layout import FAULT, FAULT_NAN, FAULT_RAISE
-from smart.link import DelayLine, LinkSpec
-from smart.link_fault import FaultyLine, LinkImpairment
+from smart.links import DelayLine, FaultyLine, LinkImpairment, LinkSpec
 from smart.module import Module
 from smart.port import Port, PortState, Role, Slot, slot_size
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import pinocchio as pin
 
 from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
-from smart.link import LinkSpec
+from smart.links import LinkSpec
 from smart.module import Module
 from smart.modules import (
     Clearance,

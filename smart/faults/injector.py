@@ -11,7 +11,7 @@ from smart.errors import FaultSpecError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.faults.spec import JOINT_TARGETS, MODULE_TARGETS, FaultKind, FaultSpec
 from smart.kernels.layout import FAULT_NAN, FAULT_RAISE
-from smart.link_fault import LinkImpairment, LinkMode
+from smart.links import LinkImpairment, LinkMode
 from smart.network import Network
 from smart.sim.world import World
 

@@ -8,7 +8,7 @@ from scenes import beam_scene, rotz
 from smart.chains import arm_tail, autonomous, coordinated
 from smart.events import EventKind
 from smart.kinematics import RobotModel, pose_error
-from smart.link import LinkSpec
+from smart.links import LinkSpec
 from smart.modules import (
     DualKin,
     DualKinConstants,

@@ -7,7 +7,7 @@ from scenes import beam_scene
 
 from smart.chains import Arm, arm_tail, autonomous
 from smart.errors import PortConnectionError, TopologyError, UnknownNameError
-from smart.link import LinkSpec
+from smart.links import LinkSpec
 from smart.modules import Hold, HoldConstants, Kbi, KbiConstants, Path, PathConstants
 from smart.network import Network
 from smart.port import Space

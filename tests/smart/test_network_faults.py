@@ -8,7 +8,7 @@ from scenes import beam_scene
 from smart.chains import arm_tail, autonomous
 from smart.events import EventKind
 from smart.kernels.layout import FAULT_NAN, FAULT_RAISE
-from smart.link_fault import LinkMode
+from smart.links import LinkMode
 from smart.network import Network
 
 FADE_TICKS = 50  # the README: a failed module's waves fade to zero over 50 ticks

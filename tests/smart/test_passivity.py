@@ -210,7 +210,7 @@ def test_random_networks_of_passive_modules_are_passive(seed, scale, middle, dua
         kin.rate_divisor = divisor
         modules += [kin, joints]
         links.append((kin.name + ".joint", joints.name + ".joint"))
-    from smart.link import LinkSpec
+    from smart.links import LinkSpec
 
     net = Network().build(modules, [LinkSpec(*link) for link in links])
     for _ in range(300):
