@@ -45,9 +45,7 @@ def check(tree: ast.TaskFile, *, reaches: ReachCache | None = None) -> prog.Prog
         if decl.name in states:
             c.error(decl.pos, f"state '{decl.name}' is declared twice")
             continue
-        ctx.regions = [r.name for r in decl.regions]
         state = compile_state(c, ctx, decl)
-        ctx.regions = []
         if decl.regions:
             state = dataclasses.replace(state, regions=check_regions(c, ctx, decl, set(names)))
         states[decl.name] = state
@@ -64,17 +62,17 @@ def check(tree: ast.TaskFile, *, reaches: ReachCache | None = None) -> prog.Prog
     except SmartError as err:  # pragma: no cover - names were checked above
         raise TaskCheckError([Diagnostic(tree.path, 1, 1, str(err))]) from err
     return prog.Program(
-        tree.name or "task",
-        tree.title or "",
-        tree.path,
-        used,
-        robots,
-        objects,
-        states,
-        initial,
-        tuple(resources),
-        _input_path(tree),
-        clearance,
+        name=tree.name or "task",
+        title=tree.title or "",
+        path=tree.path,
+        cell=used,
+        robots=robots,
+        objects=objects,
+        states=states,
+        initial=initial,
+        resources=tuple(resources),
+        input_path=_input_path(tree),
+        clearance_m=clearance,
     )
 
 

@@ -202,4 +202,3 @@ class Context:
         self.poses = poses
         self.states = dict.fromkeys(states)  # in order, for suggestions; looked up by name
         self.resources = resources
-        self.regions: list[str] = []  # of the parallel state being compiled

@@ -180,11 +180,12 @@ def _condition(c: Checker, ctx: Context, decl, cond: ast.Condition, behaviours) 
         return prog.Sensor(cond.sensor, cond.subject, cond.compare, c.quantity(cond.threshold, Kind.FORCE))
     who, robot = prog.Who.STATE, None
     if cond.event == "finished":
-        if not ctx.regions:
+        regions = [r.name for r in decl.regions]  # the state's own: 'finished' is about them
+        if not regions:
             c.error(cond.pos, f"'finished' is about the regions of a parallel state; '{decl.name}' has none")
         elif cond.who not in (None, "all", "any"):
-            if cond.who not in ctx.regions:
-                c.error(cond.pos, f"unknown region '{cond.who}'" + did_you_mean(cond.who, ctx.regions))
+            if cond.who not in regions:
+                c.error(cond.pos, f"unknown region '{cond.who}'" + did_you_mean(cond.who, regions))
             return prog.Happened("finished", prog.Who.REGION, cond.who)
         return prog.Happened("finished", prog.Who.ANY if cond.who == "any" else prog.Who.ALL)
     if cond.who == "all":
