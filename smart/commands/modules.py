@@ -6,7 +6,7 @@ import argparse
 
 
 def run(args: argparse.Namespace) -> int:
-    from smart.catalog import describe_modules
+    from smart.modules.catalog import describe_modules
 
     print(describe_modules())
     return 0
