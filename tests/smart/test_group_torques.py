@@ -184,7 +184,9 @@ def test_a_brake_that_cannot_stop_its_joint_within_the_step_slips_at_its_holding
     assert qdd[0][1] * a.qd[1] < 0.0, "the brake slows its joint"
 
 
-def test_a_servo_torque_beyond_its_drive_is_held_at_its_limit():
+def _short_shoulder_and_weak_elbow():
+    """puma_a's shoulder at its limit, 272 N·m short of holding, and puma_b's elbow able to
+    give only half what the group would then ask of it: one joint to hold at its limit."""
     holders, part = _pair()
     a, b = holders
     tau = a.tau_Nm.copy()
@@ -193,8 +195,12 @@ def test_a_servo_torque_beyond_its_drive_is_held_at_its_limit():
     drive[1] = JointDrive.AT_LIMIT
     free = group_torques([_with(a, tau_Nm=tau, drive=drive), b], part, DT_S)
     cap = b.cap_Nm.copy()
-    cap[2] = 0.5 * abs(free[1][2])  # puma_b's elbow cannot give what it would be asked
-    holders = [_with(a, tau_Nm=tau, drive=drive), _with(b, cap_Nm=cap)]
+    cap[2] = 0.5 * abs(free[1][2])
+    return [_with(a, tau_Nm=tau, drive=drive), _with(b, cap_Nm=cap)], part, cap
+
+
+def test_a_servo_torque_beyond_its_drive_is_held_at_its_limit():
+    holders, part, cap = _short_shoulder_and_weak_elbow()
     taus = group_torques(holders, part, DT_S)
     assert abs(taus[1][2]) == pytest.approx(cap[2])
     assert all((np.abs(t) <= h.cap_Nm + 1e-9).all() for h, t in zip(holders, taus, strict=True))
@@ -217,16 +223,7 @@ def test_constraints_no_motion_of_the_chain_meets_give_none():
 
 
 def test_a_limit_search_that_runs_out_of_rounds_gives_none_not_its_last_try():
-    holders, part = _pair()
-    a, b = holders
-    tau = a.tau_Nm.copy()
-    tau[1] = a.h_Nm[1] + 272.0
-    drive = a.drive.copy()
-    drive[1] = JointDrive.AT_LIMIT
-    free = group_torques([_with(a, tau_Nm=tau, drive=drive), b], part, DT_S)
-    cap = b.cap_Nm.copy()
-    cap[2] = 0.5 * abs(free[1][2])  # one joint to hold at its limit: two solves
-    holders = [_with(a, tau_Nm=tau, drive=drive), _with(b, cap_Nm=cap)]
+    holders, part, cap = _short_shoulder_and_weak_elbow()  # two solves needed
     assert group_torques(holders, part, DT_S, rounds=1) is None
     taus = group_torques(holders, part, DT_S, rounds=2)
     assert abs(taus[1][2]) == pytest.approx(cap[2])
