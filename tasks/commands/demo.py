@@ -113,11 +113,11 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "demo",
         help="two or three robots of the simulated Sandia cell lift and turn a beam through DUAL-KIN",
-        description="Robots come to a beam on the table of the simulated Sandia cell (pybullet, "
-        "headless unless --gui), grip it and carry it together through the SMART network: a task "
-        "made from these options and run as `smart run` runs a file, with the same summary and "
-        "figures. The lift fails if the squeeze on the beam passes 15%% of its weight or a grip "
-        "slips.",
+        description="Robots come to a beam on the table of the simulated Sandia cell (pybullet,\n"
+        "headless unless --gui), grip it and carry it together through the SMART network: a task\n"
+        "made from these options (--print-task shows it), run as `smart run` runs a file, with\n"
+        "the same summary and figures. The lift fails if the squeeze on the beam passes 15 % of\n"
+        "its weight or a grip slips.",
         epilog=EXIT_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -191,10 +191,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "run",
         help="run a .task file on the simulated cell (headless unless --gui)",
-        description="Check, then run a .task file on its cell in pybullet, rebuilding the SMART network "
-        "on every state entry. Prints the states visited, the events and the peak internal force "
-        "per object. While it runs in a terminal, type pause, resume, abort or confirm (or any "
-        "event name) and Enter.",
+        description="Check, then run a .task file on its cell in pybullet, rebuilding the SMART\n"
+        "network on every state entry. Prints the states visited, the events and the peak\n"
+        "internal force per object. While it runs in a terminal, type pause, resume, abort or\n"
+        "confirm (or any event name) and Enter.",
         epilog=EXIT_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
