@@ -6,7 +6,7 @@ remote cell or a hardware cell is another, behind the same names."""
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -15,9 +15,6 @@ from smart.cells import BoxSpec, CellSpec
 from smart.events import Event, EventKind
 from smart.perturbation import Perturbation
 from smart.robot import Robot
-
-if TYPE_CHECKING:
-    from smart.operator import InputSource
 
 
 class CellRobot(Robot, Protocol):
@@ -88,7 +85,10 @@ class Cell(Protocol):
 
     def drain_events(self) -> list[Event]: ...
 
-    def keyboard(self) -> InputSource: ...
+    def key_events(self) -> Mapping[int, int]:
+        """The keys held and just pressed in the cell's window (pybullet's codes and states;
+        none where it has no window)."""
+        ...
 
     def close(self) -> None: ...
 

@@ -14,6 +14,7 @@ from smart.faults import FaultInjector, FaultReport, FaultSpec
 from smart.network import Network
 from smart.operator import (
     InputSource,
+    KeyboardInput,
     OperatorInputError,
     OperatorSample,
     RecordedInput,
@@ -121,7 +122,7 @@ def operator_input(program: prog.Program, options: RunOptions, world: Cell) -> l
     elif options.keyboard:
         if not options.gui:
             raise OperatorInputError("--keyboard reads the keys of the pybullet window: add --gui")
-        sources.append(world.keyboard())
+        sources.append(KeyboardInput(world.key_events))
     elif path := options.input or program.input_path:
         sources.append(RecordedInput.load(path))
     if options.commands is not None:

@@ -25,7 +25,13 @@ def _imports(package: str) -> dict[str, set[str]]:
 
 @pytest.mark.parametrize(
     ("package", "forbidden"),
-    [("tasks", ("smart.sim",)), ("tasklang", ("tasks", "smart.sim")), ("smart", ("tasks", "tasklang"))],
+    [
+        ("tasks", ("smart.sim",)),
+        ("tasklang", ("tasks", "smart.sim")),
+        ("smart", ("tasks", "tasklang")),
+        ("smart/sim", ("smart.operator",)),  # the simulator reads no operator: the cell's keys go to one
+        ("smart/operator", ("smart.sim",)),  # an operator's input knows no simulator
+    ],
 )
 def test_a_package_imports_nothing_it_must_not(package, forbidden):
     wrong = {

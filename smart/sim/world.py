@@ -14,7 +14,6 @@ from smart.cells import CellSpec, RobotPlacement
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.kinematics import RobotModel, joint_for_tool
-from smart.operator.keyboard import KeyboardInput
 from smart.perturbation import Perturbation
 from smart.sim.bullet_capi import open_api
 from smart.sim.cell_calls import CellCalls, Sensed, Ticked
@@ -433,9 +432,10 @@ class World:
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))
 
-    def keyboard(self) -> KeyboardInput:
-        """The operator's keys, read in this cell's pybullet window (``--gui``)."""
-        return KeyboardInput(self.client)
+    def key_events(self) -> dict[int, int]:
+        """The keys held and just pressed in this cell's pybullet window (``--gui``): pybullet's
+        codes and states, which `smart.operator.KeyboardInput` reads."""
+        return pb.getKeyboardEvents(physicsClientId=self.client)
 
     def drain_events(self) -> list[Event]:
         out, self.events = self.events, []
