@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 import tasklang
-from smart.bench import lift_samples_ns, tick_samples_us
 from smart.network import Network
+from smart.tools.bench import lift_samples_ns, tick_samples_us
 from tasklang.bench import time_parse
 from tasks.controller import TaskController
 from tasks.runner import RunOptions, build_world, run

@@ -6,7 +6,7 @@ from jit_modes import run_script
 SCRIPT = """
 import json, numpy as np, pinocchio as pin
 from smart import Network, coordinated
-from smart.demo_scene import beam_scene, rotz
+from smart.tools.scenes import beam_scene, rotz
 scene = beam_scene(2)
 target = pin.SE3(rotz(0.5), scene.X_W_obj.translation + [0, 0.3, 0.4])
 net = Network()

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from smart.cells import sandia
-from smart.demo_scene import puma_model
 from smart.perturbation import ENV, Perturbation, PerturbationError
 from smart.robot import IdealRobot
 from smart.sim.quiet_pybullet import pb
 from smart.sim.world import World
+from smart.tools.scenes import puma_model
 
 
 def test_a_spec_is_read_key_by_key_and_a_bad_one_says_what_is_wanted():

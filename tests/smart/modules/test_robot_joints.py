@@ -4,8 +4,8 @@ import numpy as np
 import pinocchio as pin
 
 from smart.chains import autonomous
-from smart.demo_scene import beam_scene
 from smart.network import Network
+from smart.tools.scenes import beam_scene
 
 
 def _reach(locked: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:

@@ -9,8 +9,8 @@ import numpy as np
 import pinocchio as pin
 
 from smart.chains import autonomous, coordinated
-from smart.demo_scene import beam_scene, rotz
 from smart.network import Network
+from smart.tools.scenes import beam_scene, rotz
 
 
 def _network(n_robots: int):
