@@ -9,6 +9,18 @@ sys.path.insert(0, str(Path(__file__).parent))
 FUZZED: dict[str, int] = {}  # counts sent back by xdist workers
 
 
+@pytest.fixture
+def ctrl_c_raises():
+    """Ctrl-C raises KeyboardInterrupt in this test, as in a terminal, whatever a test before
+    it in the same worker left SIGINT to (a worker that ignored it made the Ctrl-C tests pass
+    or fail by the order xdist ran them in)."""
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
 def _fuzz_counts() -> dict[str, int] | None:
     fuzz = next((m for name, m in sys.modules.items() if name.endswith(("fuzz_examples", "test_fuzz"))), None)
     return getattr(fuzz, "TRIED", None)

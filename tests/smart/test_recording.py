@@ -2,7 +2,6 @@
 
 import os
 import signal
-import threading
 
 import numpy as np
 import pytest
@@ -13,24 +12,32 @@ from smart.recording import SLOW_EVERY, Recorder
 TICKS = 20_000
 
 
-def test_a_ctrl_c_while_the_file_is_finished_is_raised_once_every_tick_is_in_it(tmp_path):
+def test_a_ctrl_c_while_the_file_is_finished_is_raised_once_every_tick_is_in_it(
+    tmp_path, monkeypatch, ctrl_c_raises
+):
     path = tmp_path / "signals.rrd"
     recorder = Recorder(path, flush_ticks=TICKS + 1)  # all of it sent at close
     for tick in range(TICKS):
         recorder.signal("/joints/q", np.full(6, float(tick)))
         recorder.end_tick(tick * 1e-3, tick)
     recorder.signal("/joints/q", np.zeros(6))  # a tick begun, never ended: not in the file
-    ctrl_c = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT))
-    ctrl_c.start()
+    child = recorder._child
+    real_wait = child.wait
+
+    def wait(*args, **kw):  # the Ctrl-C lands while the file is being finished
+        os.kill(os.getpid(), signal.SIGINT)
+        return real_wait(*args, **kw)
+
+    monkeypatch.setattr(child, "wait", wait)
     with pytest.raises(KeyboardInterrupt):
-        recorder.close()  # the recording's process is still starting: 50 ms is well inside it
-    ctrl_c.join()
+        recorder.close()
+    monkeypatch.undo()
     ticks = sorted(t for c in read_rrd(path)["/joints/q"] if "tick" in c for t in c["tick"])
     assert ticks == list(range(TICKS))
 
 
 def test_a_second_ctrl_c_while_the_file_is_finished_stops_waiting_and_the_recording_finishes_it_alone(
-    tmp_path, monkeypatch
+    tmp_path, monkeypatch, ctrl_c_raises
 ):
     path = tmp_path / "signals.rrd"
     recorder = Recorder(path, flush_ticks=1000)
@@ -56,7 +63,9 @@ def test_a_second_ctrl_c_while_the_file_is_finished_stops_waiting_and_the_record
     assert ticks == list(range(200))
 
 
-def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(tmp_path, monkeypatch):
+def test_a_ctrl_c_while_a_batch_is_made_up_sends_it_whole_then_is_raised(
+    tmp_path, monkeypatch, ctrl_c_raises
+):
     """The Ctrl-C lands in the middle of making up the batch (before a byte of it is sent):
     the batch is still sent, once, and the Ctrl-C raised after."""
     import smart.recording.recorder as recording

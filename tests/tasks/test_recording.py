@@ -12,6 +12,7 @@ import pinocchio as pin
 import pytest
 from figures import readme
 from rrd import column, read_rrd
+from sigint import default_sigint
 from task_sources import BASE, PARALLEL
 
 import tasklang
@@ -194,6 +195,7 @@ def _smart_run(*args: str, cwd: Path) -> subprocess.Popen:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,  # a Ctrl-C that reaches it, as from a terminal
     )
 
 
