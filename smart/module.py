@@ -5,13 +5,14 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import fields, is_dataclass
+from types import ModuleType
 from typing import Any, ClassVar
 
 import numpy as np
 
 from smart.errors import UnknownNameError
 from smart.events import Event, EventKind
-from smart.kernels import Kernel
+from smart.kernels import number, register, registered
 from smart.port import Port, PortSpec, PortState, Role, slot_size
 
 
@@ -27,18 +28,19 @@ class Module(ABC):
 
     KIND: ClassVar[str] = "MODULE"
     PASSIVE: ClassVar[bool] = True  # False for sources (PATH, robots' motors)
-    KERNEL: ClassVar[Kernel] = Kernel.PYTHON  # its compiled update, if it has one (`smart.kernels`)
+    KERNEL: ClassVar[ModuleType | None] = None  # its compiled update's module (`smart.kernels`)
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
-        if "KERNEL" in cls.__dict__:
+        if cls.__dict__.get("KERNEL") is not None:
+            register(cls.KERNEL)  # type: ignore[arg-type]
             cls._compiled_update = cls.update  # a subclass that overrides it runs in Python
 
     @property
     def compiled(self) -> bool:
         """Whether the network runs this module's kernel rather than its Python ``update``."""
         return (
-            bool(self.KERNEL)
+            self.KERNEL is not None
             and "update" not in self.__dict__
             and type(self).update is getattr(type(self), "_compiled_update", None)
         )
@@ -111,31 +113,31 @@ class Module(ABC):
         )
 
         ports = list(self.ports.values())
-        W = np.concatenate([np.concatenate([p.b, p.a]) for p in ports])
-        R = np.concatenate([p.fwd.buf[p.fwd.off : p.fwd.off + _slot_len(p)] for p in ports])
+        waves = np.concatenate([np.concatenate([p.b, p.a]) for p in ports])
+        refs = np.concatenate([p.fwd.buf[p.fwd.off : p.fwd.off + _slot_len(p)] for p in ports])
         places, w, r = [], 0, 0
         for p in ports:
             places.append((w, w + p.dim, r, p.dim))
             w += 2 * p.dim
             r += _slot_len(p)
         row = np.zeros(ROW, dtype=np.int64)
-        fill_row(row, int(self.KERNEL), 0, 1, 0, 0, 0, places)
-        ev = events_buffer()
-        X = np.empty(scratch_floats(max(p.dim for p in ports)))
+        fill_row(row, number(self.KERNEL, registered()), 0, 1, 0, 0, 0, places)
+        events = events_buffer()
+        scratch = np.empty(scratch_floats(max(p.dim for p in ports)))
         if sources := self.sources():
             from smart.kernels.gather import gather
 
             gather(gather_rows(sources), self.S)
-        fn(row, W, R, self.P, self.S, X, ev, t_s, dt_s)
+        fn(row, waves, refs, self.P, self.S, scratch, events, t_s, dt_s)
         w = r = 0
         for p in ports:
-            p.b[:] = W[w : w + p.dim]
+            p.b[:] = waves[w : w + p.dim]
             n = _slot_len(p)
             if p.spec.role is Role.DOWN:
-                p.fwd.buf[p.fwd.off : p.fwd.off + n] = R[r : r + n]
+                p.fwd.buf[p.fwd.off : p.fwd.off + n] = refs[r : r + n]
             w += 2 * p.dim
             r += n
-        for _, key, v1, v2 in pending_events(ev):
+        for _, key, v1, v2 in pending_events(events):
             self.kernel_event(key, v1, v2, t_s)
 
     def rebound(self) -> None:  # noqa: B027 - optional hook

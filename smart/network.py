@@ -300,11 +300,16 @@ class Network:
         from smart.kernels.layout import ROW, events_buffer, fill_row, scratch_floats
 
         compiled = [m for m in self._order if m.compiled]
-        if self._run_plan is None:  # the first edit: load the kernels
-            from smart.kernels.gather import gather
-            from smart.kernels.plan import run_all, run_plan, settle
+        from smart.kernels import number, registered
+        from smart.kernels.dispatch import plan_for
 
-            self._run_plan, self._settle_kernel, self._run_all = run_plan, settle, run_all
+        kernels = registered()  # a kind defined since the last edit gets its branch
+        dispatch = plan_for(kernels)
+        if self._run_plan is not dispatch.run_plan:
+            from smart.kernels.gather import gather
+            from smart.kernels.plan import settle
+
+            self._run_plan, self._settle_kernel, self._run_all = dispatch.run_plan, settle, dispatch.run_all
             self._gather = gather
         from smart.kernels.jit import Bound
 
@@ -317,10 +322,10 @@ class Network:
         for i, m in enumerate(self._order):
             fault = self._injected.get(m.name, (0, ""))[0]
             if not m.compiled:
-                fill_row(rows[i], int(m.KERNEL), i, m.rate_divisor, fault, 0, 0, [])
+                fill_row(rows[i], 0, i, m.rate_divisor, fault, 0, 0, [])
                 continue
             ports = [(b_off[q], self._a_idx[b_off[q]], q.fwd.off, q.dim) for q in m.ports.values()]
-            fill_row(rows[i], int(m.KERNEL), i, m.rate_divisor, fault, p, s, ports)
+            fill_row(rows[i], number(m.KERNEL, kernels), i, m.rate_divisor, fault, p, s, ports)
             m.P, m.S = self._P[p : p + len(m.P)], self._S[s : s + len(m.S)]
             m.rebound()
             p, s = p + len(m.P), s + len(m.S)

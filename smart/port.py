@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from smart.kernels.layout import read_pose, write_pose
+from smart.kernels.layout import JOINT_REF, TASK_REF, at, floats, read_pose, write_pose
 from smart.waves import SQRT2
 
 if TYPE_CHECKING:
@@ -54,12 +54,12 @@ class PortState:
         return PortState(self.x, self.v, -self.f)
 
 
-TASK_SLOT = 19  # valid, position (3), rotation (9, row-major), twist (6)
+TASK_SLOT = floats(TASK_REF.total)
 
 
 def slot_size(space: Space, dim: int) -> int:
-    """Floats a reference of this port takes in a slot buffer: a flag, the pose, the velocity."""
-    return TASK_SLOT if space is Space.TASK else 1 + 2 * dim
+    """Floats a reference of this port takes in a slot buffer (`TASK_REF`, `JOINT_REF`)."""
+    return TASK_SLOT if space is Space.TASK else floats(JOINT_REF.total, dim)
 
 
 class Slot:
@@ -81,9 +81,11 @@ class Slot:
         if b[o] == 0.0:
             return None
         if self.space is Space.TASK:
-            return Reference(read_pose(b, o + 1), b[o + 13 : o + 19].copy())
+            v = o + TASK_REF.twist.at
+            return Reference(read_pose(b, o + TASK_REF.p.at), b[v : v + 6].copy())
         n = self.dim
-        return Reference(b[o + 1 : o + 1 + n].copy(), b[o + 1 + n : o + 1 + 2 * n].copy())
+        q, qd = o + at(JOINT_REF.q, n), o + at(JOINT_REF.qd, n)
+        return Reference(b[q : q + n].copy(), b[qd : qd + n].copy())
 
     @value.setter
     def value(self, ref: Reference | None) -> None:
@@ -92,12 +94,14 @@ class Slot:
             b[o] = 0.0
             return
         if self.space is Space.TASK:
-            write_pose(b, o + 1, ref.x)
-            b[o + 13 : o + 19] = ref.v
+            write_pose(b, o + TASK_REF.p.at, ref.x)
+            v = o + TASK_REF.twist.at
+            b[v : v + 6] = ref.v
         else:
             n = self.dim
-            b[o + 1 : o + 1 + n] = ref.x
-            b[o + 1 + n : o + 1 + 2 * n] = ref.v
+            q, qd = o + at(JOINT_REF.q, n), o + at(JOINT_REF.qd, n)
+            b[q : q + n] = ref.x
+            b[qd : qd + n] = ref.v
         b[o] = 1.0
 
     def copy_from(self, other: Slot) -> None:

@@ -14,6 +14,16 @@ import numpy as np
 import pinocchio as pin
 
 from smart.kernels.layout import pose_floats, read_pose
+from smart.kernels.trajectory import (
+    JOINT,
+    MIN_JERK,
+    OFFSET,
+    POSE,
+    SAMPLE_SCRATCH,
+    STOP,
+    TRAPEZOIDAL,
+)
+from smart.kernels.trajectory import sample as sample_floats
 
 
 class Timing(Enum):
@@ -22,10 +32,6 @@ class Timing(Enum):
     STOP = "stop"  # from the motion under way to rest (`StopTrajectory`); the target is ignored
 
 
-# How `floats` describe a trajectory to `smart.kernels.trajectory`: its kind first, its timing third.
-POSE, STOP, OFFSET, JOINT = range(4)
-MIN_JERK, TRAPEZOIDAL = range(2)
-TASK_SIZE = 33  # the floats of the largest task-space trajectory (OFFSET)
 _TIMING = {Timing.MIN_JERK: MIN_JERK, Timing.TRAPEZOIDAL: TRAPEZOIDAL, Timing.STOP: MIN_JERK}
 
 
@@ -51,10 +57,8 @@ def turn(R: np.ndarray) -> np.ndarray:
 
 
 def _task_sample(T: np.ndarray, t_s: float) -> tuple[pin.SE3, np.ndarray]:
-    from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
-
     out = np.empty(18)
-    sample(T, float(t_s), out, np.empty(SAMPLE_SCRATCH))
+    sample_floats(T, float(t_s), out, np.empty(SAMPLE_SCRATCH))
     return read_pose(out, 0), out[12:18]
 
 
@@ -122,11 +126,9 @@ class JointTrajectory:
         return np.array([JOINT, self.duration_s, _TIMING[self.timing], n, *self.q0, *self.q1], dtype=float)
 
     def sample(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
-        from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
-
         n = len(self.q0)
         out = np.empty(2 * n)
-        sample(self.floats, float(t_s), out, np.empty(SAMPLE_SCRATCH))
+        sample_floats(self.floats, float(t_s), out, np.empty(SAMPLE_SCRATCH))
         return out[:n], out[n:]
 
 

@@ -15,12 +15,12 @@ from smart.kernels.layout import G_ADDRESS, G_COL_STEP, G_COLS, G_ROW_STEP, G_RO
 
 
 @kernel
-def gather(G, S) -> None:
+def gather(G, state) -> None:
     """Each row of ``G``: its array's values, row by row, into ``S`` from its index on."""
     for k in range(G.shape[0]):
         g = G[k]
         at, to, row_step, col_step = g[G_ADDRESS], g[G_TO], g[G_ROW_STEP], g[G_COL_STEP]
         for i in range(g[G_ROWS]):
             for j in range(g[G_COLS]):
-                S[to] = f64_at(at, i * row_step + j * col_step)
+                state[to] = f64_at(at, i * row_step + j * col_step)
                 to += 1

@@ -15,30 +15,57 @@ import numpy as np
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import PLUS_SCRATCH, minus, plus
-from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF
-from smart.kernels.views import mat
-from smart.modules.kbi import (
-    ANCHOR_P,
-    BODY_P,
-    DECAY,
-    FMAX,
-    FORCE,
-    OFFSET,
-    SATURATED,
-    STRETCH,
-    VEL,
-    W_DOWN,
-    W_UP,
-    C,
-    K,
-    M,
-)
+from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_SLOT, PORT_WIDTH, PORTS, S_OFF, TASK_REF, layout
+from smart.kernels.views import mat, part
 from smart.waves import SQRT2
 
-BODY_R, ANCHOR_R = BODY_P + 3, ANCHOR_P + 3
+PARAMS = layout(
+    "KbiParams",
+    mass=6,  # mass and inertia
+    stiffness=6,
+    damping=6,
+    limit=6,  # the spring's force and torque limits
+    decay=1,  # how fast the inherited stretch is handed back (1/s)
+    w_up=6,  # √B of up
+    w_down=6,  # √B of down
+)
+STATE = layout(
+    "KbiState",
+    body_p=3,
+    body_R=9,  # row by row
+    vel=6,
+    stretch=6,  # anchor ⊖ body
+    offset=6,  # the stretch inherited at insertion, decaying
+    anchor_p=3,
+    anchor_R=9,
+    force=6,  # the spring's
+    saturated=1,
+)
+SCRATCH = layout(
+    "KbiScratch",
+    g=6,
+    Bd=6,
+    u0=6,
+    ku=6,
+    kc=6,
+    Pv=6,
+    F=6,
+    Vm=6,
+    u=6,
+    spring=6,
+    step=6,
+    c=6,
+    kmath=PLUS_SCRATCH,
+)
 SATURATED_KEY = 0
-SCRATCH = 72 + PLUS_SCRATCH  # the room the update needs in the scratch it is lent
 _UP, _DOWN = PORTS, PORTS + PORT_WIDTH
+_BODY_P, _BODY_R, _ANCHOR_P, _ANCHOR_R = (
+    STATE.body_p.at,
+    STATE.body_R.at,
+    STATE.anchor_p.at,
+    STATE.anchor_R.at,
+)
+_REF_P, _REF_R, _REF_V = TASK_REF.p.at, TASK_REF.R.at, TASK_REF.twist.at
 
 
 @kernel
@@ -56,41 +83,66 @@ def _solve(Mv, Pv, c, u0, ku, g, Bd, h, V, F, Vm, u) -> None:
 
 
 @kernel
-def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
-    p, s = r[P_OFF], r[S_OFF]
+def update(row, waves, refs, params, state, scratch, events, t_s, dt_s) -> None:
+    p, s = row[P_OFF], row[S_OFF]
     Mv, Kv, Cv, Fmax = (
-        P[p + M : p + M + 6],
-        P[p + K : p + K + 6],
-        P[p + C : p + C + 6],
-        P[p + FMAX : p + FMAX + 6],
+        part(params, p, PARAMS.mass, 0),
+        part(params, p, PARAMS.stiffness, 0),
+        part(params, p, PARAMS.damping, 0),
+        part(params, p, PARAMS.limit, 0),
     )
-    Wu, Wd = P[p + W_UP : p + W_UP + 6], P[p + W_DOWN : p + W_DOWN + 6]
-    ua, ub, us = r[_UP + PORT_A], r[_UP + PORT_B], r[_UP + PORT_SLOT]
-    da, db, ds = r[_DOWN + PORT_A], r[_DOWN + PORT_B], r[_DOWN + PORT_SLOT]
-    body_p, body_R = S[s + BODY_P : s + BODY_P + 3], mat(S, s + BODY_R, 3, 3)
-    anchor_p, anchor_R = S[s + ANCHOR_P : s + ANCHOR_P + 3], mat(S, s + ANCHOR_R, 3, 3)
-    V, e, offset = S[s + VEL : s + VEL + 6], S[s + STRETCH : s + STRETCH + 6], S[s + OFFSET : s + OFFSET + 6]
+    Wu, Wd = part(params, p, PARAMS.w_up, 0), part(params, p, PARAMS.w_down, 0)
+    ua, ub, us = row[_UP + PORT_A], row[_UP + PORT_B], row[_UP + PORT_SLOT]
+    da, db, ds = row[_DOWN + PORT_A], row[_DOWN + PORT_B], row[_DOWN + PORT_SLOT]
+    body_p, body_R = part(state, s, STATE.body_p, 0), mat(state, s + _BODY_R, 3, 3)
+    anchor_p, anchor_R = part(state, s, STATE.anchor_p, 0), mat(state, s + _ANCHOR_R, 3, 3)
+    V, e, offset = (
+        part(state, s, STATE.vel, 0),
+        part(state, s, STATE.stretch, 0),
+        part(state, s, STATE.offset, 0),
+    )
     h = 0.5 * dt_s
-    T = X  # the update's intermediate values (`SCRATCH` floats)
-    g, Bd, u0, ku = T[0:6], T[6:12], T[12:18], T[18:24]
-    kc, Pv, F, Vm, u, spring, step = T[24:30], T[30:36], T[36:42], T[42:48], T[48:54], T[54:60], T[60:66]
-    c, scratch = T[66:72], T[72:]
+    g, Bd, u0, ku = (
+        part(scratch, 0, SCRATCH.g, 0),
+        part(scratch, 0, SCRATCH.Bd, 0),
+        part(scratch, 0, SCRATCH.u0, 0),
+        part(scratch, 0, SCRATCH.ku, 0),
+    )
+    kc, Pv, F, Vm = (
+        part(scratch, 0, SCRATCH.kc, 0),
+        part(scratch, 0, SCRATCH.Pv, 0),
+        part(scratch, 0, SCRATCH.F, 0),
+        part(scratch, 0, SCRATCH.Vm, 0),
+    )
+    u, spring, step = (
+        part(scratch, 0, SCRATCH.u, 0),
+        part(scratch, 0, SCRATCH.spring, 0),
+        part(scratch, 0, SCRATCH.step, 0),
+    )
+    c, room = part(scratch, 0, SCRATCH.c, 0), part(scratch, 0, SCRATCH.kmath, 0)
     for i in range(6):
         ku[i] = 0.0
-        g[i] = SQRT2 * Wd[i] * W[da + i]  # f_down = g − B V_mid
+        g[i] = SQRT2 * Wd[i] * waves[da + i]  # f_down = g − B V_mid
         Bd[i] = Wd[i] * Wd[i]
-    decay = P[p + DECAY]
-    if R[us] != 0.0:  # the anchor is the reference, plus what is left of the inherited offset
+    decay = params[p + PARAMS.decay.at]
+    if refs[us] != 0.0:  # the anchor is the reference, plus what is left of the inherited offset
         keep = max(0.0, 1.0 - decay * dt_s)
         for i in range(6):
             offset[i] *= keep
-        plus(R[us + 1 : us + 4], mat(R, us + 4, 3, 3), offset, anchor_p, anchor_R, scratch)
-        minus(anchor_p, anchor_R, body_p, body_R, e, scratch)
+        plus(
+            refs[us + _REF_P : us + _REF_P + 3],
+            mat(refs, us + _REF_R, 3, 3),
+            offset,
+            anchor_p,
+            anchor_R,
+            room,
+        )
+        minus(anchor_p, anchor_R, body_p, body_R, e, room)
         for i in range(6):
-            u0[i] = R[us + 13 + i] - decay * offset[i]
+            u0[i] = refs[us + _REF_V + i] - decay * offset[i]
     else:  # the anchor moves with the upstream port
         for i in range(6):
-            u0[i] = SQRT2 * W[ua + i] / Wu[i]
+            u0[i] = SQRT2 * waves[ua + i] / Wu[i]
             ku[i] = 1.0 / (Wu[i] * Wu[i])
     for i in range(6):
         kc[i] = Kv[i] * h + Cv[i]
@@ -132,23 +184,25 @@ def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
                 spring[i] = Kv[i] * (e[i] + h * (u[i] - Vm[i]))
     top_f = max(abs(spring[0]), abs(spring[1]), abs(spring[2]))
     top_m = max(abs(spring[3]), abs(spring[4]), abs(spring[5]))
-    flag(S, s + SATURATED, saturated, ev, r, SATURATED_KEY, top_f, top_m)
+    flag(state, s + STATE.saturated.at, saturated, events, row, SATURATED_KEY, top_f, top_m)
     for i in range(6):
         e[i] += dt_s * (u[i] - Vm[i])
-    if R[us] == 0.0:
+    if refs[us] == 0.0:
         for i in range(6):
             step[i] = dt_s * u[i]
-        plus(anchor_p, anchor_R, step, anchor_p, anchor_R, scratch)
+        plus(anchor_p, anchor_R, step, anchor_p, anchor_R, room)
     for i in range(6):
         step[i] = dt_s * Vm[i]
-    plus(body_p, body_R, step, body_p, body_R, scratch)
+    plus(body_p, body_R, step, body_p, body_R, room)
     for i in range(6):
         V[i] = 2.0 * Vm[i] - V[i]
-        S[s + FORCE + i] = spring[i]
-        W[ub + i] = W[ua + i] - SQRT2 * F[i] / Wu[i]
-        W[db + i] = SQRT2 * Wd[i] * Vm[i] - W[da + i]
-    for i in range(12):  # the body's pose and mid-step velocity go forward
-        R[ds + 1 + i] = S[s + BODY_P + i]
+        state[s + STATE.force.at + i] = spring[i]
+        waves[ub + i] = waves[ua + i] - SQRT2 * F[i] / Wu[i]
+        waves[db + i] = SQRT2 * Wd[i] * Vm[i] - waves[da + i]
+    for i in range(3):  # the body's pose and mid-step velocity go forward
+        refs[ds + _REF_P + i] = body_p[i]
+    for i in range(9):
+        refs[ds + _REF_R + i] = state[s + _BODY_R + i]
     for i in range(6):
-        R[ds + 13 + i] = Vm[i]
-    R[ds] = 1.0
+        refs[ds + _REF_V + i] = Vm[i]
+    refs[ds] = 1.0

@@ -6,6 +6,9 @@ read them.
 
 from __future__ import annotations
 
+from collections import namedtuple
+from typing import Any, NamedTuple
+
 import numpy as np
 import pinocchio as pin
 
@@ -99,3 +102,101 @@ def fill_row(
     for j, port in enumerate(ports):
         k = PORTS + PORT_WIDTH * j
         row[k + PORT_B], row[k + PORT_A], row[k + PORT_SLOT], row[k + PORT_DIM] = port
+
+
+class PerJoint(NamedTuple):
+    """A size that grows with a robot's joint count ``n``: ``per_n·n + fixed`` floats."""
+
+    per_n: int
+    fixed: int = 0
+
+    def __add__(self, other: object) -> PerJoint:
+        o = _per_joint(other)
+        return PerJoint(self.per_n + o.per_n, self.fixed + o.fixed)
+
+    __radd__ = __add__
+
+    def __mul__(self, k: object) -> PerJoint:
+        if not isinstance(k, int):
+            return NotImplemented
+        return PerJoint(self.per_n * k, self.fixed * k)
+
+    __rmul__ = __mul__
+
+
+N = PerJoint(1)  # one float per joint
+
+
+def _per_joint(size: object) -> PerJoint:
+    if isinstance(size, PerJoint):
+        return size
+    if isinstance(size, int) and not isinstance(size, bool):
+        return PerJoint(0, size)
+    raise TypeError(f"a field's size is a count of floats or a multiple of N, not {size!r}")
+
+
+class Field(NamedTuple):
+    """Where a named field of a layout is: from ``at_n·n + at`` on, ``size_n·n + size`` floats
+    (``n`` the joint count; both ``*_n`` are 0 in a layout that does not grow with it)."""
+
+    at_n: int
+    at: int
+    size_n: int
+    size: int
+
+
+def layout(name: str, **sizes: int | PerJoint) -> Any:
+    """A module's parameters, state or scratch, laid out from its fields' names and sizes (in
+    floats, or multiples of `N`), in the order given: a named tuple of `Field`, plus ``total``,
+    the layout's own size as a `Field` (``total.at_n·n + total.at``).
+
+    Kernels read it as a compiled-in constant (``PARAMS.mass.at``; `smart.kernels.views.part`
+    views a field); the module reads it to fill its arrays.  Declared once, in its kernel's
+    file, and nowhere counted by hand."""
+    if "total" in sizes:
+        raise ValueError(f"{name}: 'total' is the layout's own size, not a field's name")
+    at = PerJoint(0)
+    fields = []
+    for size in sizes.values():
+        s = _per_joint(size)
+        if s.per_n < 0 or s.fixed < 0:
+            raise ValueError(f"{name}: a field's size is not negative, got {size!r}")
+        fields.append(Field(at.per_n, at.fixed, s.per_n, s.fixed))
+        at = at + s
+    kind = namedtuple(name, [*sizes, "total"])  # type: ignore[misc]
+    return kind(*fields, Field(0, 0, at.per_n, at.fixed))
+
+
+def at(f: Field, n: int = 0) -> int:
+    """Where ``f`` starts, for ``n`` joints (the same sum the kernels compute)."""
+    return f.at_n * n + f.at
+
+
+def floats(f: Field, n: int = 0) -> int:
+    """How many floats ``f`` holds, for ``n`` joints (a layout's ``total``: its size)."""
+    return f.size_n * n + f.size
+
+
+def part(buf: np.ndarray, f: Field, n: int = 0) -> np.ndarray:
+    """The view of field ``f`` in a module's own ``buf`` (its ``P`` or ``S``)."""
+    start = at(f, n)
+    return buf[start : start + floats(f, n)]
+
+
+# A reference slot, as a DOWN port writes it and the UP port it feeds reads it.
+TASK_REF = layout("TaskReference", valid=1, p=3, R=9, twist=6)  # a tool pose and its twist
+JOINT_REF = layout("JointReference", valid=1, q=N, qd=N)  # joints and their speeds
+
+
+def fill(buf: np.ndarray, layout_: Any, n: int = 0, **values: Any) -> None:
+    """Write every field of ``layout_`` into ``buf`` by name (each value broadcast to its field):
+    a field left out or one the layout does not have is an error, not a silent zero."""
+    names = [f for f in layout_._fields if f != "total"]
+    if missing := [f for f in names if f not in values]:
+        raise ValueError(f"{type(layout_).__name__}: no value for {', '.join(missing)}")
+    if unknown := [f for f in values if f not in names]:
+        raise ValueError(
+            f"{type(layout_).__name__} has no field {', '.join(unknown)}; valid: {', '.join(names)}"
+        )
+    for name in names:
+        part(buf, getattr(layout_, name), n)[:] = values[name]

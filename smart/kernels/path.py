@@ -1,21 +1,29 @@
 """PATH's update: a flow source along its trajectory, eased when paused.
 
-Parameters: the pause ramp (s), ``W`` (the port's √B), the trajectory's floats
-(`smart.kernels.trajectory`).  State: the rate the trajectory's time runs at, the rate it
-eases to, the time lost to pauses, the start time, whether it is done.
+Its layouts: `PARAMS` (then the trajectory's floats, `smart.kernels.trajectory`), `STATE`; its
+scratch, `scratch_size`.  Port: ``out`` (DOWN), of ``n`` values (joints, or 6 in task space).
 """
 
 from __future__ import annotations
 
 from smart.kernels.base import flag
 from smart.kernels.jit import kernel
-from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF
-from smart.kernels.trajectory import SAMPLE_SCRATCH, sample
-from smart.modules.path import DONE, LOST, RATE, RATE_TARGET, START
-from smart.trajectory import JOINT
+from smart.kernels.layout import P_OFF, PORT_A, PORT_B, PORT_DIM, PORT_SLOT, PORTS, S_OFF, N, layout
+from smart.kernels.trajectory import JOINT, SAMPLE_SCRATCH, sample
+from smart.kernels.views import at, size
 from smart.waves import SQRT2
 
+PARAMS = layout("PathParams", ramp_s=1, w=N)  # the pause ramp; the port's √B; then the trajectory
+STATE = layout(
+    "PathState",
+    rate=1,  # the rate the trajectory's time runs at
+    rate_target=1,  # the rate it eases to
+    lost_s=1,  # the time lost to pauses
+    start_s=1,
+    done=1,
+)
 DONE_KEY = 0
+RATE, RATE_TARGET, LOST, START, DONE = (f.at for f in STATE[:-1])
 
 
 def scratch_size(n: int) -> int:
@@ -24,29 +32,30 @@ def scratch_size(n: int) -> int:
 
 
 @kernel
-def update(r, W, R, P, S, X, ev, t_s, dt_s) -> None:
-    p, s = r[P_OFF], r[S_OFF]
-    n = r[PORTS + PORT_DIM]
-    rate = S[s + RATE]
-    if rate != S[s + RATE_TARGET] or rate < 1.0:
-        step = dt_s / P[p]
-        rate += min(step, max(-step, S[s + RATE_TARGET] - rate))
-        S[s + RATE] = rate
-        S[s + LOST] += (1.0 - rate) * dt_s
-    tau = t_s - S[s + START] - S[s + LOST]
-    T = P[p + 1 + n :]
+def update(row, waves, refs, params, state, scratch, events, t_s, dt_s) -> None:
+    p, s = row[P_OFF], row[S_OFF]
+    n = row[PORTS + PORT_DIM]
+    rate = state[s + RATE]
+    if rate != state[s + RATE_TARGET] or rate < 1.0:
+        step = dt_s / params[p + PARAMS.ramp_s.at]
+        rate += min(step, max(-step, state[s + RATE_TARGET] - rate))
+        state[s + RATE] = rate
+        state[s + LOST] += (1.0 - rate) * dt_s
+    tau = t_s - state[s + START] - state[s + LOST]
+    T = params[p + size(PARAMS.total, n) :]
+    w = p + at(PARAMS.w, n)
     joint = int(T[0]) == JOINT
     width = 2 * n if joint else 18
-    room = X  # the sample (width), then what `sample` needs
+    room = scratch  # the sample (width), then what `sample` needs
     x = room[:width]
     sample(T, tau, x, room[width:])
     v = x[n:] if joint else x[12:]
     if rate < 1.0:
         v *= rate
-    a, b, slot = r[PORTS + PORT_A], r[PORTS + PORT_B], r[PORTS + PORT_SLOT]
+    a, b, slot = row[PORTS + PORT_A], row[PORTS + PORT_B], row[PORTS + PORT_SLOT]
     for i in range(n):
-        W[b + i] = SQRT2 * P[p + 1 + i] * v[i] - W[a + i]
-    for i in range(x.shape[0]):
-        R[slot + 1 + i] = x[i]
-    R[slot] = 1.0
-    flag(S, s + DONE, tau >= T[1], ev, r, DONE_KEY, tau, 0.0)
+        waves[b + i] = SQRT2 * params[w + i] * v[i] - waves[a + i]
+    for i in range(x.shape[0]):  # a joint or a task reference: the flag, then what was sampled
+        refs[slot + 1 + i] = x[i]
+    refs[slot] = 1.0
+    flag(state, s + DONE, tau >= T[1], events, row, DONE_KEY, tau, 0.0)

@@ -15,7 +15,10 @@ import numpy as np
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import copy3, exp3, mat3, rotate
 from smart.kernels.views import mat
-from smart.trajectory import JOINT, MIN_JERK, OFFSET, STOP
+
+POSE, STOP, OFFSET, JOINT = range(4)  # a trajectory's kind, its first float
+MIN_JERK, TRAPEZOIDAL = range(2)  # its timing, its third
+TASK_SIZE = 33  # the floats of the largest task-space trajectory (OFFSET)
 
 
 @kernel

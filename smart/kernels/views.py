@@ -36,3 +36,24 @@ else:
     def mat(a: np.ndarray, at: int, rows: int, cols: int) -> np.ndarray:
         """``a[at : at + rows·cols]`` as a ``rows × cols`` matrix (``a``: contiguous float64)."""
         return a[at : at + rows * cols].reshape(rows, cols)
+
+
+@kernel
+def at(f, n: int) -> int:
+    """Where the layout field ``f`` (`smart.kernels.layout.Field`) starts for ``n`` joints."""
+    return f.at_n * n + f.at
+
+
+@kernel
+def part(a: np.ndarray, base: int, f, n: int) -> np.ndarray:
+    """The field ``f`` of the layout that starts at ``base`` in ``a``, for ``n`` joints (0 for a
+    layout that does not grow with them)."""
+    start = base + f.at_n * n + f.at
+    return a[start : start + f.size_n * n + f.size]
+
+
+@kernel
+def size(f, n: int) -> int:
+    """How many floats the layout field ``f`` holds for ``n`` joints (a layout's ``total``: its
+    size)."""
+    return f.size_n * n + f.size

@@ -27,29 +27,23 @@ from smart.kernels import (
     ft_guard,
     gather,
     grasp,
-    hold,
-    kbi,
-    keep_out,
     kmath,
     obstacle,
     path,
     plan,
-    robot_joints,
+    registered,
     robot_kin,
     servo,
-    teleop,
     trajectory,
-    wall,
 )
+from smart.kernels.dispatch import plan_for
 from smart.kernels.held_io import empty_held
 from smart.kernels.jit import cached, compiled, entry
 from smart.kernels.layout import ROW, events_buffer
 from smart.kernels.robot_io import RobotIO
-from smart.trajectory import TASK_SIZE
+from smart.kernels.trajectory import TASK_SIZE
 
 _ENTRIES = (
-    plan.run_all,
-    plan.run_plan,
     plan.settle,
     frame.forward,
     dual_kin.forward,
@@ -82,23 +76,31 @@ _ENTRIES = (
 )
 
 
+def _kinds() -> tuple:
+    """The module kinds' kernels: those the shipped modules register, and any other defined."""
+    import smart.modules  # noqa: F401 - defining the shipped modules registers their kernels
+
+    return registered()
+
+
 def compiled_already() -> bool:
     """Whether every kernel has machine code on disk (else the first run compiles them)."""
-    return all(cached(k) for k in _ENTRIES)
+    dispatch = plan_for(_kinds())
+    return all(cached(k) for k in (dispatch.run_all, dispatch.run_plan, *_ENTRIES))
 
 
-# Each module kind's update, as the plan calls it: (row, W, R, P, S, X, ev, t_s, dt_s).
+# Each module kind's update, as the plan calls it: (row, waves, refs, params, state, scratch,
+# events, t_s, dt_s).
 _A, _I = types.Array(types.float64, 1, "C"), types.Array(types.int64, 1, "C")
 _UPDATE = (_I, _A, _A, _A, _A, _A, _A, types.float64, types.float64)
-_HERE = (robot_joints, kbi, dual_kin, keep_out, frame, teleop, hold, wall)  # this process's share
-_THERE = (robot_kin, path)  # the other's, with the cell's readings
+_THERE = (robot_kin, path)  # the other process's share, with the cell's readings
 
 
 def warm_up() -> None:
     """Load (or compile) the kernels."""
     helper = _helper() if compiled() and not compiled_already() else None
     if helper is not None:
-        _compile_updates(_HERE)
+        _compile_updates(k for k in _kinds() if k not in _THERE)
         _warm_math()
         _bind_drives()
         helper.wait()
@@ -132,9 +134,10 @@ def _warm_network() -> None:
     """The plan, which calls every module kind's update, and its bookkeeping."""
     v, i = np.zeros(0), np.zeros(0, dtype=np.int64)
     ev, rows = events_buffer(), np.zeros((0, ROW), dtype=np.int64)
-    plan.run_plan(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0)
+    dispatch = plan_for(_kinds())
+    dispatch.run_plan(i, rows, v, v, v, v, v, ev, 0.0, 1e-3, 0)
     G = np.zeros((0, 6), dtype=np.int64)
-    plan.run_all(plan.NetArrays(i, rows, v, v, v, v, v, ev, i, i, v, G), 0.0, 1e-3, 0, 0)
+    dispatch.run_all(plan.NetArrays(i, rows, v, v, v, v, v, ev, i, i, v, G), 0.0, 1e-3, 0, 0)
     gather.gather(G, v)
     plan.settle(v, i, i, v, 0, 1e-3)
     row = np.zeros(ROW, dtype=np.int64)

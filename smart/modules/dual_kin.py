@@ -9,18 +9,15 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.kernels import Kernel
-from smart.kernels.layout import pose_floats
+from smart.kernels import dual_kin as kernel
+from smart.kernels.dual_kin import PARAMS, STATE
+from smart.kernels.layout import fill, floats, pose_floats
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.scattering import rigid_junction, skew
 from smart.waves import task_impedance
 
 _PORTS = ("p", "n", "t")
-# Where `smart.kernels.dual_kin` finds its constants: the junction in object axes (18×18), the
-# axes each port speaks in (3 rotations), then poses (position 3, rotation 9): the commanded
-# point's offset inverted, the grasp offsets of n and t, the inverses of the frames of n and t.
-JUNCTION, FRAMES, G_P_INV, G_N, G_T, X_N_INV, X_T_INV, P_SIZE = 0, 324, 351, 363, 375, 387, 399, 411
 
 
 @dataclass(frozen=True)
@@ -60,7 +57,7 @@ class DualKin(Module):
     """
 
     KIND = "DUAL-KIN"
-    KERNEL = Kernel.DUAL_KIN
+    KERNEL = kernel
 
     def __init__(self, name: str, constants: DualKinConstants) -> None:
         super().__init__(name)
@@ -68,8 +65,9 @@ class DualKin(Module):
         self.p = self._declare(PortSpec("p", 6, Role.UP, Space.TASK, "object command point"), B)
         self.n = self._declare(PortSpec("n", 6, Role.DOWN, Space.TASK, "grasp n (next)"), B)
         self.t = self._declare(PortSpec("t", 6, Role.DOWN, Space.TASK, "grasp t (top)"), B)
-        self.P = np.zeros(P_SIZE)
-        self.S = np.eye(3).reshape(9)  # the object's orientation in the world
+        self.P = np.zeros(floats(PARAMS.total))
+        self.S = np.zeros(floats(STATE.total))
+        self.R_W_obj = np.eye(3)
         self.set_constants(constants)
 
     def set_constants(self, constants: DualKinConstants) -> None:
@@ -85,8 +83,17 @@ class DualKin(Module):
         )
         self._g_p_inv = c.g_p.inverse()
         frames = np.stack([np.eye(3), c.X_W_n.rotation, c.X_W_t.rotation]).reshape(27)
-        poses = [self._g_p_inv, c.g_n, c.g_t, c.X_W_n.inverse(), c.X_W_t.inverse()]
-        self.P[:] = np.concatenate([self.S_obj.reshape(324), frames, *(pose_floats(X) for X in poses)])
+        fill(
+            self.P,
+            PARAMS,
+            junction=self.S_obj.reshape(-1),
+            frames=frames,
+            g_p_inv=pose_floats(self._g_p_inv),
+            g_n=pose_floats(c.g_n),
+            g_t=pose_floats(c.g_t),
+            X_n_inv=pose_floats(c.X_W_n.inverse()),
+            X_t_inv=pose_floats(c.X_W_t.inverse()),
+        )
 
     @property
     def R_W_obj(self) -> np.ndarray:
@@ -142,19 +149,15 @@ class DualKin(Module):
         return states
 
     def init(self, states: Mapping[str, PortState]) -> None:
-        from smart.kernels.dual_kin import forward
-
         self.R_W_obj = self.object_pose(states["p"].x).rotation
         super().init(states)
         given = self.p.fwd.value
         if given is None:  # go forward from where the commanded point is
             self.p.fwd.value = Reference(states["p"].x, states["p"].v)
-        self._run(forward)
+        self._run(kernel.forward)
         if given is None:
             self.p.fwd.value = None
 
     # -- one tick ----------------------------------------------------------------
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.dual_kin import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)

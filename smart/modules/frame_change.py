@@ -8,7 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from smart.kernels import Kernel
+from smart.kernels import frame as kernel
+from smart.kernels.frame import PARAMS
+from smart.kernels.layout import fill, floats
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
 from smart.waves import task_impedance
@@ -28,7 +30,7 @@ class FrameChange(Module):
     ``Q = diag(Rᵀ, Rᵀ)``.  Orthogonal; poses and twists are re-expressed forward."""
 
     KIND = "FRAME"
-    KERNEL = Kernel.FRAME
+    KERNEL = kernel
 
     def __init__(self, name: str, constants: FrameChangeConstants) -> None:
         super().__init__(name)
@@ -45,7 +47,8 @@ class FrameChange(Module):
         self.X_B_W = constants.X_W_B.inverse()
         R = self.X_B_W.rotation
         self.Q = np.block([[R, np.zeros((3, 3))], [np.zeros((3, 3)), R]])
-        self.P = np.concatenate([R.reshape(9), self.X_B_W.translation])
+        self.P = np.zeros(floats(PARAMS.total))
+        fill(self.P, PARAMS, R_BW=R.reshape(9), p_BW=self.X_B_W.translation)
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         st = known["base"]
@@ -56,12 +59,8 @@ class FrameChange(Module):
         }
 
     def init(self, states: Mapping[str, PortState]) -> None:
-        from smart.kernels.frame import forward
-
         super().init(states)
-        self._run(forward)
+        self._run(kernel.forward)
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.frame import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smart.kernels import Kernel
+from smart.kernels import hold as kernel
+from smart.kernels.hold import PARAMS
+from smart.kernels.layout import floats
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Slot, Space, slot_size
 
@@ -28,7 +30,7 @@ class Hold(Module):
     """
 
     KIND = "HOLD"
-    KERNEL = Kernel.HOLD
+    KERNEL = kernel
 
     def __init__(self, name: str, constants: HoldConstants) -> None:
         super().__init__(name)
@@ -37,9 +39,10 @@ class Hold(Module):
             np.array(constants.B),
         )
         n = slot_size(constants.space, len(constants.B))
-        self.P = np.zeros(1 + n)
-        self.P[0] = n
-        self._held = Slot(constants.space, len(constants.B), self.P, 1)  # the reference it holds
+        head = floats(PARAMS.total)
+        self.P = np.zeros(head + n)
+        self.P[PARAMS.floats.at] = n
+        self._held = Slot(constants.space, len(constants.B), self.P, head)  # the reference it holds
         self.set_constants(constants)
 
     def set_constants(self, constants: HoldConstants) -> None:
@@ -61,6 +64,4 @@ class Hold(Module):
         self.out.b[:] = -self.out.a
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.hold import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)

@@ -11,17 +11,13 @@ import pinocchio as pin
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
 from smart.fastmath import clip
-from smart.kernels import Kernel
-from smart.kernels.layout import read_pose, write_pose
+from smart.kernels import kbi as kernel
+from smart.kernels.kbi import PARAMS, STATE
+from smart.kernels.kmath import MINUS_SCRATCH, PLUS_SCRATCH, minus, plus
+from smart.kernels.layout import fill, floats, part, read_pose, write_pose
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.waves import task_impedance
-
-# Where `smart.kernels.kbi` keeps the constants (mass, stiffness, damping, limits: 6 each; the
-# offset's decay; √B of up and down) and the state (the body's pose: position, rotation;
-# its velocity; the stretch; the inherited offset; the anchor's pose; the spring force; saturated).
-M, K, C, FMAX, DECAY, W_UP, W_DOWN, P_SIZE = 0, 6, 12, 18, 24, 25, 31, 37
-BODY_P, VEL, STRETCH, OFFSET, ANCHOR_P, FORCE, SATURATED, S_SIZE = 0, 12, 18, 24, 30, 42, 48, 49
 
 
 @dataclass(frozen=True)
@@ -67,7 +63,7 @@ class Kbi(Module):
     """
 
     KIND = "KBI"
-    KERNEL = Kernel.KBI
+    KERNEL = kernel
 
     def __init__(self, name: str, constants: KbiConstants | None = None) -> None:
         super().__init__(name)
@@ -75,8 +71,8 @@ class Kbi(Module):
         B = task_impedance(c.B_t, c.B_r)
         self.up = self._declare(PortSpec("up", 6, Role.UP, Space.TASK, "spring anchor"), B)
         self.down = self._declare(PortSpec("down", 6, Role.DOWN, Space.TASK, "virtual body"), B)
-        self.P = np.zeros(P_SIZE)
-        self.S = np.zeros(S_SIZE)
+        self.P = np.zeros(floats(PARAMS.total))
+        self.S = np.zeros(floats(STATE.total))
         self.X_body = self.X_anchor = pin.SE3.Identity()
         self.set_constants(c)
 
@@ -90,54 +86,56 @@ class Kbi(Module):
         self._K = np.array([c.K_t] * 3 + [c.K_r] * 3)
         self._Fmax = np.array([c.force_max_N] * 3 + [c.torque_max_Nm] * 3)
         damping = [c.damping_t] * 3 + [c.damping_r] * 3
-        self.P[:] = [
-            *self._M,
-            *self._K,
-            *damping,
-            *self._Fmax,
-            c.offset_decay_per_s,
-            *self.up.W,
-            *self.down.W,
-        ]
+        fill(
+            self.P,
+            PARAMS,
+            mass=self._M,
+            stiffness=self._K,
+            damping=damping,
+            limit=self._Fmax,
+            decay=c.offset_decay_per_s,
+            w_up=self.up.W,
+            w_down=self.down.W,
+        )
 
     # -- the state, as the kernel keeps it ------------------------------------------
     @property
     def X_body(self) -> pin.SE3:
-        return read_pose(self.S, BODY_P)
+        return read_pose(self.S, STATE.body_p.at)
 
     @X_body.setter
     def X_body(self, X: pin.SE3) -> None:
-        write_pose(self.S, BODY_P, X)
+        write_pose(self.S, STATE.body_p.at, X)
 
     @property
     def X_anchor(self) -> pin.SE3:
-        return read_pose(self.S, ANCHOR_P)
+        return read_pose(self.S, STATE.anchor_p.at)
 
     @X_anchor.setter
     def X_anchor(self, X: pin.SE3) -> None:
-        write_pose(self.S, ANCHOR_P, X)
+        write_pose(self.S, STATE.anchor_p.at, X)
 
     @property
     def V(self) -> np.ndarray:
-        return self.S[VEL : VEL + 6]
+        return part(self.S, STATE.vel)
 
     @property
     def stretch(self) -> np.ndarray:
         """Anchor ⊖ body, world axes."""
-        return self.S[STRETCH : STRETCH + 6]
+        return part(self.S, STATE.stretch)
 
     @property
     def offset(self) -> np.ndarray:
         """Anchor ⊖ reference: the stretch inherited at insertion, decaying."""
-        return self.S[OFFSET : OFFSET + 6]
+        return part(self.S, STATE.offset)
 
     @property
     def spring_force(self) -> np.ndarray:
-        return self.S[FORCE : FORCE + 6]
+        return part(self.S, STATE.force)
 
     @property
     def saturated(self) -> bool:
-        return bool(self.S[SATURATED])
+        return bool(self.S[STATE.saturated.at])
 
     # -- start where the robots are ------------------------------------------------
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
@@ -160,9 +158,7 @@ class Kbi(Module):
         self.down.fwd.value = Reference(self.X_body, self.V.copy())
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.kbi import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         self._events.append(
@@ -187,8 +183,6 @@ class Kbi(Module):
 
 def _plus(X: pin.SE3, d: np.ndarray) -> pin.SE3:
     """``X`` displaced by the world-axes twist ``d`` (translation, rotation vector)."""
-    from smart.kernels.kmath import PLUS_SCRATCH, plus
-
     p, R, d = np.empty(3), np.empty((3, 3)), np.asarray(d, dtype=float)
     plus(X.translation, np.ascontiguousarray(X.rotation), d, p, R, np.empty(PLUS_SCRATCH))
     return pin.SE3(R, p)
@@ -196,8 +190,6 @@ def _plus(X: pin.SE3, d: np.ndarray) -> pin.SE3:
 
 def _minus(X: pin.SE3, Y: pin.SE3) -> np.ndarray:
     """The world-axes displacement that carries ``Y`` onto ``X``."""
-    from smart.kernels.kmath import MINUS_SCRATCH, minus
-
     out = np.empty(6)
     Ra, Rb = np.ascontiguousarray(X.rotation), np.ascontiguousarray(Y.rotation)
     minus(X.translation, Ra, Y.translation, Rb, out, np.empty(MINUS_SCRATCH))

@@ -13,21 +13,19 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from itertools import product
 
 import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
-from smart.kernels import Kernel
-from smart.kernels.layout import pose_floats
+from smart.kernels import keep_out as kernel
+from smart.kernels.keep_out import PARAMS, STATE, SURFACE
+from smart.kernels.layout import fill, floats, pose_floats
 from smart.module import Module
 from smart.modules.obstacle import Obstacle
 from smart.port import PortSpec, PortState, Role, Space
 from smart.waves import task_impedance
-
-_SURFACE = np.array([p for p in product((-1.0, 0.0, 1.0), repeat=3) if any(p)])  # × half sizes
 
 
 @dataclass(frozen=True)
@@ -47,32 +45,21 @@ class KeepOutConstants:
             raise ConstantsError("KEEP-OUT: clearance must be ≥ 0 and the part's half sizes > 0")
 
 
-# Where `smart.kernels.keep_out` finds its constants: the part's pose in the commanded frame
-# (position, rotation), its corners, edge and face centres in its own frame (26 × 3), the
-# obstacle's centre pose and half sizes, the clearance, the watch distance, √B of the ports;
-# and its state: the gap, and whether it is blocking.
-PART, CORNERS, N_CORNERS = 0, 12, len(_SURFACE)
-OBSTACLE = CORNERS + 3 * N_CORNERS
-CLEARANCE, WATCH, W_PORT = OBSTACLE + 15, OBSTACLE + 16, OBSTACLE + 17
-P_SIZE = W_PORT + 6
-GAP, BLOCKING = 0, 1
-KEEP_OUT_KEY = 0
-
-
 class KeepOut(Module):
     """``up`` (UP, from the head) and ``down`` (DOWN, to the robots), world axes
     (`smart.kernels.keep_out`)."""
 
     KIND = "KEEP-OUT"
-    KERNEL = Kernel.KEEP_OUT
+    KERNEL = kernel
 
     def __init__(self, name: str, constants: KeepOutConstants) -> None:
         super().__init__(name)
         B = task_impedance(constants.B_t, constants.B_r)
         self.up = self._declare(PortSpec("up", 6, Role.UP, Space.TASK, "from the head, world axes"), B)
         self.down = self._declare(PortSpec("down", 6, Role.DOWN, Space.TASK, "to the robots, world axes"), B)
-        self.P = np.zeros(P_SIZE)
-        self.S = np.array([np.inf, 0.0])
+        self.P = np.zeros(floats(PARAMS.total))
+        self.S = np.zeros(floats(STATE.total))
+        fill(self.S, STATE, gap=np.inf, blocking=0.0)
         self.set_constants(constants)
 
     def set_constants(self, constants: KeepOutConstants) -> None:
@@ -81,25 +68,26 @@ class KeepOut(Module):
         self.up.set_impedance(B)
         self.down.set_impedance(B)
         o = c.obstacle
-        self.P[:] = np.concatenate(
-            [
-                pose_floats(c.X_cmd_part),
-                (_SURFACE * np.array(c.part_half_m)).reshape(-1),
-                pose_floats(o.X_W),
-                o.half_m,
-                [c.clearance_m, c.watch_m],
-                self.up.W,
-            ]
+        fill(
+            self.P,
+            PARAMS,
+            part=pose_floats(c.X_cmd_part),
+            corners=(SURFACE * np.array(c.part_half_m)).reshape(-1),
+            obstacle=pose_floats(o.X_W),
+            half=o.half_m,
+            clearance=c.clearance_m,
+            watch=c.watch_m,
+            w=self.up.W,
         )
 
     @property
     def gap_m(self) -> float:
         """The held part's gap to the obstacle, at the last update."""
-        return float(self.S[GAP])
+        return float(self.S[STATE.gap.at])
 
     @property
     def blocking(self) -> bool:
-        return bool(self.S[BLOCKING])
+        return bool(self.S[STATE.blocking.at])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         st = known["down"]
@@ -110,9 +98,7 @@ class KeepOut(Module):
         self.down.fwd.value = self.up.fwd.value
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.keep_out import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         msg = f"a held part kept {v1:.3f} m off {self.constants.obstacle.name}"

@@ -9,11 +9,13 @@ import numpy as np
 import pinocchio as pin
 
 from smart.events import Event, EventKind
-from smart.kernels import Kernel
+from smart.kernels import path as kernel
+from smart.kernels.layout import fill, floats
+from smart.kernels.path import PARAMS, STATE
+from smart.kernels.trajectory import TASK_SIZE
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.trajectory import (
-    TASK_SIZE,
     JointTrajectory,
     OffsetTrajectory,
     PoseTrajectory,
@@ -23,9 +25,7 @@ from smart.trajectory import (
 
 PAUSE_RAMP_S = 0.3  # a pause (or resume) eases the path's speed over this long
 STOP_S = 0.25  # Timing.STOP brings a motion under way to rest over this long
-# Where `smart.kernels.path` keeps the state: the rate the trajectory's time runs at, the rate
-# it eases to, the time lost to pauses, the start time, done or not.
-RATE, RATE_TARGET, LOST, START, DONE = range(5)
+RATE, RATE_TARGET, START, DONE = STATE.rate.at, STATE.rate_target.at, STATE.start_s.at, STATE.done.at
 MOVING = (0.01, 0.02)  # m/s, rad/s: slower than this, a stop is a plain hold at the target
 
 
@@ -49,7 +49,7 @@ class Path(Module):
     """
 
     KIND = "PATH"
-    KERNEL = Kernel.PATH
+    KERNEL = kernel
     PASSIVE = False
 
     def __init__(
@@ -78,15 +78,16 @@ class Path(Module):
         self.out = self._declare(
             PortSpec("out", n, Role.DOWN, space, "commanded motion"), np.array(constants.B)
         )
-        self.P = np.zeros(1 + n + (4 + 2 * n if joint else TASK_SIZE))
-        self.S = np.array([1.0, 1.0, 0.0, start_s, 0.0])  # rate, its target, time lost, start, done
+        self._head = floats(PARAMS.total, n)  # the trajectory's floats come after
+        self.P = np.zeros(self._head + (4 + 2 * n if joint else TASK_SIZE))
+        self.S = np.zeros(floats(STATE.total))
+        fill(self.S, STATE, rate=1.0, rate_target=1.0, lost_s=0.0, start_s=start_s, done=0.0)
         self.set_constants(constants)
 
     def set_constants(self, constants: PathConstants) -> None:
         self.constants = constants
         self.out.set_impedance(np.array(constants.B))
-        self.P[0] = PAUSE_RAMP_S
-        self.P[1 : 1 + self.out.dim] = self.out.W
+        fill(self.P[: self._head], PARAMS, self.out.dim, ramp_s=PAUSE_RAMP_S, w=self.out.W)
 
     @property
     def start_s(self) -> float:
@@ -125,16 +126,14 @@ class Path(Module):
             else:
                 self.trajectory = JointTrajectory(np.array(st.x), self.target, self.duration_s, timing)
         T = self.trajectory.floats
-        self.P[1 + self.out.dim : 1 + self.out.dim + len(T)] = T
+        self.P[self._head : self._head + len(T)] = T
         x, v = self.trajectory.sample(self.now_s - self.start_s)
         self.out.fwd.value = Reference(x, v)
         self.out.emit_state(PortState(x, v, st.f))
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.path import update
-
         self.now_s = t_s
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         self._events.append(Event(EventKind.MOTION_DONE, self.name, t_s, "trajectory finished", v1))

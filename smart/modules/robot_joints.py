@@ -10,7 +10,9 @@ import numpy as np
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
 from smart.fastmath import clip
-from smart.kernels import Kernel
+from smart.kernels import robot_joints as kernel
+from smart.kernels.layout import at, fill, floats, part
+from smart.kernels.robot_joints import FAULT_KEY, KEEP_CAPACITY, PARAMS, STATE
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
 from smart.robot import Robot
@@ -39,98 +41,6 @@ class RobotJointsConstants:
             raise ConstantsError("ROBOT-JOINTS: admittance gain, leak and bound must be ≥ 0")
 
 
-FAULT_KEY, LIMIT_KEY = 0, 1  # the events the kernel raises
-KEEP_CAPACITY = 48  # keep-off constraints at once (a clearance gives each robot 6 per other robot)
-
-
-def p_layout(n: int) -> tuple[int, ...]:
-    """Where `smart.kernels.robot_joints` finds each constant, for a robot of ``n`` joints: √B,
-    speed limits, the servo compliance each joint yields by (n each); the drift gain and bound,
-    the soft-limit gain, the limit event's margin, the hand-over time, the yield rate, leak and
-    bound, and whether the robot can sense a squeeze at all (one each); the tool frame on its
-    joint (`RobotModel.tool_placement`, 12 + n).  Compiled there too."""
-    return (
-        0,
-        n,
-        2 * n,
-        3 * n,
-        3 * n + 1,
-        3 * n + 2,
-        3 * n + 3,
-        3 * n + 4,
-        3 * n + 5,
-        3 * n + 6,
-        3 * n + 7,
-        3 * n + 8,
-        3 * n + 9,
-    )
-
-
-def p_size(n: int) -> int:
-    return 4 * n + 21
-
-
-def s_layout(n: int) -> tuple[int, ...]:
-    """Where it keeps its state: the joints and speeds measured (n each), the squeeze sensed (6)
-    and whether the robot holds a part (gathered from the robot, `RobotJoints.sources`), the
-    Jacobian (6n) and what it is found from (Pinocchio's world-frame Jacobian 6n, the tool
-    joint's rotation 9 and position 3, gathered), the limits in force (n, n), last tick's wave,
-    request and opposing drift (n each), the command and drift (n each), the servo goal sent
-    (n) and whether one was, the reference last seen (position, velocity: n each) and whether,
-    the hand-over (armed, fading, offset n), the yield offset and its rate (n each), the fault
-    and limit flags, the command left for the robot (speeds, goal: n each), then the keep-off
-    constraints in force: their count and each one's opening per joint velocity (n), room and
-    gain."""
-    k = 8 * n + 7  # after q, qd, w, has_w, J
-    m = k + 6 * n + 12  # after what J is found from
-    b = m + 5 * n  # after q_min, q_max, a_prev, qd_w_prev, opposing
-    h = b + 5 * n + 2  # after qd_cmd, drift, the goal sent and whether, the last reference and whether
-    return (
-        0, n, 2 * n, 2 * n + 6, 2 * n + 7, k, k + 6 * n, k + 6 * n + 9,
-        m, m + n, m + 2 * n, m + 3 * n, m + 4 * n,
-        b, b + n, b + 2 * n, b + 3 * n, b + 3 * n + 1, b + 4 * n + 1, b + 5 * n + 1,
-        h, h + n + 2, h + 2 * n + 2, h + 3 * n + 2, h + 3 * n + 3, h + 3 * n + 4, h + 4 * n + 4,
-        h + 5 * n + 4, h + 5 * n + 5,
-    )  # fmt: skip
-
-
-def s_size(n: int) -> int:
-    return s_layout(n)[-1] + KEEP_CAPACITY * (n + 2)
-
-
-(
-    _Q,
-    _QD,
-    _W,
-    _HAS_W,
-    _J,
-    _JW,
-    _RI,
-    _PI,
-    _Q_MIN,
-    _Q_MAX,
-    _A_PREV,
-    _QDW_PREV,
-    _OPP,
-    _QD_CMD,
-    _DRIFT,
-    _QREF_SENT,
-    _HAS_SENT,
-    _LAST_X,
-    _LAST_V,
-    _HAS_LAST,
-    _H,
-    _Q_OFF,
-    _QD_OFF,
-    _FAULT,
-    _LIMIT,
-    _OUT_QD,
-    _OUT_QREF,
-    _KEEPS,
-    _KEEP,
-) = range(29)
-
-
 class RobotJoints(Module):
     """Asks the robot for the matched-termination velocity ``W⁻¹a/√2`` plus a bounded drift
     correction toward ``q_ref``, clipped at position (soft) and speed limits.
@@ -154,7 +64,7 @@ class RobotJoints(Module):
     """
 
     KIND = "ROBOT-JOINTS"
-    KERNEL = Kernel.ROBOT_JOINTS
+    KERNEL = kernel
 
     def __init__(self, name: str, robot: Robot, constants: RobotJointsConstants) -> None:
         super().__init__(name)
@@ -170,15 +80,12 @@ class RobotJoints(Module):
             np.array(constants.B_joint),
         )
         self._n = n
-        self._p = p_layout(n)
-        self._s = s_layout(n)
-        self.P = np.zeros(p_size(n))
-        self.S = np.zeros(s_size(n))
+        self.P = np.zeros(floats(PARAMS.total, n))
+        self.S = np.zeros(floats(STATE.total, n))
         self.rebound()
         m = robot.model
-        self._state(_Q_MIN)[:] = m.q_min
-        self._state(_Q_MAX)[:] = m.q_max
-        self.P[self._p[1] : self._p[1] + n] = m.qd_max
+        self._state(STATE.q_min)[:] = m.q_min
+        self._state(STATE.q_max)[:] = m.q_max
         self._started = False  # init() ran: the port carries a reference of ours
         K_d = getattr(robot, "servo_damping", None)
         # Yielding needs a wrist sensor and the servo's gains to be sized by.
@@ -191,51 +98,53 @@ class RobotJoints(Module):
     def set_constants(self, constants: RobotJointsConstants) -> None:
         self.constants = c = constants
         self.joint.set_impedance(np.array(c.B_joint))
-        n, o = self._n, self._p
-        self.P[o[0] : o[0] + n] = self.joint.W
-        # Each joint yields in proportion to its servo's compliance: every joint's force loop
-        # then crosses over at admittance_rate_per_s.
-        self.P[o[2] : o[2] + n] = 1.0 / (c.drift_gain_per_s * self._servo_K_d)
-        self.P[o[3] : o[12]] = [
-            c.drift_gain_per_s,
-            c.drift_max,
-            c.limit_gain_per_s,
-            c.limit_event_margin,
-            c.bumpless_time_s,
-            c.admittance_rate_per_s,
-            c.admittance_leak_per_s,
-            c.admittance_max,
-            float(self._sense is not None),
-        ]
-        self.P[o[12] :] = self.robot.model.tool_placement
+        fill(
+            self.P,
+            PARAMS,
+            self._n,
+            w=self.joint.W,
+            qd_max=self.robot.model.qd_max,
+            # Each joint yields in proportion to its servo's compliance: every joint's force
+            # loop then crosses over at admittance_rate_per_s.
+            compliance=1.0 / (c.drift_gain_per_s * self._servo_K_d),
+            drift_gain=c.drift_gain_per_s,
+            drift_max=c.drift_max,
+            limit_gain=c.limit_gain_per_s,
+            limit_margin=c.limit_event_margin,
+            bumpless_s=c.bumpless_time_s,
+            adm_rate=c.admittance_rate_per_s,
+            adm_leak=c.admittance_leak_per_s,
+            adm_max=c.admittance_max,
+            yields=float(self._sense is not None),
+            tool=self.robot.model.tool_placement,
+        )
 
-    def _state(self, field: int) -> np.ndarray:
-        """The state's ``field`` (as `s_layout` numbers them), a view of ``n`` floats."""
-        at = self._s[field]
-        return self.S[at : at + self._n]
+    def _state(self, field) -> np.ndarray:
+        """The state's ``field`` (of `STATE`), a view."""
+        return part(self.S, field, self._n)
 
     @property
     def qd_cmd(self) -> np.ndarray:
         """The joint velocity asked of the robot this tick, before keep-offs."""
-        return self._state(_QD_CMD)
+        return self._state(STATE.qd_cmd)
 
     @property
     def drift(self) -> np.ndarray:
-        return self._state(_DRIFT)
+        return self._state(STATE.drift)
 
     @property
     def q_off(self) -> np.ndarray:
         """How far the reference yields to the squeeze."""
-        return self._state(_Q_OFF)
+        return self._state(STATE.q_off)
 
     @property
     def qd_off(self) -> np.ndarray:
-        return self._state(_QD_OFF)
+        return self._state(STATE.qd_off)
 
     # -- around the compiled update ---------------------------------------------------
     def rebound(self) -> None:
-        self._q, self._qd = self._state(_Q), self._state(_QD)
-        self._out = (self._state(_OUT_QD), self._state(_OUT_QREF))
+        self._q, self._qd = self._state(STATE.q), self._state(STATE.qd)
+        self._out = (self._state(STATE.out_qd), self._state(STATE.out_qref))
 
     def attach(self) -> None:
         """Bind the robot's joint signals to this module's state (see `JointIO`)."""
@@ -257,9 +166,14 @@ class RobotJoints(Module):
         joints where the update reads them."""
         if self._sense is None:
             return []
-        o = self._s
+        n = self._n
         Jw, R_i, p_i = self.robot.model.kinematics_sources()
-        return [(self._sense, o[_W]), (Jw, o[_JW]), (R_i, o[_RI]), (p_i, o[_PI])]
+        return [
+            (self._sense, at(STATE.w, n)),
+            (Jw, at(STATE.Jw, n)),
+            (R_i, at(STATE.R_i, n)),
+            (p_i, at(STATE.p_i, n)),
+        ]
 
     def _hold_locked(self) -> None:
         for j in self._locked or ():
@@ -277,24 +191,22 @@ class RobotJoints(Module):
         qd = np.array(st.qd, dtype=float)
         ref = self.joint.fwd.value
         started = ref is not None and self._started
-        q = clip(ref.x, self._state(_Q_MIN), self._state(_Q_MAX)) if started else np.array(st.q)
+        q = clip(ref.x, self._state(STATE.q_min), self._state(STATE.q_max)) if started else np.array(st.q)
         return {"joint": PortState(q, qd, self.joint.B * qd)}
 
     def init(self, states: Mapping[str, PortState]) -> None:
         st = states["joint"]
         self.joint.emit_state(st)  # matched: b = 0
-        self._state(_A_PREV)[:] = self.joint.incoming_for(st)
-        self._state(_QDW_PREV)[:] = st.v
-        self._state(_OPP)[:] = 0.0
-        self._state(_QD_CMD)[:] = st.v
+        self._state(STATE.a_prev)[:] = self.joint.incoming_for(st)
+        self._state(STATE.qdw_prev)[:] = st.v
+        self._state(STATE.opp)[:] = 0.0
+        self._state(STATE.qd_cmd)[:] = st.v
         self._started = True
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.robot_joints import update
-
         self.attach()
         self.prepare()
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         r = self.robot
@@ -319,19 +231,19 @@ class RobotJoints(Module):
                 f"ROBOT-JOINTS {self.name}: {len(constraints)} keep-off constraints at once, "
                 f"more than the {KEEP_CAPACITY} it has room for"
             )
-        n, at = self._n, self._s[_KEEP]
+        n, first = self._n, at(STATE.keep, self._n)
         for i, (g, room, gain) in enumerate(constraints):
-            k = at + i * (n + 2)
+            k = first + i * (n + 2)
             self.S[k : k + n] = g
             self.S[k + n], self.S[k + n + 1] = room, gain
-        self.S[self._s[_KEEPS]] = len(constraints)
+        self.S[at(STATE.keeps, n)] = len(constraints)
 
     def restrict(self, joint: int, lower: float, upper: float) -> None:
         """Limits for this tick inside the robot's own (e.g. where another robot is): the soft
         limit and the passive clamp then hold the joint there, reflecting what pushes past."""
         m = self.robot.model
-        lo = self._state(_Q_MIN)
-        hi = self._state(_Q_MAX)
+        lo = self._state(STATE.q_min)
+        hi = self._state(STATE.q_max)
         if self._locked and joint in self._locked:  # it cannot move: only where it is
             lower = upper = self._locked[joint]
         lo[joint] = min(max(lower, m.q_min[joint]), m.q_max[joint])
@@ -342,7 +254,7 @@ class RobotJoints(Module):
 
         The yield offset is folded into the old reference and so handed over too: the new
         network starts from where the robot really is, and the old squeeze is gone."""
-        if self.S[self._s[_HAS_LAST]]:
-            self._state(_LAST_X)[:] += self.q_off
+        if self.S[at(STATE.has_last, self._n)]:
+            self._state(STATE.last_x)[:] += self.q_off
         self.q_off[:] = 0.0
-        self.S[self._s[_H]] = 1.0  # arm the hand-over
+        self.S[at(STATE.handover, self._n)] = 1.0  # arm the hand-over

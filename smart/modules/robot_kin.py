@@ -9,7 +9,9 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.kernels import Kernel
+from smart.kernels import robot_kin as kernel
+from smart.kernels.layout import at, fill, floats, part
+from smart.kernels.robot_kin import PARAMS, STATE
 from smart.kinematics import RobotModel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
@@ -41,29 +43,6 @@ def joint_impedance(
     return tuple(float(x) for x in np.maximum(np.einsum("ij,i,ij->j", J, B, J), floor))
 
 
-def p_layout(n: int) -> tuple[int, ...]:
-    """Where `smart.kernels.robot_kin` finds each constant, for a robot of ``n`` joints: √B of
-    the task port (6) and of the joint port (n), the IK damping squared, the joint limits (n,
-    n), the hand-over time, the tool frame on its joint (`RobotModel.tool_placement`, 12 + n);
-    then the size.  Compiled there too."""
-    return 0, 6, 6 + n, 7 + n, 7 + 2 * n, 7 + 3 * n, 8 + 3 * n, 20 + 4 * n
-
-
-def s_layout(n: int) -> tuple[int, ...]:
-    """Where it keeps its state: the joints measured (n), the tool pose as the rows of [R | p]
-    (12) and the Jacobian (6n) there, the last task wave (6) and whether there is one, the
-    hand-over (armed, fading, offset 6), then what the tick gathers from Pinocchio
-    (`RobotModel.kinematics_sources`: the world-frame Jacobian 6n, the tool joint's rotation 9
-    and position 3), how far the tool was from its forward pose (m, rad); then the size."""
-    j = 7 * n + 12
-    k = j + 15
-    return 0, n, n + 12, j, j + 6, j + 7, k, k + 6 * n, k + 6 * n + 9, k + 6 * n + 12, k + 6 * n + 14
-
-
-_W_TASK, _W_JOINT, _LAM2, _Q_MIN, _Q_MAX, _BUMPLESS, _TOOL, _P_SIZE = range(8)  # p_layout's fields
-_Q, _H, _J, _PREV, _HAS_PREV, _HANDOVER, _JW, _RI, _PI, _GAP, _S_SIZE = range(11)  # s_layout's
-
-
 class RobotKin(Module):
     """``v_task = J(q) q̇``, ``τ = −Jᵀ f`` (forces on the module), as an orthogonal scattering.
 
@@ -78,7 +57,7 @@ class RobotKin(Module):
     """
 
     KIND = "ROBOT-KIN"
-    KERNEL = Kernel.ROBOT_KIN
+    KERNEL = kernel
 
     def __init__(self, name: str, robot: Robot, constants: RobotKinConstants) -> None:
         super().__init__(name)
@@ -99,9 +78,8 @@ class RobotKin(Module):
             np.array(constants.B_joint),
         )
         self._n = n
-        self._p, self._s = p_layout(n), s_layout(n)
-        self.P = np.zeros(self._p[_P_SIZE])
-        self.S = np.zeros(self._s[_S_SIZE])
+        self.P = np.zeros(floats(PARAMS.total, n))
+        self.S = np.zeros(floats(STATE.total, n))
         self.rebound()
         self.set_constants(constants)
 
@@ -109,19 +87,25 @@ class RobotKin(Module):
         self.constants = constants
         self.task.set_impedance(task_impedance(constants.B_t, constants.B_r))
         self.joint.set_impedance(np.array(constants.B_joint))
-        o = self._p
-        self.P[o[_W_TASK] : o[_LAM2]] = np.concatenate([self.task.W, self.joint.W])
-        self.P[o[_LAM2]] = constants.ik_damping**2
-        self.P[o[_Q_MIN] : o[_BUMPLESS]] = np.concatenate([self.model.q_min, self.model.q_max])
-        self.P[o[_BUMPLESS]] = constants.bumpless_time_s
-        self.P[o[_TOOL] : o[_P_SIZE]] = self.model.tool_placement
+        fill(
+            self.P,
+            PARAMS,
+            self._n,
+            w_task=self.task.W,
+            w_joint=self.joint.W,
+            lam2=constants.ik_damping**2,
+            q_min=self.model.q_min,
+            q_max=self.model.q_max,
+            bumpless_s=constants.bumpless_time_s,
+            tool=self.model.tool_placement,
+        )
 
     # -- what the kernel works from ------------------------------------------------
     def rebound(self) -> None:
-        n, o = self._n, self._s
-        self._q = self.S[o[_Q] : o[_Q] + n]
-        self._H = self.S[o[_H] : o[_H] + 12].reshape(3, 4)  # the tool pose: [R | p]
-        self._J = self.S[o[_J] : o[_J] + 6 * n].reshape(6, n)
+        n = self._n
+        self._q = part(self.S, STATE.q, n)
+        self._H = part(self.S, STATE.H, n).reshape(3, 4)  # the tool pose: [R | p]
+        self._J = part(self.S, STATE.J, n).reshape(6, n)
 
     def measurements(self) -> list:
         """Pinocchio's kinematics at the joints the robot measured (shared with the robot's
@@ -130,9 +114,14 @@ class RobotKin(Module):
 
     def sources(self) -> list[tuple[np.ndarray, int]]:
         """The joints the robot measured, and Pinocchio's kinematics there."""
-        o = self._s
+        n = self._n
         Jw, R_i, p_i = self.model.kinematics_sources()
-        return [(self.robot.io.q, o[_Q]), (Jw, o[_JW]), (R_i, o[_RI]), (p_i, o[_PI])]
+        return [
+            (self.robot.io.q, at(STATE.q, n)),
+            (Jw, at(STATE.Jw, n)),
+            (R_i, at(STATE.R_i, n)),
+            (p_i, at(STATE.p_i, n)),
+        ]
 
     def prepare(self) -> None:
         """The kinematics at the joints measured now (for an update run alone)."""
@@ -140,7 +129,7 @@ class RobotKin(Module):
 
     def _measured(self) -> bool:
         """An update has run (and found the tool pose): it keeps the task wave it read."""
-        return self.S[self._s[_HAS_PREV]] != 0.0
+        return self.S[at(STATE.has_prev, self._n)] != 0.0
 
     @property
     def X(self) -> pin.SE3 | None:
@@ -156,8 +145,8 @@ class RobotKin(Module):
         slot = self.task.fwd
         if not self._measured() or slot.buf[slot.off] == 0.0:
             return None
-        at = self._s[_GAP]  # the update found it, on its way to the joint reference
-        return float(self.S[at]), float(self.S[at + 1])
+        gap = part(self.S, STATE.gap, self._n)  # the update found it, on its way to the joint reference
+        return float(gap[0]), float(gap[1])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         js = known["joint"]
@@ -171,11 +160,9 @@ class RobotKin(Module):
         self.joint.fwd.value = Reference(np.array(js.x), np.array(js.v))
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.robot_kin import update
-
         self.prepare()
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def rewired(self) -> None:
         """A new command side: hand the incoming wave over within ``bumpless_time_s``."""
-        self.S[self._s[_HANDOVER]] = 1.0  # arm it
+        self.S[at(STATE.handover, self._n)] = 1.0  # arm it

@@ -10,8 +10,9 @@ import pinocchio as pin
 
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
-from smart.kernels import Kernel
-from smart.kernels.layout import read_pose, write_pose
+from smart.kernels import teleop as kernel
+from smart.kernels.layout import fill, floats, part, read_pose, write_pose
+from smart.kernels.teleop import PARAMS, STATE
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.waves import task_impedance
@@ -54,16 +55,6 @@ class TeleopConstants:
             raise ConstantsError(f"TELEOP: deadband must be in [0, 1), got {self.deadband}")
 
 
-# Where `smart.kernels.teleop` finds its constants: √B of the port, the speed at full input, the
-# rate limit (6 each), the dead-band, the dead-man time, the feel's time constant, the push
-# thresholds (free and stall, then the same for turning); and its state: the operated pose
-# (position, rotation), the commanded twist, the felt wrench, the input (6 each), when the last
-# input came and whether any has, idle (the dead-man rule holds) or not.
-W_OUT, SCALE, ACCEL, DEADBAND, DEADMAN, FEEL, PUSH, P_SIZE = 0, 6, 12, 18, 19, 20, 21, 25
-POSE, V_CMD, FEEDBACK, INPUT, LAST_INPUT, HAS_INPUT, IDLE, S_SIZE = 0, 12, 18, 24, 30, 31, 32, 33
-DEADMAN_KEY = 0
-
-
 class Teleop(Module):
     """Port ``out`` (DOWN, world axes): the port moves at the operator's twist less what the
     network's reaction takes off it; its pose, integrated from that motion, goes forward
@@ -75,7 +66,7 @@ class Teleop(Module):
     """
 
     KIND = "TELEOP"
-    KERNEL = Kernel.TELEOP
+    KERNEL = kernel
     PASSIVE = False  # the operator is a source of energy
 
     def __init__(self, name: str, constants: TeleopConstants = TeleopConstants()) -> None:
@@ -84,51 +75,48 @@ class Teleop(Module):
             PortSpec("out", 6, Role.DOWN, Space.TASK, "operated point, world axes"),
             task_impedance(constants.B_t, constants.B_r),
         )
-        self.P = np.zeros(P_SIZE)
-        self.S = np.zeros(S_SIZE)
+        self.P = np.zeros(floats(PARAMS.total))
+        self.S = np.zeros(floats(STATE.total))
         self.X = pin.SE3.Identity()
         self.set_constants(constants)
 
     def set_constants(self, constants: TeleopConstants) -> None:
         self.constants = c = constants
         self.out.set_impedance(task_impedance(c.B_t, c.B_r))
-        self.P[:] = [
-            *self.out.W,
-            *[c.speed_m_per_s] * 3,
-            *[c.turn_rad_per_s] * 3,
-            *[c.accel_m_per_s2] * 3,
-            *[c.turn_accel_rad_per_s2] * 3,
-            c.deadband,
-            c.deadman_s,
-            c.feel_s,
-            c.push_free_N,
-            c.push_stall_N,
-            c.twist_free_Nm,
-            c.twist_stall_Nm,
-        ]
+        fill(
+            self.P,
+            PARAMS,
+            w_out=self.out.W,
+            scale=[c.speed_m_per_s] * 3 + [c.turn_rad_per_s] * 3,
+            accel=[c.accel_m_per_s2] * 3 + [c.turn_accel_rad_per_s2] * 3,
+            deadband=c.deadband,
+            deadman_s=c.deadman_s,
+            feel_s=c.feel_s,
+            push=[c.push_free_N, c.push_stall_N, c.twist_free_Nm, c.twist_stall_Nm],
+        )
 
     @property
     def X(self) -> pin.SE3:
         """The operated point's pose (world)."""
-        return read_pose(self.S, POSE)
+        return read_pose(self.S, STATE.pose.at)
 
     @X.setter
     def X(self, X: pin.SE3) -> None:
-        write_pose(self.S, POSE, X)
+        write_pose(self.S, STATE.pose.at, X)
 
     @property
     def v_cmd(self) -> np.ndarray:
         """The commanded twist, after dead-band, scaling and rate limit."""
-        return self.S[V_CMD : V_CMD + 6]
+        return part(self.S, STATE.v_cmd)
 
     @property
     def feedback_W(self) -> np.ndarray:
         """The wrench the operator feels (world axes)."""
-        return self.S[FEEDBACK : FEEDBACK + 6]
+        return part(self.S, STATE.feedback)
 
     @feedback_W.setter
     def feedback_W(self, f: np.ndarray) -> None:
-        self.S[FEEDBACK : FEEDBACK + 6] = f
+        part(self.S, STATE.feedback)[:] = f
 
     def set_input(self, axes: np.ndarray, t_s: float) -> None:
         """The operator's input now: six axes in [-1, 1] (x y z, roll pitch yaw rates, world)."""
@@ -139,8 +127,8 @@ class Teleop(Module):
             )
             return
         self._flag("input", False, EventKind.FAULT, t_s, "", 0.0)
-        self.S[INPUT : INPUT + 6] = np.clip(axes, -1.0, 1.0)
-        self.S[LAST_INPUT], self.S[HAS_INPUT] = t_s, 1.0
+        part(self.S, STATE.input)[:] = np.clip(axes, -1.0, 1.0)
+        self.S[STATE.last_input.at], self.S[STATE.has_input.at] = t_s, 1.0
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         return dict(known)
@@ -153,17 +141,13 @@ class Teleop(Module):
         self.out.emit_state(PortState(self.X, np.zeros(6), st.f))
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.teleop import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         self._events.append(Event(EventKind.DEADMAN, self.name, t_s, "no operator input: holding", 0.0))
 
     def _yield(self, v: np.ndarray, part: int) -> np.ndarray:
         """The commanded twist (``part`` 0) or turn (1), slowed by the push felt against it."""
-        from smart.kernels.teleop import slowed
-
         out = np.empty(3)
-        slowed(self.P, 0, self.feedback_W, np.asarray(v, dtype=float), part, out)
+        kernel.slowed(self.P, 0, self.feedback_W, np.asarray(v, dtype=float), part, out)
         return out

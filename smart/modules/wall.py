@@ -9,7 +9,9 @@ import numpy as np
 
 from smart.errors import ConstantsError
 from smart.events import Event, EventKind
-from smart.kernels import Kernel
+from smart.kernels import wall as kernel
+from smart.kernels.layout import fill, floats, part
+from smart.kernels.wall import PARAMS, STATE
 from smart.module import Module
 from smart.port import PortSpec, PortState, Role, Space
 from smart.waves import task_impedance
@@ -36,9 +38,6 @@ class WallConstants:
             raise ConstantsError("WALL: the normal must be a non-zero vector")
 
 
-CONTACT_KEY = 0  # the event its kernel raises
-
-
 class Wall(Module):
     """Port ``contact`` (UP): the point's position is integrated from its wave velocity and
     drawn slowly toward the forward-passed pose, so it agrees with where the robots go.
@@ -49,7 +48,7 @@ class Wall(Module):
     """
 
     KIND = "WALL"
-    KERNEL = Kernel.WALL
+    KERNEL = kernel
 
     def __init__(self, name: str, constants: WallConstants) -> None:
         super().__init__(name)
@@ -57,8 +56,8 @@ class Wall(Module):
             PortSpec("contact", 6, Role.UP, Space.TASK, "touching point, world axes"),
             task_impedance(constants.B_t, constants.B_r),
         )
-        self.P = np.zeros(15)
-        self.S = np.zeros(5)  # the touching point, the force, touching or not
+        self.P = np.zeros(floats(PARAMS.total))
+        self.S = np.zeros(floats(STATE.total))
         self.set_constants(constants)
 
     def set_constants(self, constants: WallConstants) -> None:
@@ -66,23 +65,25 @@ class Wall(Module):
         self.contact.set_impedance(task_impedance(c.B_t, c.B_r))
         self._n = np.array(c.normal, dtype=float) / np.linalg.norm(c.normal)
         self._p0 = np.array(c.point_m, dtype=float)
-        self.P[:] = [
-            *self._n,
-            *self._p0,
-            c.stiffness_N_per_m,
-            c.damping_Ns_per_m,
-            c.drift_gain_per_s,
-            *self.contact.W,
-        ]
+        fill(
+            self.P,
+            PARAMS,
+            normal=self._n,
+            point=self._p0,
+            stiffness=c.stiffness_N_per_m,
+            damping=c.damping_Ns_per_m,
+            gain=c.drift_gain_per_s,
+            w=self.contact.W,
+        )
 
     @property
     def x(self) -> np.ndarray:
         """Where the touching point is (world)."""
-        return self.S[:3]
+        return part(self.S, STATE.point)
 
     @property
     def force_N(self) -> float:
-        return float(self.S[3])
+        return float(self.S[STATE.force.at])
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         ref = self.contact.fwd.value
@@ -99,9 +100,7 @@ class Wall(Module):
         return float(-self._n @ (self.x - self._p0))
 
     def update(self, t_s: float, dt_s: float) -> None:
-        from smart.kernels.wall import update
-
-        self._run(update, t_s, dt_s)
+        self._run(kernel.update, t_s, dt_s)
 
     def kernel_event(self, key: int, v1: float, v2: float, t_s: float) -> None:
         self._events.append(Event(EventKind.CONTACT, self.name, t_s, f"touching the wall ({v1:.1f} N)", v1))

@@ -30,10 +30,11 @@ def test_the_kernels_compiled_and_run_as_python_give_the_same_run():
 
 
 def test_the_scratch_a_network_lends_its_kernels_holds_what_each_needs():
-    from smart.kernels import dual_kin, kbi, path, robot_joints, robot_kin, teleop
-    from smart.kernels.layout import scratch_floats
+    from smart.kernels import dual_kin, kbi, path, robot_joints, robot_kin, teleop, wall
+    from smart.kernels.layout import floats, scratch_floats
 
     for n in range(1, 13):  # joints; task ports are 6 wide
         room = scratch_floats(max(n, 6))
         needs = [robot_kin.scratch_size(n), robot_joints.scratch_size(n), path.scratch_size(n)]
-        assert room >= max([*needs, kbi.SCRATCH, dual_kin.SCRATCH, teleop.SCRATCH]), n
+        fixed = [floats(k.SCRATCH.total) for k in (kbi, dual_kin, teleop, wall)]
+        assert room >= max([*needs, *fixed]), n

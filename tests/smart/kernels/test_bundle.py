@@ -11,8 +11,10 @@ from smart.kernels.views import mat
 
 SCRIPT = """
 import json, numpy as np
-from smart.kernels.plan import NetArrays, run_all
+from smart.kernels.dispatch import plan_for
+from smart.kernels.plan import NetArrays
 from smart.kernels.views import mat
+run_all = plan_for(()).run_all  # the dispatch for no module kind
 from smart.kernels.layout import ROW, events_buffer, gather_rows
 # A network of no modules: run_all gathers a measurement and settles its two waves through the bundle.
 W, E, S = np.array([3.0, 1.0, 0.0, 0.0]), np.zeros(1), np.zeros(2)
@@ -62,7 +64,9 @@ def test_a_bundle_shares_the_memory_of_its_arrays():
 
 def test_a_bundle_made_with_the_wrong_arrays_says_which_it_takes():
     with pytest.raises(
-        TypeError, match=r"NetArrays bundles plan, M, W, R, P, S, X, ev, a_idx, offsets, E, G: got 2"
+        TypeError,
+        match=r"NetArrays bundles plan, rows, waves, refs, params, state, scratch, events, a_idx, offsets, energy, "
+        r"gathers: got 2",
     ):
         NetArrays(np.zeros(1), np.zeros(1))
 
