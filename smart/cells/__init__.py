@@ -7,11 +7,9 @@ from pathlib import Path
 
 from smart.cells.box import BoxSpec
 from smart.cells.load import load_cell
+from smart.cells.shipped import CELLS
 from smart.cells.spec import CellSpec, RobotPlacement, Runway, catalog_robot, with_model
 from smart.errors import UnknownNameError
-
-HERE = Path(__file__).parent
-CELLS = {p.stem: p for p in sorted(HERE.glob("*.toml"))}  # the shipped cells, by name
 
 
 @cache

@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from smart.cells.box import BoxSpec
 from smart.cells.locate import Key, key_lines
+from smart.cells.shipped import CELLS
 from smart.cells.spec import CellSpec, RobotPlacement, Runway, catalog_robot
 from smart.errors import CellFileError, RobotModelError
 from smart.kinematics import RobotModel
@@ -105,8 +106,6 @@ class _Reader:
         """``extends = "sandia"`` (a shipped cell, or a cell file relative to this one): its
         robots, obstacles and runways, then this file's.  A robot or obstacle of the same name
         takes this file's keys over the other's (a new model or URDF: its tool and start too)."""
-        from smart.cells import CELLS
-
         given = self.string(doc, ("extends",))
         path = CELLS.get(given) or (self.path.parent / given)
         if not path.is_file():

@@ -18,7 +18,8 @@ import threading
 
 import numpy  # noqa: F401 - the messages hold arrays: imported here, not by both threads at once
 
-OPEN = "open"
+from smart.recording.cadence import OPEN
+
 _END = ("", ())
 
 

@@ -21,11 +21,9 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SmartError
-from smart.recording.process import OPEN
+from smart.recording.cadence import ANIMATE_EVERY, OPEN, SLOW_EVERY
 from smart.recording.taps import Tap, Taps
 
-SLOW_EVERY = 5  # recorded ticks per sample of the diagnostic signals (errors, waves, energies)
-ANIMATE_EVERY = 10  # recorded ticks per frame of the 3D cell
 FLUSH_TICKS = 1000  # recorded ticks per batch sent
 PIPE_BYTES = 1 << 20  # room in the pipe for a batch: the loop seldom waits for the writer
 

@@ -14,7 +14,7 @@ import pinocchio as pin
 import rerun as rr
 
 from smart.recording import scene
-from smart.recording.recorder import ANIMATE_EVERY
+from smart.recording.cadence import ANIMATE_EVERY
 
 EYE_OFFSET_M = np.array([2.6, -2.6, 1.4])  # where the 3D view looks from, relative to what it looks at
 POSE_ENTITY = "/tf/objects/"  # the animated entities of objects: rows of [x, y, z, qx, qy, qz, qw]
