@@ -6,7 +6,7 @@ text = format_source(source)  # the canonical layout (`smart fmt`)
 
 from pathlib import Path
 
-from tasklang.checker import check
+from tasklang.check import check
 from tasklang.errors import Diagnostic, TaskCheckError, TaskError, TaskFileError, TaskSyntaxError
 from tasklang.format import TaskFormatError, format_source
 from tasklang.parser import parse, read_source

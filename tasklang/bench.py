@@ -6,7 +6,7 @@ import statistics
 import time
 from dataclasses import dataclass
 
-from tasklang.checker import check
+from tasklang.check import check
 from tasklang.parser import grammar_parser, parse
 
 _HEAD = """use cell sandia

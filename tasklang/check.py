@@ -2,7 +2,8 @@
 
 Every problem found is reported, each located, before anything moves.  The passes are
 `tasklang.states` (each state), `tasklang.graph` (the state graph), `tasklang.reach` (inverse
-kinematics) and `tasklang.limits` (speeds, payloads, runways); they share `tasklang.context`.
+kinematics) and `tasklang.limits` (speeds, payloads, runways); they report to a
+`tasklang.checker.Checker` and read names from a `tasklang.context.Context`.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from pathlib import Path
 from smart.errors import SmartError
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.context import Checker, Context
+from tasklang.checker import Checker
+from tasklang.context import Context
 from tasklang.errors import Diagnostic, TaskCheckError
 from tasklang.graph import check_graph
 from tasklang.limits import check_limits

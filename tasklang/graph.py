@@ -9,7 +9,7 @@ from typing import TypeVar
 
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.context import Checker
+from tasklang.checker import Checker
 
 Holdings = frozenset[tuple[str, str, str]]  # (robot, object, grip)
 T = TypeVar("T")

@@ -20,7 +20,7 @@ from smart.grasp_matrix import payload_shares
 from smart.gravity import G_MPS2
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.context import Checker
+from tasklang.checker import Checker
 from tasklang.graph import behaviour_pos, holdings_on_entry, region_holdings
 from tasklang.places import Poses, declared, places_on_entry, target_W
 from tasklang.reach import Reach, need_reach

@@ -10,7 +10,7 @@ from smart.kinematics import RobotModel, solve_ik
 from smart.nearest import nearest
 from smart.robots import RobotDescription
 from tasklang import ast
-from tasklang.context import Checker
+from tasklang.checker import Checker
 
 TOLERANCE_M = 1e-4
 

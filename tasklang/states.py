@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.context import Checker, Context, did_you_mean
+from tasklang.checker import Checker, did_you_mean
+from tasklang.context import Context
 from tasklang.units import Kind
 
 _COMPARES = {">", "<", ">=", "<="}

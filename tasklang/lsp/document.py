@@ -12,8 +12,9 @@ import pinocchio as pin
 
 from tasklang import ast
 from tasklang import program as prog
-from tasklang.checker import check
-from tasklang.context import Checker, Context
+from tasklang.check import check
+from tasklang.checker import Checker
+from tasklang.context import Context
 from tasklang.errors import Diagnostic, TaskError
 from tasklang.parser import full_tree, parse
 from tasklang.places import declared, target_W
