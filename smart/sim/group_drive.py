@@ -4,7 +4,7 @@ A drive at its torque limit (a stalled drive's, its torque cut by a fault) or a 
 brake holds leaves the rest of its arm, its partners and the part to take what it does not
 give.  Left to their servos, each pushes on along its own path and the difference goes into
 the welds: a 20 kg beam squeezed with 104 N in the five ticks after a shoulder drive kept a
-tenth of its torque.  Found together (`smart.group_torques`), the group's torques move it
+tenth of its torque.  Found together (`smart.sim.group_torques`), the group's torques move it
 along what the short joint allows, with nothing squeezed; the servos' torques are changed
 as little as that needs, in the very step the drive falls short (its limit is the servo's
 to know: the drive says what it can give).
@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from smart.group_torques import HolderDynamics, JointDrive, PartDynamics, group_torques
+from smart.sim.group_torques import HolderDynamics, JointDrive, PartDynamics, group_torques
 from smart.sim.held import HeldObject
 from smart.sim.quiet_pybullet import pb
 from smart.sim.sim_robot import SimRobot

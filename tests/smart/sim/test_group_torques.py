@@ -8,9 +8,9 @@ import pytest
 
 from smart.cells import sandia
 from smart.grasp_matrix import internal_wrench
-from smart.group_torques import G_W, HolderDynamics, JointDrive, PartDynamics, group_torques
 from smart.kinematics import RobotModel
 from smart.scattering import skew
+from smart.sim.group_torques import G_W, HolderDynamics, JointDrive, PartDynamics, group_torques
 
 DT_S = 1e-3
 MASS_KG = 20.0
