@@ -105,21 +105,28 @@ def fill_row(
 
 
 class PerJoint(NamedTuple):
-    """A size that grows with a robot's joint count ``n``: ``per_n·n + fixed`` floats."""
+    """A size that grows with a robot's joint count ``n``: ``per_nn·n² + per_n·n + fixed``
+    floats (``N * N``: an n×n matrix)."""
 
     per_n: int
     fixed: int = 0
+    per_nn: int = 0
 
     def __add__(self, other: object) -> PerJoint:
         o = _per_joint(other)
-        return PerJoint(self.per_n + o.per_n, self.fixed + o.fixed)
+        return PerJoint(self.per_n + o.per_n, self.fixed + o.fixed, self.per_nn + o.per_nn)
 
     __radd__ = __add__
 
     def __mul__(self, k: object) -> PerJoint:
-        if not isinstance(k, int):
+        if isinstance(k, PerJoint):
+            if self.per_nn or k.per_nn:
+                return NotImplemented
+            nn, n = self.per_n * k.per_n, self.per_n * k.fixed + self.fixed * k.per_n
+            return PerJoint(n, self.fixed * k.fixed, nn)
+        if not isinstance(k, int) or isinstance(k, bool):
             return NotImplemented
-        return PerJoint(self.per_n * k, self.fixed * k)
+        return PerJoint(self.per_n * k, self.fixed * k, self.per_nn * k)
 
     __rmul__ = __mul__
 
@@ -136,11 +143,14 @@ def _per_joint(size: object) -> PerJoint:
 
 
 class Field(NamedTuple):
-    """Where a named field of a layout is: from ``at_n·n + at`` on, ``size_n·n + size`` floats
-    (``n`` the joint count; both ``*_n`` are 0 in a layout that does not grow with it)."""
+    """Where a named field of a layout is, for ``n`` joints: from ``at_nn·n² + at_n·n + at`` on,
+    ``size_nn·n² + size_n·n + size`` floats (the ``_nn`` and ``_n`` parts are 0 in a layout that
+    does not grow with the joints)."""
 
+    at_nn: int
     at_n: int
     at: int
+    size_nn: int
     size_n: int
     size: int
 
@@ -148,7 +158,7 @@ class Field(NamedTuple):
 def layout(name: str, **sizes: int | PerJoint) -> Any:
     """A module's parameters, state or scratch, laid out from its fields' names and sizes (in
     floats, or multiples of `N`), in the order given: a named tuple of `Field`, plus ``total``,
-    the layout's own size as a `Field` (``total.at_n·n + total.at``).
+    the layout's own size as a `Field` (`floats` of it).
 
     Kernels read it as a compiled-in constant (``PARAMS.mass.at``; `smart.kernels.views.part`
     views a field); the module reads it to fill its arrays.  Declared once, in its kernel's
@@ -159,22 +169,28 @@ def layout(name: str, **sizes: int | PerJoint) -> Any:
     fields = []
     for size in sizes.values():
         s = _per_joint(size)
-        if s.per_n < 0 or s.fixed < 0:
+        if min(s) < 0:
             raise ValueError(f"{name}: a field's size is not negative, got {size!r}")
-        fields.append(Field(at.per_n, at.fixed, s.per_n, s.fixed))
+        fields.append(Field(at.per_nn, at.per_n, at.fixed, s.per_nn, s.per_n, s.fixed))
         at = at + s
     kind = namedtuple(name, [*sizes, "total"])  # type: ignore[misc]
-    return kind(*fields, Field(0, 0, at.per_n, at.fixed))
+    return kind(*fields, Field(0, 0, 0, at.per_nn, at.per_n, at.fixed))
+
+
+def extent(layout_: Any) -> PerJoint:
+    """A layout's size as a size of a field (a layout nested in another's field)."""
+    t = layout_.total
+    return PerJoint(t.size_n, t.size, t.size_nn)
 
 
 def at(f: Field, n: int = 0) -> int:
     """Where ``f`` starts, for ``n`` joints (the same sum the kernels compute)."""
-    return f.at_n * n + f.at
+    return (f.at_nn * n + f.at_n) * n + f.at
 
 
 def floats(f: Field, n: int = 0) -> int:
     """How many floats ``f`` holds, for ``n`` joints (a layout's ``total``: its size)."""
-    return f.size_n * n + f.size
+    return (f.size_nn * n + f.size_n) * n + f.size
 
 
 def part(buf: np.ndarray, f: Field, n: int = 0) -> np.ndarray:

@@ -1,9 +1,9 @@
 """ROBOT-JOINTS' update: the robot as a termination that reports what it really did, with
 drift correction toward the forward reference, yielding to a squeeze, and its limits.
 
-Its layouts: `PARAMS`, `STATE` (both grow with the joint count ``n``); its scratch,
-`scratch_size`.  Port: ``joint`` (UP).  The robot's measurements are gathered into the
-state before the tick (`RobotJoints.sources`); the command it leaves is the robot's to read.
+Its layouts, which grow with the joint count ``n``: `PARAMS`, `STATE`, `SCRATCH`.  Port:
+``joint`` (UP).  The robot's measurements are gathered into the state before the tick
+(`RobotJoints.sources`); the command it leaves is the robot's to read.
 """
 
 from __future__ import annotations
@@ -24,9 +24,10 @@ from smart.kernels.layout import (
     PORTS,
     S_OFF,
     N,
+    extent,
     layout,
 )
-from smart.kernels.views import at, mat
+from smart.kernels.views import at, mat, part
 from smart.waves import SQRT2
 
 KEEP_CAPACITY = 48  # keep-off constraints at once (a clearance gives each robot 6 per other robot)
@@ -78,6 +79,20 @@ STATE = layout(
     keeps=1,  # the keep-off constraints in force: their count,
     keep=KEEP_CAPACITY * (N + 2),  # each one's opening per joint velocity (n), room and gain
 )
+YIELD_SCRATCH = layout("RobotJointsYield", yielded=N, twist=6, dls=N + 48, moving=N)  # `_yield`'s
+SCRATCH = layout(
+    "RobotJointsScratch",
+    qd_w=N,  # the request, as joint speeds
+    q_ref=N,
+    drift=N,
+    expected=N,  # where the last reference said the joints would be
+    qd=N,  # the command, then as first asked
+    raw=N,
+    step=N,
+    lead=N,
+    H=12,  # the tool pose the squeeze is yielded at, [R | p]
+    yield_=extent(YIELD_SCRATCH),
+)
 FAULT_KEY, LIMIT_KEY = 0, 1  # the events it raises
 
 
@@ -100,11 +115,6 @@ def _kept_off(state, keep: int, count: int, n: int, v, dt_s: float, lead, has_le
             scale = min(scale, allowed / closing)
     for j in range(n):
         out[j] = v[j] * scale
-
-
-def scratch_size(n: int) -> int:
-    """The room the update needs in the scratch it is lent, for ``n`` joints."""
-    return 8 * n + 12 + 3 * n + 54  # and a redundant arm's yield (`_yield`)
 
 
 @kernel
@@ -160,9 +170,11 @@ def update(row, waves, refs, params, state, scratch, events, t_s, dt_s) -> None:
             out_qref[j] = q[j]
         return
     flag(state, s + sFAULT, False, events, row, FAULT_KEY, 0.0, 0.0)
-    T = scratch  # the update's intermediate values (`scratch_size` floats)
-    qd_w, q_ref, drift, expected = T[0:n], T[n : 2 * n], T[2 * n : 3 * n], T[3 * n : 4 * n]
-    qd, raw, step, lead = T[4 * n : 5 * n], T[5 * n : 6 * n], T[6 * n : 7 * n], T[7 * n : 8 * n]
+    T = scratch
+    qd_w, q_ref = part(T, 0, SCRATCH.qd_w, n), part(T, 0, SCRATCH.q_ref, n)
+    drift, expected = part(T, 0, SCRATCH.drift, n), part(T, 0, SCRATCH.expected, n)
+    qd, raw = part(T, 0, SCRATCH.qd, n), part(T, 0, SCRATCH.raw, n)
+    step, lead = part(T, 0, SCRATCH.step, n), part(T, 0, SCRATCH.lead, n)
     for j in range(n):
         qd_w[j] = waves[ja + j] / Wj[j] / SQRT2
         drift[j] = 0.0
@@ -189,7 +201,7 @@ def update(row, waves, refs, params, state, scratch, events, t_s, dt_s) -> None:
                     mat(state, s + sRI, 3, 3),
                     state[s + sPI : s + sPI + 3],
                     params[p + pTOOL : p + pTOOL + 12 + n],
-                    mat(T, 8 * n, 3, 4),
+                    mat(T, at(SCRATCH.H, n), 3, 4),
                     mat(state, s + sJ, 6, n),
                 )
             _yield(
@@ -209,7 +221,7 @@ def update(row, waves, refs, params, state, scratch, events, t_s, dt_s) -> None:
                 sJ,
                 sQ_OFF,
                 sQD_OFF,
-                T[8 * n + 12 :],
+                part(T, 0, SCRATCH.yield_, n),
             )
             for j in range(n):
                 q_ref[j] += state[s + sQ_OFF + j]
@@ -305,11 +317,11 @@ def _yield(
     part of it ``J⁺J`` leaves out): weighted by ``Y``, ``Jᵀw · Y`` turns the arm along its
     self-motion too, which moves no tool and so nothing else brings back; it grew until the
     drift correction saturated joint by joint and turned it into a squeeze (an iiwa pair's
-    box, 9 N for 3 N, from a start moved by 1e-9 rad).  ``T``: 3n + 54 floats."""
+    box, 9 N for 3 N, from a start moved by 1e-9 rad).  ``T``: `YIELD_SCRATCH`."""
     q_off, qd_off = state[s + sQ_OFF : s + sQ_OFF + n], state[s + sQD_OFF : s + sQD_OFF + n]
     bound = params[p + pADM_MAX]
     held = state[s + sHAS_W] != 0.0
-    yielded = mat(T, 0, n, 1)
+    yielded = mat(T, at(YIELD_SCRATCH.yielded, n), n, 1)
     for j in range(n):
         if held:
             tau = 0.0
@@ -318,14 +330,16 @@ def _yield(
             yielded[j, 0] = params[p + pADM_RATE] * tau * params[p + pY + j]
     if held and n > 6:
         J = mat(state, s + sJ, 6, n)
-        twist = mat(T, n, 6, 1)
+        twist = mat(T, at(YIELD_SCRATCH.twist, n), 6, 1)
         for i in range(6):
             acc = 0.0
             for j in range(n):
                 acc += J[i, j] * q_off[j]
             twist[i, 0] = acc
-        moving = mat(T, 2 * n + 54, n, 1)
-        dls(J, twist, 1e-12, moving, T[n + 6 :])  # the offset's part that moves the tool
+        moving = mat(T, at(YIELD_SCRATCH.moving, n), n, 1)
+        dls(
+            J, twist, 1e-12, moving, part(T, 0, YIELD_SCRATCH.dls, n)
+        )  # the offset's part that moves the tool
         for j in range(n):
             yielded[j, 0] -= (q_off[j] - moving[j, 0]) / params[p + pBUMPLESS]
     for j in range(n):

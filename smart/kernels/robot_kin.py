@@ -1,8 +1,8 @@
 """ROBOT-KIN's update: the orthogonal task ↔ joint scattering at the measured joints, and one
 damped-least-squares step toward the forward pose (the joint reference).
 
-Its layouts: `PARAMS`, `STATE` (both grow with the joint count ``n``); its scratch,
-`scratch_size`.  Ports: ``task`` (UP), ``joint`` (DOWN).
+Its layouts, which grow with the joint count ``n``: `PARAMS`, `STATE`, `SCRATCH`.  Ports:
+``task`` (UP), ``joint`` (DOWN).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from smart.kernels.layout import (
     N,
     layout,
 )
-from smart.kernels.views import at, mat
+from smart.kernels.views import at, mat, part
 
 PARAMS = layout(
     "RobotKinParams",
@@ -55,12 +55,19 @@ STATE = layout(
 )
 
 
-@kernel
-def scratch_size(n: int) -> int:
-    """The room the update needs for ``n`` joints: the pose and errors (24), J̃ (6n), the n×n
-    system and its right-hand side, the IK step's right-hand side (12) and result (2n), then
-    what `dls` (6·8) or `minus` need."""
-    return 24 + n * (n + 7) + 12 + 2 * n + max(48, MINUS_SCRATCH)
+SCRATCH = layout(
+    "RobotKinScratch",
+    X_R=9,  # the tool pose
+    X_p=3,
+    a1=6,  # the task wave, handed over
+    err=6,  # the tool's error to its forward pose
+    Jn=6 * N,  # J̃, the normalized Jacobian
+    M=N * N,  # the n×n system
+    y=N,  # and its right-hand side
+    rhs=12,  # the IK step's right-hand side (error, twist)
+    step=2 * N,  # and its result
+    room=max(48, MINUS_SCRATCH),  # what `dls` (6·8) or `minus` need
+)
 
 
 _TASK, _JOINT = PORTS, PORTS + PORT_WIDTH
@@ -86,14 +93,13 @@ def update(row, waves, refs, params, state, scratch, events, t_s, dt_s) -> None:
     tool_kinematics(
         mat(state, s + sJW, 6, n), mat(state, s + sRI, 3, 3), state[s + sPI : s + sPI + 3], tool, H, J
     )
-    T = scratch  # the update's intermediate values (`scratch_size` floats)
-    X_R, X_p, a1, err = mat(T, 0, 3, 3), T[9:12], T[12:18], T[18:24]
-    m = 24 + 6 * n  # J̃ from 24, then the n×n system and its right-hand side
-    Jn, M = mat(T, 24, 6, n), mat(T, m, n, n)
-    y = mat(T, m + n * n, n, 1)
-    k = m + n * n + n  # the IK step's right-hand side and result, then what `dls` needs
-    rhs, step = mat(T, k, 6, 2), mat(T, k + 12, n, 2)
-    rest = T[k + 12 + 2 * n :]
+    T = scratch
+    X_R, X_p = mat(T, at(SCRATCH.X_R, n), 3, 3), part(T, 0, SCRATCH.X_p, n)
+    a1, err = part(T, 0, SCRATCH.a1, n), part(T, 0, SCRATCH.err, n)
+    Jn, M = mat(T, at(SCRATCH.Jn, n), 6, n), mat(T, at(SCRATCH.M, n), n, n)
+    y = mat(T, at(SCRATCH.y, n), n, 1)
+    rhs, step = mat(T, at(SCRATCH.rhs, n), 6, 2), mat(T, at(SCRATCH.step, n), n, 2)
+    rest = part(T, 0, SCRATCH.room, n)
     for i in range(3):
         X_p[i] = H[i, 3]
         for j in range(3):

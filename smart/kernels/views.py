@@ -41,19 +41,19 @@ else:
 @kernel
 def at(f, n: int) -> int:
     """Where the layout field ``f`` (`smart.kernels.layout.Field`) starts for ``n`` joints."""
-    return f.at_n * n + f.at
+    return (f.at_nn * n + f.at_n) * n + f.at
 
 
 @kernel
 def part(a: np.ndarray, base: int, f, n: int) -> np.ndarray:
     """The field ``f`` of the layout that starts at ``base`` in ``a``, for ``n`` joints (0 for a
     layout that does not grow with them)."""
-    start = base + f.at_n * n + f.at
-    return a[start : start + f.size_n * n + f.size]
+    start = base + (f.at_nn * n + f.at_n) * n + f.at
+    return a[start : start + (f.size_nn * n + f.size_n) * n + f.size]
 
 
 @kernel
 def size(f, n: int) -> int:
     """How many floats the layout field ``f`` holds for ``n`` joints (a layout's ``total``: its
     size)."""
-    return f.size_n * n + f.size
+    return (f.size_nn * n + f.size_n) * n + f.size

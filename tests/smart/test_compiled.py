@@ -35,6 +35,7 @@ def test_the_scratch_a_network_lends_its_kernels_holds_what_each_needs():
 
     for n in range(1, 13):  # joints; task ports are 6 wide
         room = scratch_floats(max(n, 6))
-        needs = [robot_kin.scratch_size(n), robot_joints.scratch_size(n), path.scratch_size(n)]
-        fixed = [floats(k.SCRATCH.total) for k in (kbi, dual_kin, teleop, wall)]
-        assert room >= max([*needs, *fixed]), n
+        laid_out = [
+            floats(k.SCRATCH.total, n) for k in (robot_kin, robot_joints, kbi, dual_kin, teleop, wall)
+        ]
+        assert room >= max([*laid_out, path.scratch_size(n)]), n
