@@ -54,7 +54,7 @@ class Cell(Protocol):
     """A work cell stepped at ``dt_s``; ``events`` collects what happened (grasped, released,
     slips, faults) until `drain_events`."""
 
-    cell: CellSpec
+    spec: CellSpec  # what the cell is made of: its robots, obstacles and runways
     dt_s: float
     t_s: float
     tick: int

@@ -63,14 +63,14 @@ class Heads:
 class Tails:
     """Every robot's ROBOT-KIN and ROBOT-JOINTS, built once from the start pose."""
 
-    def __init__(self, world: Cell, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
+    def __init__(self, cell: Cell, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
         from smart.chains import arm_tail
 
-        self.arms = {r: Arm(world.robot(r), world.robot(r).X_W_B) for r in robots}
+        self.arms = {r: Arm(cell.robot(r), cell.robot(r).X_W_B) for r in robots}
         self.pairs: dict[str, tuple[RobotKin, RobotJoints]] = {
             r: arm_tail(a, admittance_rate_per_s=ALONE_YIELD_PER_S) for r, a in self.arms.items()
         }
-        self.keepers: list[Module] = [*_runways(world, self), *_clearance(world, self, clearance_m)]
+        self.keepers: list[Module] = [*_runways(cell, self), *_clearance(cell, self, clearance_m)]
         self.names = {m.name for pair in self.pairs.values() for m in pair} | {m.name for m in self.keepers}
         self.unable: set[str] = set()  # robots that can no longer follow a motion (a fault)
 
@@ -103,10 +103,10 @@ class Tails:
             joints.set_constants(dataclasses.replace(joints.constants, admittance_rate_per_s=rate))
 
 
-def _runways(world: Cell, tails: Tails) -> list[Module]:
+def _runways(cell: Cell, tails: Tails) -> list[Module]:
     """The cell's runways whose two gantries the task uses."""
     out = []
-    for rw in world.cell.runways:
+    for rw in cell.spec.runways:
         if rw.a in tails.pairs and rw.b in tails.pairs:
             a, b = tails.arms[rw.a], tails.arms[rw.b]
             c = RunwayConstants(clearance_m=rw.clearance_m, axis=rw.axis)
@@ -118,23 +118,23 @@ def _runways(world: Cell, tails: Tails) -> list[Module]:
     return out
 
 
-def _clearance(world: Cell, tails: Tails, clearance_m: float | None) -> list[Module]:
+def _clearance(cell: Cell, tails: Tails, clearance_m: float | None) -> list[Module]:
     """With a ``clearance``: one CLEARANCE over every robot of the task and the cell's obstacles."""
     if clearance_m is None:
         return []
-    obstacles = [Obstacle.of_box(o) for o in world.cell.obstacles]
+    obstacles = [Obstacle.of_box(o) for o in cell.spec.obstacles]
     robots = [(tails.pairs[r][1], a.X_W_B) for r, a in tails.arms.items()]
     return [Clearance("clearance", robots, obstacles, ClearanceConstants(clearance_m=clearance_m))]
 
 
-def _kept_off_obstacles(chain: Chain, name: str, world: Cell, size_m) -> Chain:
+def _kept_off_obstacles(chain: Chain, name: str, cell: Cell, size_m) -> Chain:
     """The group's chain with a KEEP-OUT per fixed obstacle between its KBI and its DUAL-KINs:
     the held part is stopped short of the table like a robot's links are."""
     upstream = f"{name}_kbi.down"
     (first,) = [link for link in chain.links if link.down == upstream]
     links = [link for link in chain.links if link is not first]
     modules = list(chain.modules)
-    for o in world.cell.obstacles:
+    for o in cell.spec.obstacles:
         keep = KeepOut(
             f"{name}_keep_{o.name}", KeepOutConstants(Obstacle.of_box(o), tuple(s / 2 for s in size_m))
         )
@@ -145,10 +145,10 @@ def _kept_off_obstacles(chain: Chain, name: str, world: Cell, size_m) -> Chain:
     return Chain(modules, links)
 
 
-def working_together(state: prog.State, world: Cell) -> set[frozenset[str]]:
+def working_together(state: prog.State, cell: Cell) -> set[frozenset[str]]:
     """Pairs of robots a clearance must not keep apart in ``state``: one group, one object."""
     near: dict[str, set[str]] = {}  # object → robots holding it, gripping it or going to it
-    for r, g in world.grasps.items():
+    for r, g in cell.grasps.items():
         near.setdefault(g.obj.name, set()).add(r)
     for b in state.behaviours:
         if isinstance(b, prog.Coordinated):
@@ -160,18 +160,18 @@ def working_together(state: prog.State, world: Cell) -> set[frozenset[str]]:
     return {frozenset((a, b)) for rs in near.values() for a in rs for b in rs if a < b}
 
 
-def tool_target(target: prog.ToolTarget, world: Cell) -> pin.SE3:
+def tool_target(target: prog.ToolTarget, cell: Cell) -> pin.SE3:
     """Where a tool target is now (a grasp point follows its object)."""
     if target.X_W is not None:
         return target.X_W
-    X = world.object(target.obj).pose_W() * world.object(target.obj).spec.grasps[target.grip]
+    X = cell.object(target.obj).pose_W() * cell.object(target.obj).spec.grasps[target.grip]
     return pin.SE3(X.rotation, X.translation + [0.0, 0.0, target.above_m])
 
 
 def heads_for(
     state: prog.State,
     program: prog.Program,
-    world: Cell,
+    cell: Cell,
     tails: Tails,
     k: int,
     robots: tuple[str, ...] | None = None,
@@ -181,12 +181,12 @@ def heads_for(
     busy: set[str] = set()
     for b in state.behaviours:
         if isinstance(b, prog.Coordinated):
-            b = _led(b, world)
+            b = _led(b, cell)
             arms = [tails.arms[r] for r in b.robots]
             declared = [program.objects[b.obj].grips[g] for g in b.grips]
             grasps = measured_grasps(arms, declared)
             if b.teleop or b.X_W is None:  # hold the object where it is (or let the operator move it)
-                i = _trusted(world, b.robots)
+                i = _trusted(cell, b.robots)
                 target, duration = tails.tool_W(b.robots[i]) * declared[i].inverse(), HOLD_S
             else:
                 target, duration = b.X_W, b.duration_s
@@ -204,13 +204,13 @@ def heads_for(
                 teleop=(TELEOP_GROUP if len(b.robots) > 2 else TELEOP) if b.teleop else None,
             )
             if program.clearance_m is not None:
-                chain = _kept_off_obstacles(chain, f"{b.obj}{k}", world, program.objects[b.obj].size_m)
+                chain = _kept_off_obstacles(chain, f"{b.obj}{k}", cell, program.objects[b.obj].size_m)
             heads.add(chain, tails.names, b.robots)
             busy.update(b.robots)
             if b.teleop:
                 heads.teleops[b.obj] = chain.modules[0]
         elif isinstance(b, prog.Move):
-            target = tool_target(b.target, world)
+            target = tool_target(b.target, cell)
             heads.add(_own(tails, b.robot, target, b.duration_s, k), tails.names, (b.robot,))
             heads.targets[b.robot] = target
             busy.add(b.robot)
@@ -221,11 +221,11 @@ def heads_for(
             busy.add(b.robot)
     idle = [r for r in (program.robots if robots is None else robots) if r not in busy]
     letting_go = {b.robot for b in state.behaviours if isinstance(b, prog.Release)}
-    for obj, group in _sharing(world, [r for r in idle if r not in letting_go]).items():
+    for obj, group in _sharing(cell, [r for r in idle if r not in letting_go]).items():
         # robots that hold one object and are told to hold hold it together, not each on its own
-        grips = tuple(world.grasps[r].grasp for r in group)
+        grips = tuple(cell.grasps[r].grasp for r in group)
         hold = prog.State("hold", (prog.Coordinated(group, obj, grips, None, 0.0, "where it is"),), (), None)
-        heads = _merge(heads, heads_for(hold, program, world, tails, k, group))
+        heads = _merge(heads, heads_for(hold, program, cell, tails, k, group))
         busy.update(group)
     for r in idle:
         if r not in busy:  # hold, grip, release, or not mentioned: stay put
@@ -236,11 +236,11 @@ def heads_for(
     return heads
 
 
-def _led(b: prog.Coordinated, world: Cell) -> prog.Coordinated:
+def _led(b: prog.Coordinated, cell: Cell) -> prog.Coordinated:
     """The group with its robots of fewer than six joints first: one that cannot turn the part
     every way leads the DUAL-KINs in series, the others conform to it (a 4-axis gantry last in
     the series swayed with the PUMAs at the end of a carry: 48 N on a 25 kg pipe; first, 21 N)."""
-    dof = [world.robot(r).model.dof for r in b.robots]
+    dof = [cell.robot(r).model.dof for r in b.robots]
     order = sorted(range(len(b.robots)), key=lambda i: dof[i] >= 6)
     if order == list(range(len(b.robots))):
         return b
@@ -255,18 +255,18 @@ def _stop(tails: Tails, robots: tuple[str, ...]) -> Timing:
     return Timing.MIN_JERK if tails.unable.intersection(robots) else Timing.STOP
 
 
-def _trusted(world: Cell, robots: tuple[str, ...]) -> int:
+def _trusted(cell: Cell, robots: tuple[str, ...]) -> int:
     """The first of ``robots`` whose joint measurement can be trusted (no encoder fault):
     where it holds the object is where the object is."""
-    return next((i for i, r in enumerate(robots) if world.robot(r).measuring), 0)
+    return next((i for i, r in enumerate(robots) if cell.robot(r).measuring), 0)
 
 
-def _sharing(world: Cell, robots: list[str]) -> dict[str, tuple[str, ...]]:
+def _sharing(cell: Cell, robots: list[str]) -> dict[str, tuple[str, ...]]:
     """Objects that two or more of ``robots`` hold now, with their holders."""
     by_object: dict[str, list[str]] = {}
     for r in robots:
-        if r in world.grasps:
-            by_object.setdefault(world.grasps[r].obj.name, []).append(r)
+        if r in cell.grasps:
+            by_object.setdefault(cell.grasps[r].obj.name, []).append(r)
     return {o: tuple(rs) for o, rs in by_object.items() if len(rs) > 1}
 
 

@@ -20,7 +20,7 @@ from smart.network import Network
 from smart.tools.bench import lift_samples_ns, tick_samples_us
 from tasklang.bench import time_parse
 from tasks.controller import TaskController
-from tasks.runner import RunOptions, build_world, run
+from tasks.runner import RunOptions, build_cell, run
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 IDLE_TASK = """use cell sandia
@@ -68,9 +68,9 @@ def network_ticks(ticks: int) -> list[Figure]:
 def controller_step(ticks: int) -> Figure:
     """`TaskController.observe` + `step` when nothing fires: what the task layer adds to a tick."""
     program = tasklang.check(tasklang.parse(IDLE_TASK, "idle.task"))
-    world = build_world(program)
+    cell = build_cell(program)
     try:
-        ctl = TaskController(program, world, Network(dt_s=world.dt_s))
+        ctl = TaskController(program, cell, Network(dt_s=cell.dt_s))
         samples = np.empty(ticks)
         clock = time.perf_counter_ns
         for i in range(ticks):
@@ -79,7 +79,7 @@ def controller_step(ticks: int) -> Figure:
             ctl.step()
             samples[i] = clock() - t0
     finally:
-        world.close()
+        cell.close()
     return _per_tick("controller step, nothing fires", samples / 1e3)
 
 
@@ -88,11 +88,11 @@ def lift_ticks(seconds: float) -> list[Figure]:
     motion in a plain hand-written pybullet + Pinocchio loop."""
     bare, phys, whole, plain, off_mm, io = lift_samples_ns(seconds)
     ratio = float(np.median(whole) / np.median(plain))
-    world_x, full_x = (float(np.median(x / bare)) for x in (phys, whole))
+    physics_x, full_x = (float(np.median(x / bare)) for x in (phys, whole))
     return [
         _per_tick("bare physics step, same scene", bare / 1e3, "pybullet's stepSimulation alone"),
         _per_tick("physics step (servos, grasps, pybullet)", phys / 1e3, f"triple lift; {io}"),
-        Figure("physics step / bare physics", "×", world_x, world_x, world_x, "goal ≤ 1.25"),
+        Figure("physics step / bare physics", "×", physics_x, physics_x, physics_x, "goal ≤ 1.25"),
         _per_tick("network + physics, one tick", whole / 1e3, "triple lift carry"),
         Figure("full tick / bare physics", "×", full_x, full_x, full_x, "goal ≤ 1.5"),
         _per_tick("plain pybullet + Pinocchio loop, one tick", plain / 1e3, f"same carry ({off_mm:.1f} mm)"),

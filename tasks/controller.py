@@ -44,11 +44,11 @@ class TaskController:
     """Each tick: `observe` the events, then `step` fires, in every running scope, the first
     transition of its current state that holds."""
 
-    def __init__(self, program: prog.Program, world: Cell, network: Network) -> None:
+    def __init__(self, program: prog.Program, cell: Cell, network: Network) -> None:
         self.program = program
-        self.world = world
+        self.cell = cell
         self.network = network
-        self.tails = Tails(world, program.robots, program.clearance_m)
+        self.tails = Tails(cell, program.robots, program.clearance_m)
         self.visits: list[Visit] = []
         self.log: list[str] = []
         self._entries = 0
@@ -86,7 +86,7 @@ class TaskController:
 
     # -- entering states ----------------------------------------------------------------
     def _visit(self, scope: Scope, name: str) -> None:
-        t = self.world.t_s
+        t = self.cell.t_s
         if scope.key in self._open:
             i = self._open.pop(scope.key)
             v = self.visits[i]
@@ -104,36 +104,60 @@ class TaskController:
 
     def _heads(self, scope: Scope, state: prog.State) -> Heads:
         self._entries += 1
-        return heads_for(state, self.program, self.world, self.tails, self._entries, scope.robots)
+        return heads_for(state, self.program, self.cell, self.tails, self._entries, scope.robots)
 
     def _enter_top(self, first: bool = False) -> None:
         """The top level entered a state: new heads everywhere, regions started afresh."""
         old = [m.name for s in self.scopes for m in s.heads.modules]
+        self._leave_regions()
+        state = self.top.current
+        self._start_scopes(state)
+        heads = [(self.top, self._heads(self.top, state))]
+        heads += [(region, self._region_heads(region)) for region in self.regions]
+        self._swap_heads(old, heads, first)
+        self._work_together()
+        self._open_grippers(self.top)
+        for region in self.regions:
+            if region.pending is None:  # one waiting opens its grippers when it enters
+                self._open_grippers(region)
+
+    def _leave_regions(self) -> None:
+        """The regions of the state left give back what they took and their visits end; so does
+        the top level's state."""
         for region in self.regions:
             self._release_all(region)
             if region.key in self._open:
                 region.reason = f"left with {self.top.state}"
                 self._close(region)
         self._release_all(self.top)
-        state = self.top.current
+
+    def _start_scopes(self, state: prog.State) -> None:
+        """The top level's robots are those no region of ``state`` has; each region a scope of
+        its own at its initial state; the top level's visit and situation start."""
         region_robots = {r for reg in state.regions for r in reg.robots}
-        own = tuple(r for r in self.program.robots if r not in region_robots)
-        self.top.robots = own
+        self.top.robots = tuple(r for r in self.program.robots if r not in region_robots)
         self.regions = [Scope(reg.name, reg.states, reg.initial, reg.robots, None) for reg in state.regions]
         self._visit(self.top, self.top.state)
-        self.top.start_situation(self.world.t_s, tuple(reg.name for reg in state.regions))
+        self.top.start_situation(self.cell.t_s, tuple(reg.name for reg in state.regions))
         self._take(self.top, state)
-        heads = [(self.top, self._heads(self.top, state))]
-        for region in self.regions:
-            entered = self._can_take(region, region.current)
-            region.pending = None if entered else region.state
-            heads.append((region, self._heads(region, region.current if entered else _WAIT)))
-            if entered:
-                self._take(region, region.current)
-                self._visit(region, region.state)
-            region.start_situation(self.world.t_s)
+
+    def _region_heads(self, region: Scope) -> Heads:
+        """A region's heads at its state if it can take that state's resources, else holding
+        while it waits for them (``pending``)."""
+        entered = self._can_take(region, region.current)
+        region.pending = None if entered else region.state
+        heads = self._heads(region, region.current if entered else _WAIT)
+        if entered:
+            self._take(region, region.current)
+            self._visit(region, region.state)
+        region.start_situation(self.cell.t_s)
+        return heads
+
+    def _swap_heads(self, old: list[str], heads: list[tuple[Scope, Heads]], first: bool) -> None:
+        """One network edit: the old heads out, the new in (and the robots' tails, the first
+        time: they stay for the whole run)."""
         with self.network.edit() as e:
-            if first:  # the robots' tails stay for the whole run
+            if first:
                 e.add(*self.tails.modules())
                 e.links.extend(self.tails.links())
             e.remove(*old)
@@ -141,18 +165,13 @@ class TaskController:
                 e.add(*h.modules)
                 e.links.extend(h.links)
                 scope.heads = h
-        self._work_together()
-        self._open_grippers(self.top)
-        for region in self.regions:
-            if region.pending is None:
-                self._open_grippers(region)
 
     def _enter_region(self, region: Scope) -> None:
         """A region entered a state: only its own robots' heads change."""
         state = region.current
         self._take(region, state)
         self._visit(region, region.state)
-        region.start_situation(self.world.t_s)
+        region.start_situation(self.cell.t_s)
         heads = self._heads(region, state)
         with self.network.edit() as e:
             e.remove(*[m.name for m in region.heads.modules])
@@ -168,18 +187,18 @@ class TaskController:
         """Robots that share an object in the running states are not kept apart."""
         clearance = self.tails.clearance
         if clearance is not None:
-            clearance.exempt = set().union(*(working_together(s.current, self.world) for s in self.scopes))
+            clearance.exempt = set().union(*(working_together(s.current, self.cell) for s in self.scopes))
 
     def _open_grippers(self, scope: Scope) -> None:
         """The state's releases happen on entry; its grips close later, once still (`Scope`)."""
         for b in scope.current.behaviours:
             if isinstance(b, prog.Release):
-                self.world.release(b.robot)
+                self.cell.release(b.robot)
 
     def _close(self, scope: Scope) -> None:
         i = self._open.pop(scope.key)
         v = self.visits[i]
-        self.visits[i] = Visit(v.state, v.entered_s, self.world.t_s, scope.reason)
+        self.visits[i] = Visit(v.state, v.entered_s, self.cell.t_s, scope.reason)
 
     # -- resources ------------------------------------------------------------------------
     def _can_take(self, scope: Scope, state: prog.State) -> bool:
@@ -200,7 +219,7 @@ class TaskController:
         Three are commands: ``pause`` eases every motion to a stop and freezes the
         states' clocks, ``resume`` goes on, ``abort`` ends the task in its failure
         state (or a safe hold)."""
-        t = self.world.t_s
+        t = self.cell.t_s
         if name == "pause" and not self.paused:
             self.paused = True
             self.log.append(
@@ -229,7 +248,7 @@ class TaskController:
         else:
             axes = np.asarray(sample.axes, dtype=float)
         for _, teleop in self.teleops():
-            teleop.set_input(axes, self.world.t_s)
+            teleop.set_input(axes, self.cell.t_s)
 
     def teleops(self) -> list[tuple[str, Teleop]]:
         """The operated heads of the running states: (robot or object, TELEOP module)."""
@@ -266,20 +285,20 @@ class TaskController:
             if self._operator:
                 s.situation.operator.update(self._operator)
             if s.arriving:
-                s.arrivals(self.world.t_s, self.tails.tool_W, self._held_off)
+                s.arrivals(self.cell.t_s, self.tails.tool_W, self._held_off)
             if s.grips and s.pending is None:
-                s.close_grippers(self.world)
+                s.close_grippers(self.cell)
         self._operator.clear()
 
     def _disable(self, ev: Event) -> None:
         """A robot that braked, or whose tail failed, cannot follow a motion: the heads that
         drive it stop at once, so the robots sharing its part do not push against it."""
-        braked = ev.source in self.world.robots and self.world.robot(ev.source).braked
+        braked = ev.source in self.cell.robots and self.cell.robot(ev.source).braked
         robot = ev.source if braked else self.tails.robot_of_tail(ev.source)
         if robot is None or robot in self.tails.unable:
             return
         self.tails.unable.add(robot)
-        self.log.append(f"[{self.world.t_s:8.3f} s] {robot} cannot follow a motion: what drives it stops")
+        self.log.append(f"[{self.cell.t_s:8.3f} s] {robot} cannot follow a motion: what drives it stops")
         for s in self.scopes:
             for m in s.heads.modules:
                 if isinstance(m, Path) and robot in s.heads.robots_of.get(m.name, ()):
@@ -298,12 +317,12 @@ class TaskController:
     def step(self) -> str | None:
         """Fire what holds: regions first (a region's state change), then the top level.
         Paused, only a fault or an abort moves the task on; the states' clocks stand still."""
-        if self._abort_at is not None and self.world.t_s >= self._abort_at:
+        if self._abort_at is not None and self.cell.t_s >= self._abort_at:
             self._abort_at = None
             return self._to_failure("aborted by the operator")
         if self.paused:
             for s in self.scopes:
-                s.situation.entered_s += self.world.dt_s
+                s.situation.entered_s += self.cell.dt_s
             return self._step_top(faults_only=True)
         for region in self.regions:
             self._step_region(region)
@@ -312,7 +331,7 @@ class TaskController:
     def _to_failure(self, why: str) -> str:
         top = self.top
         top.reason = why
-        self.log.append(f"[{self.world.t_s:8.3f} s] {why}; to {self.failure or 'a safe hold'}")
+        self.log.append(f"[{self.cell.t_s:8.3f} s] {why}; to {self.failure or 'a safe hold'}")
         self.paused = False
         top.fault_unhandled()
         self._enter_top()
@@ -376,17 +395,17 @@ class TaskController:
     def _fired(self, scope: Scope, t: prog.Transition) -> str:
         """The log line of a transition: which one, and the values that made it fire."""
         s = scope.situation
-        elapsed = self.world.t_s - s.entered_s
+        elapsed = self.cell.t_s - s.entered_s
         if t.after_s is not None and elapsed >= t.after_s:
             why = [f"{elapsed:.3f} s in {scope.state}"]
         else:
             why = evidence(t.condition, s, self._sensor) if t.condition is not None else []
         because = f" ({'; '.join(why)})" if why else ""
-        return f"[{self.world.t_s:8.3f} s] {scope.state}: {t.text}{because}"
+        return f"[{self.cell.t_s:8.3f} s] {scope.state}: {t.text}{because}"
 
     def _first(self, scope: Scope) -> tuple[str, prog.Transition] | None:
         s = scope.situation
-        elapsed = self.world.t_s - s.entered_s
+        elapsed = self.cell.t_s - s.entered_s
         for trigger, t in scope.checks.get(scope.state, ()):
             if (t.after_s is not None and elapsed >= t.after_s) or (
                 t.condition is not None and holds(t.condition, s, self._sensor)
@@ -396,8 +415,8 @@ class TaskController:
 
     def _sensor(self, sensor: str, subject: str) -> float:
         if sensor == "internal_force":
-            return self.world.internal_force_N(subject)
-        g = self.world.grasps.get(subject)
+            return self.cell.internal_force_N(subject)
+        g = self.cell.grasps.get(subject)
         return float(np.linalg.norm(g.wrench_on_object_W()[:3])) if g else 0.0
 
     def open_visit_keys(self) -> dict[str, int]:

@@ -24,29 +24,29 @@ STATE_RGBA = (0x5C8FD6FF, 0x8E7CC3FF, 0x4DB6ACFF, 0xF0A35EFF, 0x90A4AEFF, 0xD4A0
 
 
 class RunRecording:
-    """Feeds a `Recorder` from the controller, the world and the network, once a tick."""
+    """Feeds a `Recorder` from the controller, the cell and the network, once a tick."""
 
-    def __init__(self, rec: Recorder, ctl: TaskController, world: Cell, net: Network) -> None:
-        self.rec, self.ctl, self.world, self.net = rec, ctl, world, net
+    def __init__(self, rec: Recorder, ctl: TaskController, cell: Cell, net: Network) -> None:
+        self.rec, self.ctl, self.cell, self.net = rec, ctl, cell, net
         self._visits = 0
         self._operated = True  # whether a head of the states under way is operated
         self._log = 0
         self._held: dict[str, tuple[str, str]] = {}  # robot → (object, grasp point)
-        self._grasp_revision = -1  # the world's, when `_held` was taken
+        self._grasp_revision = -1  # the cell's, when `_held` was taken
         self._grasps: list[tuple[str, CellGrasp]] = []  # each grasp's wrench plot, and the grasp
         self._joints: list[tuple[str, JointIO]] = []  # each robot's joints plot, and its signals
         self._tapped: tuple[int, int] | None = None  # (grasps, bindings) the recorder's taps are for
         self._slow_tapped = -1  # the network's layout its diagnostics' taps are for
         self._plans: set[str] = set()
         self._energy_entity: dict[str, str] = {}  # link → its energy plot, stable across entries
-        for name, r in world.robots.items():
+        for name, r in cell.robots.items():
             rec.robot(name, r.model.urdf, r.X_W_B, r.model.joint_names)
             self._joints.append((rec.entity(name), r.io))
-        for name, o in world.objects.items():
+        for name, o in cell.objects.items():
             rec.box(name, o.spec.size_m, o.spec.rgba, o.pose_W(), o.spec.grasps, fixed=o.spec.mass_kg == 0)
-        self._moving = [n for n, o in world.objects.items() if o.spec.mass_kg > 0]
+        self._moving = [n for n, o in cell.objects.items() if o.spec.mass_kg > 0]
         self._moving_entities = [
-            (n, rec.entity(n), world.objects[n], f"forces/internal/{n}") for n in self._moving
+            (n, rec.entity(n), cell.objects[n], f"forces/internal/{n}") for n in self._moving
         ]
         self._wrench_entity: dict[tuple[str, str], str] = {}  # (robot, object) → its grasp wrench plot
         self._tail_entities = {
@@ -66,12 +66,12 @@ class RunRecording:
         self.tick()
 
     def tick(self) -> None:
-        t, tick = self.world.t_s, self.world.tick
+        t, tick = self.cell.t_s, self.cell.tick
         if len(self.ctl.visits) > self._visits:
             self._changed(t, tick)
-        if self.world.grasp_revision != self._grasp_revision:
+        if self.cell.grasp_revision != self._grasp_revision:
             self._holders(t, tick)
-        if (self.world.grasp_revision, JointIO.bindings) != self._tapped:
+        if (self.cell.grasp_revision, JointIO.bindings) != self._tapped:
             self._tap()
         if self.net.layout_revision != self._slow_tapped:
             self._tap_diagnostics()
@@ -90,9 +90,9 @@ class RunRecording:
     def _holders(self, t: float, tick: int) -> None:
         """Who holds which grasp point, for each object whose holders changed; each grasp's
         wrench plot."""
-        self._grasp_revision = self.world.grasp_revision
-        self._grasps = [(self._wrench_plot(r, g.obj.name), g) for r, g in self.world.grasps.items()]
-        held = {r: (g.obj.name, g.grasp) for r, g in self.world.grasps.items()}
+        self._grasp_revision = self.cell.grasp_revision
+        self._grasps = [(self._wrench_plot(r, g.obj.name), g) for r, g in self.cell.grasps.items()]
+        held = {r: (g.obj.name, g.grasp) for r, g in self.cell.grasps.items()}
         if held != self._held:
             for obj in {o for o, _ in (*held.values(), *self._held.values())}:
                 self.rec.holders(t, tick, obj, {g: r for r, (o, g) in held.items() if o == obj})
@@ -101,12 +101,12 @@ class RunRecording:
     def _tap(self) -> None:
         """Joints, internal forces and grasp wrenches, read where they are kept at each tick
         (`Recorder.tap`), from the arrays of who holds what now."""
-        world = self.world
+        cell = self.cell
         sources = [(entity, io.q) for entity, io in self._joints]
-        sources += [(force, world.internal_force_source(name)) for name, _, _, force in self._moving_entities]
+        sources += [(force, cell.internal_force_source(name)) for name, _, _, force in self._moving_entities]
         sources += [(entity, g.wrench_on_object_W()) for entity, g in self._grasps]
         self.rec.tap(sources)
-        self._tapped = (world.grasp_revision, JointIO.bindings)
+        self._tapped = (cell.grasp_revision, JointIO.bindings)
 
     def _tap_diagnostics(self) -> None:
         """Reflected waves, commanded joint speeds and link energies, read where the network
@@ -165,7 +165,7 @@ class RunRecording:
 
     def _changed(self, t: float, tick: int) -> None:
         """New states were entered: their lanes, the network as it is now, the planned paths."""
-        dt = self.world.dt_s
+        dt = self.cell.dt_s
         for v in self.ctl.visits[self._visits :]:
             self.rec.state(v.entered_s, round(v.entered_s / dt), self._lane_of.get(v.state, "state"), v.state)
         self._visits = len(self.ctl.visits)

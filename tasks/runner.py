@@ -106,14 +106,14 @@ class RunSummary:
         }
 
 
-def build_world(program: prog.Program, gui: bool = False, perturbation: Perturbation | None = None) -> Cell:
-    world = open_cell(program.cell, gui=gui, perturbation=perturbation)
+def build_cell(program: prog.Program, gui: bool = False, perturbation: Perturbation | None = None) -> Cell:
+    cell = open_cell(program.cell, gui=gui, perturbation=perturbation)
     for o in program.objects.values():
-        world.add_object(BoxSpec(o.name, o.size_m, o.mass_kg, o.X_W, dict(o.grips)))
-    return world
+        cell.add_object(BoxSpec(o.name, o.size_m, o.mass_kg, o.X_W, dict(o.grips)))
+    return cell
 
 
-def operator_input(program: prog.Program, options: RunOptions, world: Cell) -> list[InputSource]:
+def operator_input(program: prog.Program, options: RunOptions, cell: Cell) -> list[InputSource]:
     """The operator inputs of a run: a 3D mouse, the keyboard or a recorded file (one of them),
     and typed commands."""
     sources: list[InputSource] = []
@@ -122,7 +122,7 @@ def operator_input(program: prog.Program, options: RunOptions, world: Cell) -> l
     elif options.keyboard:
         if not options.gui:
             raise OperatorInputError("--keyboard reads the keys of the pybullet window: add --gui")
-        sources.append(KeyboardInput(world.key_events))
+        sources.append(KeyboardInput(cell.key_events))
     elif path := options.input or program.input_path:
         sources.append(RecordedInput.load(path))
     if options.commands is not None:
@@ -162,7 +162,7 @@ def run(
         from smart.kernels.warm import warm_up
 
         warm_up()  # the compiled kernels loaded before the clock starts
-        world = build_world(program, options.gui, options.perturbation)
+        cell = build_cell(program, options.gui, options.perturbation)
     except BaseException:
         if recorder is not None:
             recorder.close()  # an empty recording, finished
@@ -170,9 +170,9 @@ def run(
     recording: RunRecording | None = None
     sources: list[InputSource] = []
     try:
-        sources = operator_input(program, options, world)
-        net = Network(dt_s=world.dt_s)
-        ctl = TaskController(program, world, net)
+        sources = operator_input(program, options, cell)
+        net = Network(dt_s=cell.dt_s)
+        ctl = TaskController(program, cell, net)
         feedback: dict[str, float] = {}
         pending = sorted(options.events, key=lambda e: e[1])
         peaks = dict.fromkeys(program.objects, 0.0)
@@ -180,27 +180,27 @@ def run(
         tracking: list[float] = []  # per visit, the worst tool error (mm) of any of its robots
         start = time.perf_counter()
         end_at: float | None = None
-        max_ticks = round(options.max_seconds / world.dt_s)
+        max_ticks = round(options.max_seconds / cell.dt_s)
         if recorder is not None:
-            recording = RunRecording(recorder, ctl, world, net)
-        injector = _injector(options, world, net, ctl)
+            recording = RunRecording(recorder, ctl, cell, net)
+        injector = _injector(options, cell, net, ctl)
         for tick in range(max_ticks):
             if injector is not None:
                 injector.step()
-            while pending and pending[0][1] <= world.t_s:
+            while pending and pending[0][1] <= cell.t_s:
                 ctl.inject(pending.pop(0)[0])
             if sources:
-                ctl.operate(_poll(sources, world.t_s))
+                ctl.operate(_poll(sources, cell.t_s))
             for subject, teleop in ctl.teleops():
                 f = float(np.linalg.norm(teleop.feedback_W[:3]))
                 feedback[subject] = max(feedback.get(subject, 0.0), f)
             try:
                 events = net.step()
             except Exception as err:  # a module failed: nothing it computed reaches a robot
-                _hold_everything(world, ctl, f"{type(err).__name__}: {err}", recording, options.settle_s)
+                _hold_everything(cell, ctl, f"{type(err).__name__}: {err}", recording, options.settle_s)
                 break
-            world.step()
-            events += world.drain_events()
+            cell.step()
+            events += cell.drain_events()
             if injector is not None:
                 injector.observe(events)
             ctl.observe(events)
@@ -215,19 +215,19 @@ def run(
             if tick % TRACKING_EVERY == 0:
                 _track(ctl, tracking)
             for obj in peaks:  # counted in every visit under way (the top level's and its regions')
-                f = world.internal_force_N(obj)
+                f = cell.internal_force_N(obj)
                 peaks[obj] = max(peaks[obj], f)
                 for i in ctl.open_visit_keys().values():
                     acc = per_visit[i][obj]
                     acc[0], acc[1], acc[2] = max(acc[0], f), acc[1] + f * f, acc[2] + 1
             if ctl.finished and end_at is None:
-                end_at = world.t_s + options.settle_s
-            if end_at is not None and world.t_s >= end_at:
+                end_at = cell.t_s + options.settle_s
+            if end_at is not None and cell.t_s >= end_at:
                 break
-            if options.realtime and (ahead := world.t_s - (time.perf_counter() - start)) > 0:
+            if options.realtime and (ahead := cell.t_s - (time.perf_counter() - start)) > 0:
                 time.sleep(ahead)
             if progress is not None and tick % 100 == 0:
-                progress(ctl.state, world.t_s, time.perf_counter() - start, _note(ctl))
+                progress(ctl.state, cell.t_s, time.perf_counter() - start, _note(ctl))
         wall = time.perf_counter() - start
         ctl.close_visit()
         outcome = "failure" if ctl.halted else (ctl.outcome if ctl.finished else "timeout")
@@ -238,7 +238,7 @@ def run(
             program.name,
             outcome,
             ctl.state,
-            world.t_s,
+            cell.t_s,
             wall,
             ctl.visits,
             peaks,
@@ -249,7 +249,7 @@ def run(
             injector.reports if injector is not None else [],
         )
     except KeyboardInterrupt as err:
-        raise RunInterrupted(world.t_s, world.tick) from err
+        raise RunInterrupted(cell.t_s, cell.tick) from err
     finally:
         for source in sources:
             source.close()
@@ -257,16 +257,16 @@ def run(
             if recorder is not None:
                 recorder.close()  # flushed: the file holds every tick run
         except KeyboardInterrupt as err:  # while the file was finished: it was, all of it
-            raise RunInterrupted(world.t_s, world.tick) from err
+            raise RunInterrupted(cell.t_s, cell.tick) from err
         finally:
-            world.close()
+            cell.close()
 
 
-def _injector(options: RunOptions, world: Cell, net: Network, ctl: TaskController) -> FaultInjector | None:
+def _injector(options: RunOptions, cell: Cell, net: Network, ctl: TaskController) -> FaultInjector | None:
     if not options.faults:
         return None
     links = {r: (k.name + ".joint", j.name + ".joint") for r, (k, j) in ctl.tails.pairs.items()}
-    return FaultInjector(options.faults, world, net, links, ctl.log.append)
+    return FaultInjector(options.faults, cell, net, links, ctl.log.append)
 
 
 def _track(ctl: TaskController, tracking: list[float]) -> None:
@@ -298,15 +298,15 @@ def _centre_of_work(program: prog.Program):
 
 
 def _hold_everything(
-    world: Cell, ctl: TaskController, why: str, recording: RunRecording | None, settle_s: float
+    cell: Cell, ctl: TaskController, why: str, recording: RunRecording | None, settle_s: float
 ) -> None:
     """A network fault: every robot holds where it is, for ``settle_s``, and the run ends."""
-    ctl.log.append(f"[{world.t_s:8.3f} s] network fault: {why}; every robot holds")
+    ctl.log.append(f"[{cell.t_s:8.3f} s] network fault: {why}; every robot holds")
     ctl.halted = True
-    for r in world.robots.values():
+    for r in cell.robots.values():
         r.hold_here()
-    for _ in range(round(settle_s / world.dt_s)):
-        world.step()
+    for _ in range(round(settle_s / cell.dt_s)):
+        cell.step()
         if recording is not None:
             recording.tick()
 

@@ -98,31 +98,31 @@ class Scope:
                 self.situation.happened["done"].add(r)
                 del self.arriving[r]
 
-    def close_grippers(self, world) -> None:
+    def close_grippers(self, cell) -> None:
         """The state's grippers close together, once every tool is still where it grips (slower
         than STILL_M_S and STILL_RAD_S relative to its grasp point), or after STILL_WAIT_S: a
         part welded to a tool that still moves, or to one robot before the others, is struck
         (a gantry's carriage at 2 mm/s struck the beam others held with 56 N)."""
-        t = world.t_s
+        t = cell.t_s
         since = self.grips[0][1]
-        still = all(_still_at(world, b.robot, b.obj) for b, _ in self.grips)
+        still = all(_still_at(cell, b.robot, b.obj) for b, _ in self.grips)
         if not (still or t - since >= STILL_WAIT_S):
             return
         for b, _ in self.grips:
             try:
-                world.grasp(b.robot, b.obj, b.grip)
+                cell.grasp(b.robot, b.obj, b.grip)
             except GraspError as err:
-                world.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
+                cell.events.append(Event(EventKind.FAULT, b.robot, t, str(err)))
         self.grips = []
 
 
-def _still_at(world, robot: str, obj: str) -> bool:
+def _still_at(cell, robot: str, obj: str) -> bool:
     """Whether ``robot``'s tool moves with ``obj`` where it is (world axes, at the tool point)."""
-    r = world.robot(robot)
+    r = cell.robot(robot)
     st = r.measure()
     twist = r.model.jacobian(st.q) @ st.qd  # base axes
     R = r.X_W_B.rotation
-    v_obj, w_obj = world.object(obj).point_velocity_W((r.X_W_B * r.model.fk(st.q)).translation)
+    v_obj, w_obj = cell.object(obj).point_velocity_W((r.X_W_B * r.model.fk(st.q)).translation)
     return bool(
         np.linalg.norm(R @ twist[:3] - v_obj) < STILL_M_S
         and np.linalg.norm(R @ twist[3:] - w_obj) < STILL_RAD_S

@@ -46,13 +46,13 @@ class SoakWatch:
         self._seen = len(ctl.visits)
         if not any(v.state == "lift" for v in new):
             return
-        world = ctl.world
-        X = world.object("beam").pose_W()
+        cell = ctl.cell
+        X = cell.object("beam").pose_W()
         if self._first is None:
             self._first = X
         d = self._first.actInv(X)
         worst = 0.0
-        for g in world.grasps.values():
+        for g in cell.grasps.values():
             declared = g.obj.spec.grasps[g.grasp]
             worst = max(worst, float(np.linalg.norm((declared.actInv(g.X_obj_tool)).translation)))
         net = ctl.network
@@ -60,7 +60,7 @@ class SoakWatch:
         stored += sum(net.link_energy().values())
         self.cycles.append(
             Cycle(
-                world.t_s,
+                cell.t_s,
                 float(np.linalg.norm(d.translation)) * 1e3,
                 float(np.degrees(np.linalg.norm(pin.log3(d.rotation)))),
                 worst * 1e3,

@@ -137,7 +137,7 @@ def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway(tmp_path):
     rail = []
 
     def probe(tick, ctl):
-        rail.append([ctl.world.robot(r).measure().q[0] for r in ("par_a", "par_b")])
+        rail.append([ctl.cell.robot(r).measure().q[0] for r in ("par_a", "par_b")])
 
     s = run(tasklang.check(tasklang.parse(task, str(tmp_path / "runway.task"))), RunOptions(probe=probe))
     assert s.outcome == "success"
@@ -278,10 +278,10 @@ def test_a_hold_entered_mid_carry_eases_the_motion_to_rest_in_a_quarter_second()
 
     def probe(tick, ctl):
         path = next(m for m in ctl.network.modules.values() if m.KIND == "PATH")
-        lin, ang = pb.getBaseVelocity(ctl.world.objects["beam"].body, physicsClientId=ctl.world.client)
+        lin, ang = pb.getBaseVelocity(ctl.cell.objects["beam"].body, physicsClientId=ctl.cell.client)
         rows.append(
             (
-                ctl.world.t_s,
+                ctl.cell.t_s,
                 np.linalg.norm(path.out.fwd.value.v[:3]),
                 np.linalg.norm(lin),
                 np.linalg.norm(ang),
