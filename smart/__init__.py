@@ -19,7 +19,7 @@ if TYPE_CHECKING:
         UnknownNameError,
     )
     from smart.events import Event, EventKind
-    from smart.kinematics import RobotModel, pose_error, solve_ik
+    from smart.geometry.kinematics import RobotModel, pose_error, solve_ik
     from smart.links import LinkSpec
     from smart.module import Module
     from smart.network import Network, NetworkEdit
@@ -50,7 +50,7 @@ _WHERE = {
     "PoseTrajectory": "smart.trajectory",
     "Reference": "smart.port",
     "Robot": "smart.robot",
-    "RobotModel": "smart.kinematics",
+    "RobotModel": "smart.geometry.kinematics",
     "RobotModelError": "smart.errors",
     "Role": "smart.port",
     "SmartError": "smart.errors",
@@ -61,8 +61,8 @@ _WHERE = {
     "arm_tail": "smart.chains",
     "autonomous": "smart.chains",
     "coordinated": "smart.chains",
-    "pose_error": "smart.kinematics",
-    "solve_ik": "smart.kinematics",
+    "pose_error": "smart.geometry.kinematics",
+    "solve_ik": "smart.geometry.kinematics",
 }
 __getattr__, __dir__ = lazy_names(__name__, _WHERE)
 __all__ = [

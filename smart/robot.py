@@ -14,7 +14,7 @@ from typing import ClassVar, NamedTuple, Protocol, runtime_checkable
 import numpy as np
 
 from smart.fastmath import clip
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 from smart.perturbation import Perturbation
 
 

@@ -4,10 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def skew(d: np.ndarray) -> np.ndarray:
-    """``[d]×``, so that ``skew(d) @ w == np.cross(d, w)``."""
-    return np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+from smart.geometry.frames import skew
 
 
 def rigid_jacobians(points: np.ndarray, centre: np.ndarray, s: float) -> np.ndarray:

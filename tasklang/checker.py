@@ -12,7 +12,7 @@ import pinocchio as pin
 
 from smart.cells import CELLS, CellSpec, cell_file, cell_named
 from smart.errors import CellFileError
-from smart.kinematics import DOWN, rotz
+from smart.geometry.frames import DOWN, rotz
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Context

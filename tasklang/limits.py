@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.cells import CellSpec
-from smart.grasp_matrix import payload_shares
+from smart.geometry.grasp_matrix import payload_shares
 from smart.gravity import G_MPS2
 from tasklang import ast
 from tasklang import program as prog

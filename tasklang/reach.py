@@ -6,8 +6,8 @@ import numpy as np
 import pinocchio as pin
 
 from smart.cells import CellSpec
-from smart.kinematics import RobotModel, solve_ik
-from smart.nearest import nearest
+from smart.geometry.kinematics import RobotModel, solve_ik
+from smart.geometry.nearest import nearest
 from smart.robots import RobotDescription
 from tasklang import ast
 from tasklang.checker import Checker
@@ -47,7 +47,7 @@ class Reach:
 
     def shortfall(self, robot: str, X_W_tool: pin.SE3) -> str:
         """Why the tool cannot be put at ``X_W_tool``, from the nearest it gets over its whole
-        joint space (`smart.nearest`): how far the point is beyond its reach, or how far it
+        joint space (`smart.geometry.nearest`): how far the point is beyond its reach, or how far it
         stays, and stays turned, facing that way, with the joints at their limits there; or
         that it is reached only from elsewhere than its start."""
         m, X_B = self.model(robot), self.cell.robot(robot).X_W_B.inverse() * X_W_tool

@@ -23,7 +23,7 @@ from smart.cells.locate import Key, key_lines
 from smart.cells.shipped import CELLS
 from smart.cells.spec import CellSpec, RobotPlacement, Runway, catalog_robot
 from smart.errors import CellFileError, RobotModelError
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 from smart.robots import CATALOG, RobotDescription
 from smart.robots.urdf_import import TOOL_FRAME, import_urdf
 

@@ -12,7 +12,7 @@ import pinocchio as pin
 
 from smart.cells import CELLS, CellSpec, cell_named, load_cell
 from smart.errors import SimError, UnknownNameError
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 
 
 def _joints(m: RobotModel) -> list[str]:

@@ -12,8 +12,8 @@ from math import sqrt
 
 import numpy as np
 
+from smart.geometry.frames import skew
 from smart.gravity import G_MPS2
-from smart.scattering import skew
 
 
 def grasp_matrix(points_W: np.ndarray, ref_W: np.ndarray) -> np.ndarray:

@@ -14,13 +14,6 @@ from smart.robots.urdf import to_urdf
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
-DOWN = np.diag([1.0, -1.0, -1.0])  # a tool whose z axis points at the floor
-
-
-def rotz(angle: float) -> np.ndarray:
-    """The rotation by ``angle`` (rad) about the vertical."""
-    return pin.exp3(np.array([0.0, 0.0, angle]))
-
 
 class RobotModel:
     """A kinematic chain from URDF: any robot Pinocchio reads.

@@ -2,7 +2,7 @@
 
 "Nearest" is the least of ``√(‖Δp‖² + (ℓ·θ)²)`` over the joints within their limits, with
 ``Δp`` the tool point's distance from the pose's, ``θ`` the angle between their rotations and
-``ℓ = LENGTH_PER_RAD_M`` (a radian weighs as a metre, as in `smart.kinematics.pose_error`);
+``ℓ = LENGTH_PER_RAD_M`` (a radian weighs as a metre, as in `smart.geometry.kinematics.pose_error`);
 with ``position_only``, the least ``‖Δp‖``.
 
 The search is a bounded Levenberg–Marquardt descent (joints at a limit that the step would
@@ -12,7 +12,7 @@ with the last bits of one descent (a start on the edge of two basins) does not f
 answer: other starts find the same minimum.  Among minima within `TIE_M` of the least, the
 one nearest the start joints is told (and of those as near, a fixed order's first), so that
 two equal answers (a wrist flipped, a yaw of ±180°) are not chosen by rounding either.
-`tests/smart/test_nearest.py` holds it to a dense sampling of each catalog robot's joints.
+`tests/smart/geometry/test_nearest.py` holds it to a dense sampling of each catalog robot's joints.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from smart.kinematics import RobotModel, pose_error
+from smart.geometry.kinematics import RobotModel, pose_error
 
 LENGTH_PER_RAD_M = 1.0
 SEEDS = 32

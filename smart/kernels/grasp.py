@@ -1,4 +1,4 @@
-"""The grasp matrix's split and internal wrench, compiled from `smart.grasp_matrix` (the same
+"""The grasp matrix's split and internal wrench, compiled from `smart.geometry.grasp_matrix` (the same
 functions: they run as Python at check time and as machine code every tick), and the squeeze
 on a held object from its holders' wrist sensors."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from numba.extending import register_jitable
 
-from smart import grasp_matrix as _gm
+from smart.geometry import grasp_matrix as _gm
 from smart.kernels.gather import gather
 from smart.kernels.jit import kernel
 from smart.kernels.kmath import rotate

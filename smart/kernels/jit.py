@@ -22,7 +22,12 @@ from numba.core import config
 
 F = TypeVar("F", bound=Callable)
 _SMART = Path(__file__).resolve().parents[1]
-_ALSO_COMPILED = ("grasp_matrix.py", "port.py", "trajectory.py", "waves.py")  # outside kernels/ and modules/
+_ALSO_COMPILED = (
+    "geometry/grasp_matrix.py",
+    "port.py",
+    "trajectory.py",
+    "waves.py",
+)  # outside kernels/ and modules/
 
 
 def _sources_digest() -> str:

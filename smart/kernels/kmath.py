@@ -210,7 +210,7 @@ def tool_kinematics(Jw, R_i, p_i, C, H, J) -> None:
     point) from Pinocchio's world-frame joint Jacobian ``Jw`` and the tool joint's placement
     ``R_i``, ``p_i``, as ``oMi · placement`` and ``getFrameJacobian(LOCAL_WORLD_ALIGNED)`` make
     them, operation for operation; ``C``: the tool frame's placement on its joint (rotation row
-    by row, position) and which joints move it (`smart.kinematics.RobotModel.tool_placement`)."""
+    by row, position) and which joints move it (`smart.geometry.kinematics.RobotModel.tool_placement`)."""
     for i in range(3):
         for j in range(3):
             H[i, j] = R_i[i, 0] * C[3 * 0 + j] + R_i[i, 1] * C[3 * 1 + j] + R_i[i, 2] * C[3 * 2 + j]

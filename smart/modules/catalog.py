@@ -7,7 +7,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from smart.kinematics import DOWN
+from smart.geometry.frames import DOWN
 from smart.module import Module
 from smart.modules import (
     Clearance,
@@ -42,7 +42,7 @@ from smart.waves import task_impedance
 
 
 def _examples() -> list[Module]:
-    from smart.kinematics import RobotModel
+    from smart.geometry.kinematics import RobotModel
     from smart.robot import IdealRobot
     from smart.robots import puma760
 

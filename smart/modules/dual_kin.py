@@ -9,12 +9,13 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
+from smart.geometry.frames import skew
 from smart.kernels import dual_kin as kernel
 from smart.kernels.dual_kin import PARAMS, STATE
 from smart.kernels.layout import fill, floats, pose_floats
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
-from smart.scattering import rigid_junction, skew
+from smart.scattering import rigid_junction
 from smart.waves import task_impedance
 
 _PORTS = ("p", "n", "t")

@@ -9,10 +9,10 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
+from smart.geometry.kinematics import RobotModel
 from smart.kernels import robot_kin as kernel
 from smart.kernels.layout import at, fill, floats, part
 from smart.kernels.robot_kin import PARAMS, STATE
-from smart.kinematics import RobotModel
 from smart.module import Module
 from smart.port import PortSpec, PortState, Reference, Role, Space
 from smart.robot import Robot

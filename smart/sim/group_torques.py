@@ -6,7 +6,7 @@ servo's as nearly as lets the part go unsqueezed.
 The holders and the rigid part are one closed chain.  Each motion it can make is a part
 acceleration (and, for a redundant arm, its self-motion); for each, the wrenches at the
 grasps that squeeze nothing are the grasp matrix's minimum-norm split of what the part
-needs (`smart.grasp_matrix`), and each arm's torques follow from its dynamics.  Of those
+needs (`smart.geometry.grasp_matrix`), and each arm's torques follow from its dynamics.  Of those
 motions the one taken changes the servos' torques least in each arm's inverse mass metric
 (``Δτᵀ M⁻¹ Δτ``: Gauss's least constraint, the smallest change of what the servos meant the
 arms to do).  A servo's torque beyond its drive's limit is held at the limit and the rest
@@ -21,8 +21,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from smart.geometry.frames import skew
 from smart.gravity import G_W
-from smart.scattering import skew
 
 
 class JointDrive(IntEnum):
@@ -198,7 +198,9 @@ def _chain(holders: Sequence[HolderDynamics], part: PartDynamics) -> ClosedChain
     D[3:, 3:] = part.I_W
     d = np.concatenate([-part.mass_kg * G_W, np.cross(w, part.I_W @ w)])
     # Each holder's share of a part wrench (minimum norm: no squeeze), column by column.
-    from smart.kernels.grasp import load_into  # `smart.grasp_matrix`'s, compiled: here, not at the top
+    from smart.kernels.grasp import (
+        load_into,  # `smart.geometry.grasp_matrix`'s, compiled: here, not at the top
+    )
 
     S, share = np.empty((6 * k, 6)), np.empty((k, 6))
     for col, e in enumerate(np.eye(6)):

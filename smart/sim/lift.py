@@ -17,7 +17,8 @@ from smart.cells import BoxSpec, CellSpec, sandia
 from smart.chains import Arm, Chain, arm_tail, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.errors import SimError
 from smart.events import Event, EventKind
-from smart.kinematics import DOWN, pose_error, rotz, solve_ik
+from smart.geometry.frames import DOWN, rotz
+from smart.geometry.kinematics import pose_error, solve_ik
 from smart.network import Network
 from smart.sim.naive import NaivePaths
 from smart.sim.world import World

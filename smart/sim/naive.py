@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.fastmath import clip
-from smart.kinematics import solve_ik
+from smart.geometry.kinematics import solve_ik
 from smart.robot import JointCommand
 from smart.sim.sim_robot import SimRobot
 from smart.trajectory import PoseTrajectory

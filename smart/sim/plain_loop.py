@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from smart.grasp_matrix import payload_shares
+from smart.geometry.grasp_matrix import payload_shares
 from smart.sim.lift import Lift
 from smart.sim.quiet_pybullet import pb
 

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import ConstantsError
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 
 from smart.errors import SimError
+from smart.geometry.kinematics import RobotModel
 from smart.gravity import G_W
-from smart.kinematics import RobotModel
 from smart.robot import JointCommand, JointIO, JointState
 from smart.sim.bullet_capi import BulletAPI
 from smart.sim.joint_watch import JointWatch

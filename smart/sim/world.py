@@ -13,7 +13,7 @@ import pinocchio as pin
 from smart.cells import CellSpec, RobotPlacement
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
-from smart.kinematics import RobotModel, joint_for_tool
+from smart.geometry.kinematics import RobotModel, joint_for_tool
 from smart.perturbation import Perturbation
 from smart.sim.bullet_capi import open_api
 from smart.sim.cell_calls import CellCalls, Sensed, Ticked
@@ -66,7 +66,7 @@ class World:
         cell_calls: bool = True,
         perturbation: Perturbation | None = None,
     ) -> None:
-        self.cell = cell
+        self.spec = cell  # the cell it simulates
         self.dt_s = dt_s
         self.t_s = 0.0
         self.tick = 0

@@ -9,7 +9,8 @@ import pinocchio as pin
 
 from smart.chains import Arm
 from smart.errors import RobotModelError
-from smart.kinematics import DOWN, RobotModel, rotz, solve_ik
+from smart.geometry.frames import DOWN, rotz
+from smart.geometry.kinematics import RobotModel, solve_ik
 from smart.robot import IdealRobot
 from smart.robots import puma760
 

@@ -7,7 +7,7 @@ from scenes import beam_scene, rotz
 
 from smart.chains import arm_tail, autonomous, coordinated
 from smart.events import EventKind
-from smart.kinematics import RobotModel, pose_error
+from smart.geometry.kinematics import RobotModel, pose_error
 from smart.links import LinkSpec
 from smart.modules import (
     DualKin,

@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 from scenes import puma_model
 
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 from smart.modules import FrameChange, FrameChangeConstants
 from smart.robots import par_gantry
 from smart.scattering import (

@@ -5,7 +5,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from smart.kinematics import DOWN, rotz
+from smart.geometry.frames import DOWN, rotz
 from smart.trajectory import HALF_TURN_TIE_RAD, PoseTrajectory, turn
 
 AXES = [(0, 0, 1), (0, 0, -1), (1, 0, 0), (0, 1, 0), (1, 1, 0), (1, -1, 0), (0.3, -0.2, 0.9)]

@@ -16,7 +16,7 @@ from task_sources import gripping_the_beam
 
 import tasklang
 from smart.faults import parse_fault
-from smart.grasp_matrix import internal_into
+from smart.geometry.grasp_matrix import internal_into
 from smart.sim.quiet_pybullet import pb
 from smart.sim.world import World
 from tasks.runner import RunOptions, format_summary, run
@@ -185,7 +185,7 @@ class Watch:
         self.weld_N: list[float] = []  # the squeeze the welds put on the beam, read from pybullet
 
     def __call__(self, tick, ctl) -> None:
-        w = ctl.world
+        w = ctl.cell
         self.t_s.append(w.t_s)
         for name, r in w.robots.items():
             qd = [s[1] for s in pb.getJointStates(r.body, r.joint_ids, physicsClientId=w.client)]
@@ -395,7 +395,7 @@ def test_a_frozen_encoder_held_with_a_partner_is_read_through_it_and_the_part():
     gaps = []
 
     def probe(tick, ctl):
-        w = ctl.world
+        w = ctl.cell
         r = w.robot("puma_a")
         if w.t_s > AT + 0.002:
             true = pb.getJointState(r.body, r.joint_ids[1], physicsClientId=w.client)[0]

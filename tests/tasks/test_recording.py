@@ -16,7 +16,7 @@ from sigint import default_sigint
 from task_sources import BASE, PARALLEL
 
 import tasklang
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 from smart.robots import CATALOG
 from tasks.runner import RunOptions, run
 

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from smart.grasp_matrix import grasp_matrix, internal_force_N, internal_wrench, load_shares, payload_shares
+from smart.geometry.grasp_matrix import (
+    grasp_matrix,
+    internal_force_N,
+    internal_wrench,
+    load_shares,
+    payload_shares,
+)
 
 
 @pytest.mark.parametrize("k", [2, 3, 4])

@@ -1,6 +1,6 @@
 """The nearest a tool gets to a pose out of its reach: the true nearest, whatever the rounding.
 
-For each catalog robot and a few poses it cannot take, `smart.nearest` is held to a dense
+For each catalog robot and a few poses it cannot take, `smart.geometry.nearest` is held to a dense
 sampling of the robot's joint space (every sample's distance computed, the best few refined):
 the search's answer is never farther than the sampling's best, and within 1e-6 m of it; and
 the answer stays put when the pose and the start joints are moved by 1e-9."""
@@ -9,8 +9,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from smart.kinematics import DOWN, RobotModel, pose_error
-from smart.nearest import LENGTH_PER_RAD_M, descend, nearest
+from smart.geometry.frames import DOWN
+from smart.geometry.kinematics import RobotModel, pose_error
+from smart.geometry.nearest import LENGTH_PER_RAD_M, descend, nearest
 from smart.robots import CATALOG
 
 SAMPLES = 40_000

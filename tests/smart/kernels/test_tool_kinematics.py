@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
+from smart.geometry.kinematics import RobotModel
 from smart.kernels.kmath import tool_kinematics
-from smart.kinematics import RobotModel
 from smart.robots.catalog import par_gantry, puma560, puma760
 
 

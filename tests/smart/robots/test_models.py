@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from smart.errors import RobotModelError
-from smart.kinematics import RobotModel, solve_ik
+from smart.geometry.kinematics import RobotModel, solve_ik
 from smart.robots import CATALOG, puma760
 
 

@@ -8,7 +8,7 @@ import pinocchio as pin
 import pybullet_data
 import pytest
 
-from smart.kinematics import RobotModel
+from smart.geometry.kinematics import RobotModel
 from smart.robots.urdf_import import TOOL_FRAME, UrdfError, import_urdf
 from smart.sim.quiet_pybullet import pb
 

@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from smart.chains import Arm, autonomous
-from smart.kinematics import pose_error
+from smart.geometry.kinematics import pose_error
 from smart.network import Network
 from smart.sim import World, sandia, with_model
 

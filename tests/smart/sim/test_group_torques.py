@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from smart.cells import sandia
-from smart.grasp_matrix import internal_wrench
-from smart.kinematics import RobotModel
-from smart.scattering import skew
+from smart.geometry.frames import skew
+from smart.geometry.grasp_matrix import internal_wrench
+from smart.geometry.kinematics import RobotModel
 from smart.sim.group_torques import G_W, HolderDynamics, JointDrive, PartDynamics, group_torques
 
 DT_S = 1e-3
