@@ -12,6 +12,7 @@ import dataclasses
 from pathlib import Path
 
 from smart.errors import SmartError
+from smart.units import Kind
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.checker import Checker
@@ -21,7 +22,6 @@ from tasklang.graph import check_graph
 from tasklang.limits import check_limits
 from tasklang.reach import ReachCache
 from tasklang.states import compile_state
-from tasklang.units import Kind
 
 
 def check(tree: ast.TaskFile, *, reaches: ReachCache | None = None) -> prog.Program:

@@ -13,11 +13,11 @@ import pinocchio as pin
 from smart.cells import CELLS, CellSpec, cell_file, cell_named
 from smart.errors import CellFileError
 from smart.geometry.frames import DOWN, rotz
+from smart.units import Kind, si
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.context import Context
 from tasklang.errors import Diagnostic
-from tasklang.units import Kind, si
 
 
 def did_you_mean(name: str, choices: Iterable[str]) -> str:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+from smart.units import Kind
 from tasklang import ast
 from tasklang import program as prog
 from tasklang.checker import Checker, did_you_mean
 from tasklang.context import Context
-from tasklang.units import Kind
 
 _COMPARES = {">", "<", ">=", "<="}
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from smart.errors import FaultSpecError
+from smart.units import Kind, QuantityError, parse_quantity
 
 
 class FaultKind(Enum):
@@ -36,7 +37,12 @@ DEFAULT_FOR_S = {
     FaultKind.LINK_DROP: 0.2,
     FaultKind.LINK_DELAY: 1.0,
 }
-FORM = "KIND:TARGET@T[+DURATION][=VALUE], e.g. slip:puma_a@4.5 or link-drop:puma_b@4+0.2"
+FORM = "KIND:TARGET@T[+DURATION][=VALUE], e.g. slip:puma_a@4.5 or link-delay:puma_b@4s+200ms=50ms"
+VALUE_KIND = {  # what a fault's value is, and the unit of a bare number (a stall's is a fraction)
+    FaultKind.SLIP: (Kind.FORCE, "N"),
+    FaultKind.FT_SPIKE: (Kind.FORCE, "N"),
+    FaultKind.LINK_DELAY: (Kind.DURATION, "s"),
+}
 MAX_DELAY_S = 1.0  # what a faulty link keeps in flight
 
 
@@ -80,9 +86,9 @@ def parse_fault(text: str) -> FaultSpec:
     if kind in JOINT_TARGETS and "." not in target:
         raise FaultSpecError(f"fault '{text}': {kind.value} needs ROBOT.JOINT, e.g. puma_a.j2")
     start, plus, duration = when.partition("+")
-    at_s = _number(text, start, "start time (s)")
-    for_s = _number(text, duration, "duration (s)") if plus else DEFAULT_FOR_S.get(kind)
-    value = _number(text, value_text, "value") if eq else None
+    at_s = _number(text, start, "start time (s)", (Kind.DURATION, "s"))
+    for_s = _number(text, duration, "duration (s)", (Kind.DURATION, "s")) if plus else DEFAULT_FOR_S.get(kind)
+    value = _number(text, value_text, "value", VALUE_KIND.get(kind)) if eq else None
     if at_s < 0 or (for_s is not None and for_s <= 0):
         raise FaultSpecError(f"fault '{text}': the start must be ≥ 0 s and a duration > 0 s")
     if kind is FaultKind.STALL and value is not None and not 0.0 <= value < 1.0:
@@ -94,9 +100,18 @@ def parse_fault(text: str) -> FaultSpec:
     return FaultSpec(kind, target, at_s, for_s, value)
 
 
-def _number(text: str, part: str, what: str) -> float:
+def _number(text: str, part: str, what: str, unit: tuple[Kind, str] | None) -> float:
+    """``part`` in SI units: a quantity of ``unit``'s kind (a bare number in its default unit),
+    or a plain number where the value has no unit."""
+    if part.strip().lower() in ("nan", "inf", "+inf", "-inf"):
+        raise FaultSpecError(f"fault '{text}': {what} must be finite")
+    if unit is not None:
+        try:
+            return parse_quantity(part, *unit)
+        except QuantityError as err:
+            raise FaultSpecError(f"fault '{text}': {what} {err} ({FORM})") from None
     try:
-        x = float(part.rstrip("s") if what != "value" else part)
+        x = float(part)
     except ValueError:
         raise FaultSpecError(f"fault '{text}': {what} '{part}' is not a number ({FORM})") from None
     if x != x or x in (float("inf"), float("-inf")):

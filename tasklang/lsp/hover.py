@@ -8,9 +8,9 @@ import numpy as np
 import pinocchio as pin
 
 from smart.gravity import G_MPS2
+from smart.units import SCALE
 from tasklang.lsp.document import Analysis
 from tasklang.symbols import Occurrence, Outline, SymbolKind
-from tasklang.units import SCALE
 
 
 def hover_text(a: Analysis, o: Occurrence) -> str | None:

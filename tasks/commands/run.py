@@ -19,15 +19,27 @@ EXIT_HELP = """exit status:
   130  interrupted (Ctrl-C); a recording keeps every tick run until then"""
 
 
+def duration_s(text: str) -> float:
+    """A command line's duration (``2.5``, ``2.5s``, ``300ms``, ``1min``; a bare number is in
+    seconds), in seconds."""
+    from smart.units import Kind, QuantityError, parse_quantity
+
+    try:
+        return parse_quantity(text, Kind.DURATION, "s")
+    except QuantityError as err:
+        raise argparse.ArgumentTypeError(f"{err}, e.g. 2.5s or 300ms") from None
+
+
 def _event(text: str) -> tuple[str, float]:
     name, at, t = text.partition("@")
-    try:
-        when = float(t.rstrip("s")) if at else 0.0
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected NAME@SECONDS, e.g. go@2.5, got '{text}'") from None
     if not name.isidentifier():
         raise argparse.ArgumentTypeError(f"'{name}' is not an event name")
-    return name, when
+    if not at:
+        return name, 0.0
+    try:
+        return name, duration_s(t)
+    except argparse.ArgumentTypeError as err:
+        raise argparse.ArgumentTypeError(f"event '{text}' (NAME@TIME, e.g. go@2.5s): {err}") from None
 
 
 def _fault(text: str) -> FaultSpec:
@@ -132,7 +144,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME@T",
-        help="inject operator event NAME at simulated time T s (repeatable)",
+        help="inject operator event NAME at simulated time T (e.g. confirm@4.5s; a bare number "
+        "is in seconds; repeatable)",
     )
     p.add_argument(
         "--input",
@@ -152,7 +165,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="KIND:TARGET@T[+S][=V]",
-        help="inject a fault at simulated time T for S seconds (repeatable): slip:ROBOT (grip "
+        help="inject a fault at simulated time T for S (repeatable; times and values take units, "
+        "e.g. link-delay:puma_a@3s+3s=50ms; a bare number is in s or N): slip:ROBOT (grip "
         "weakens to V N), stall:ROBOT.JOINT (drive keeps V of its torque), ft-nan:ROBOT, "
         "ft-spike:ROBOT (V N), encoder:ROBOT.JOINT (freezes), link-drop:ROBOT, "
         "link-delay:ROBOT (V s), raise:MODULE, nan:MODULE (a robot names its ROBOT-KIN). "
@@ -167,7 +181,13 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
         "start joint by ±RAD (e.g. 1e-9), the physics' gravity by 1 + REL (e.g. 1e-12); a result "
         "that changes with it is not one to rely on (default: the SMART_PERTURB variable's, else none)",
     )
-    p.add_argument("--max-seconds", type=float, default=600.0, help="stop after this much simulated time")
+    p.add_argument(
+        "--max-seconds",
+        type=duration_s,
+        default=600.0,
+        metavar="TIME",
+        help="stop after this much simulated time (e.g. 60, 90s, 2min; default 600 s)",
+    )
     p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
     p.add_argument(
         "--rerun", metavar="RUN.rrd", help="record the run for Rerun (open it with: rerun RUN.rrd)"

@@ -1,5 +1,6 @@
 """The `smart` command as a user runs it: exit codes and what it prints."""
 
+import argparse
 import json
 import os
 import shutil
@@ -182,7 +183,20 @@ def test_run_exits_three_on_a_failure_state_and_one_on_a_bad_file(tmp_path, caps
         capture_output=True,
         text=True,
     )
-    assert r.returncode == 2 and "expected NAME@SECONDS, e.g. go@2.5, got 'go@soon'" in r.stderr
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert (
+        "event 'go@soon' (NAME@TIME, e.g. go@2.5s): 'soon' is not a number with a unit (s, ms, min)"
+        in r.stderr
+    )
+
+
+def test_times_on_the_command_line_take_units():
+    from tasks.commands.run import _event, duration_s
+
+    assert _event("go@2500ms") == ("go", 2.5) and _event("go@2.5") == ("go", 2.5)
+    assert duration_s("1min") == 60.0 and duration_s("90s") == 90.0
+    with pytest.raises(argparse.ArgumentTypeError, match="'5kg': 'kg' is not a duration; use s, ms, min"):
+        duration_s("5kg")
 
 
 def test_run_exits_three_when_time_runs_out_or_a_fault_goes_unhandled(tmp_path, capsys):

@@ -15,6 +15,14 @@ def test_a_spec_gives_kind_target_start_duration_and_value():
     assert str(parse_fault("link-delay:puma_a@2+1=0.1")) == "link-delay:puma_a@2+1=0.1"
 
 
+def test_times_and_values_take_units():
+    f = parse_fault("link-delay:puma_a@3s+1500ms=50ms")
+    assert (f.at_s, f.for_s, f.value) == (3.0, 1.5, 0.05)
+    assert parse_fault("slip:puma_a@4.5=0.03kN").value == 30.0
+    with pytest.raises(FaultSpecError, match="value '5kg': 'kg' is not a force; use N, kN"):
+        parse_fault("slip:puma_a@1=5kg")
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
