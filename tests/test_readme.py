@@ -52,3 +52,12 @@ def test_ci_runs_the_readmes_test_command_with_the_locked_versions():
     words = " ".join(README.read_text().split())
     for name in ("numpy", "pin", "pybullet", "numba", "lark"):
         assert f"{name} {pinned[name]}" in words, f"the README names {name}'s locked version"
+
+
+def test_every_test_path_ci_names_exists():
+    """A test file moved or renamed without CI's stage that names it would run nothing of it."""
+    ci = (README.parent / ".ci" / "run").read_text()
+    named = set(re.findall(r"\btests/[\w/]+(?:\.py)?", ci))
+    assert named and all((README.parent / p).exists() for p in named), sorted(
+        p for p in named if not (README.parent / p).exists()
+    )
