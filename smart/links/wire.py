@@ -1,0 +1,259 @@
+"""A wave link cut in two: each half ends at a `WireEnd`, and the waves and the forward
+reference cross between the halves over a `Wire` (another process, another machine).
+
+Each end stands in for what is on the other side: the task side's end is an UP port where the
+robot side's chain would be, the robot side's end a DOWN port where the task side's would be.
+Every tick an end sends what it received from its own side (the incoming wave, and on the
+task side the forward reference) stamped with the tick, and writes as its outgoing wave the
+newest wave that came over the wire.  Only waves cross: whatever their delay, a link of
+waves stays passive.
+
+When no new sample arrives, the last one is written again fading linearly to zero (a late
+sample or two are bridged, never a step); a sample older than one already written is dropped;
+and an end never writes more energy than it has received (each wave's ``½·dt·|w|²``): no
+delay, jitter or loss gives out more than was sent.  A silence longer than the link's budget
+is a fault (`EventKind.FAULT`), and the end then writes zero waves (a matched termination:
+the side it serves comes to rest, with its last reference).
+
+``lockstep``: each end waits for the other's sample of this tick (the task side's end for the
+robot side's reply to what it sent), so that the two halves run as one network would, to the
+bit: for tests and reproducible runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import Enum
+from typing import Protocol
+
+import numpy as np
+import pinocchio as pin
+
+from smart.errors import SmartError
+from smart.events import Event, EventKind
+from smart.kernels.layout import pose_floats, read_pose
+from smart.module import Module
+from smart.port import PortSpec, PortState, Reference, Role, Space, slot_size
+
+DEFAULT_BUDGET_S = 0.1  # a silence this long on a wire is a fault
+CONNECT_S = 10.0  # how long an end waits for the other to start
+RESEND_S = 0.05  # how often the robot side says its state until the task side has it
+
+
+class WireError(SmartError):
+    """A wire's other end did not answer in time, or answered with what this end cannot read."""
+
+
+class Sample(Enum):
+    """What a message on a wire carries (its first float)."""
+
+    STATE = 0.0  # the robot side's steady state, before the first tick: where the task side starts
+    TICK = 1.0  # one tick's wave (and reference)
+    READY = 2.0  # the task side has the state: the first tick may come
+
+
+class Wire(Protocol):
+    """How samples cross between the two ends: each a flat float64 array."""
+
+    def send(self, message: np.ndarray) -> None: ...
+
+    def receive(self, timeout_s: float | None) -> np.ndarray | None:
+        """The next message from the other end, waiting up to ``timeout_s`` (``None``: none that
+        has not already arrived); ``None`` if there is none."""
+        ...
+
+
+@dataclass(frozen=True)
+class WireConstants:
+    """The link's impedance and budget; ``lockstep``: wait for the other end each tick."""
+
+    B: tuple[float, ...]
+    space: Space = Space.TASK
+    budget_s: float = DEFAULT_BUDGET_S
+    lockstep: bool = False
+
+    def __post_init__(self) -> None:
+        if not (self.budget_s > 0 and np.isfinite(self.budget_s)):
+            raise WireError(f"a wire's budget must be a positive time, got {self.budget_s} s")
+
+
+class WireEnd(Module):
+    """Port ``end``: UP (``role`` UP) on the task side, where the robot side's chain would be;
+    DOWN on the robot side, where the task side's would be."""
+
+    KIND = "WIRE"
+
+    def __init__(self, name: str, role: Role, wire: Wire, constants: WireConstants) -> None:
+        super().__init__(name)
+        self.role = role
+        self.wire = wire
+        self.constants = constants
+        n = len(constants.B)
+        what = "the robot side, over the wire" if role is Role.UP else "the task side, over the wire"
+        self.end = self._declare(PortSpec("end", n, role, constants.space, what), np.array(constants.B))
+        self._slot = slot_size(constants.space, n)
+        self._last = np.zeros(n)  # the newest wave from the other end
+        self._age = 0  # ticks since it came
+        self._energy = 0.0  # received minus written (J): what the fade may still give out
+        self._ref_fade = 1.0  # how much of the last reference's motion it still has
+        self._started = False
+        self._tick = 0
+        self._newest = -(2**62)  # the tick of the newest sample written
+        self._far: PortState | None = None
+        self.silent = False  # the budget ran out
+
+    def set_constants(self, constants: WireConstants) -> None:
+        self.constants = constants
+        self.end.set_impedance(np.array(constants.B))
+
+    # -- the far side's state, before the first tick -------------------------------------------
+    def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
+        """The robot side's end tells the task side where its chain starts; the task side's end
+        starts from that."""
+        if self.role is Role.DOWN:
+            self._say_state(known["end"])
+            return dict(known)
+        if self._far is None:
+            self._far = self._wait_state()
+        return {"end": self._far}
+
+    def _say_state(self, state: PortState) -> None:
+        """The robot side: its chain's state, again and again until the task side has it."""
+        message = _state_message(state, self.constants.space)
+        for _ in range(round(CONNECT_S / RESEND_S)):
+            self.wire.send(message)
+            reply = self.wire.receive(RESEND_S)
+            while reply is not None and reply[0] != Sample.READY.value:
+                reply = self.wire.receive(None)
+            if reply is not None:
+                return
+        raise WireError(f"{self.name}: no task side answered in {CONNECT_S:g} s")
+
+    def _wait_state(self) -> PortState:
+        """The task side: the robot side's state (its end's partner's, as the partner sees it)."""
+        for _ in range(round(CONNECT_S / RESEND_S)):
+            message = self.wire.receive(RESEND_S)
+            if message is not None and message[0] == Sample.STATE.value:
+                self.wire.send(np.array([Sample.READY.value, 0.0]))
+                return _read_state(message, self.constants.space, self.end.dim).seen_from_partner()
+        raise WireError(f"{self.name}: the robot side sent no state to start from in {CONNECT_S:g} s")
+
+    def init(self, states: Mapping[str, PortState]) -> None:
+        super().init(states)
+        self._last = self.end.b.copy()
+        self._age = 0
+        self._tick = 0
+        self._started = False  # a sample has come: the budget counts from then
+
+    # -- every tick ---------------------------------------------------------------------------------
+    def update(self, t_s: float, dt_s: float) -> None:
+        budget = max(1, round(self.constants.budget_s / dt_s))
+        if self.role is Role.DOWN:  # what the robot side did last tick, then the task side's tick
+            self._send(self._tick - 1)
+            got = self._take(self._tick, budget)
+        else:  # what the task side asks this tick, then the robot side's answer to it
+            self._send(self._tick)
+            got = self._take(self._tick, budget)
+        self._write(got, budget, t_s, dt_s)
+        self._tick += 1
+
+    def _send(self, tick: int) -> None:
+        ref = np.zeros(self._slot)
+        if self.role is Role.UP and self.end.fwd.value is not None:
+            buf, off = self.end.fwd.buf, self.end.fwd.off
+            ref = buf[off : off + self._slot].copy()
+        self.wire.send(np.concatenate([[Sample.TICK.value, float(tick)], self.end.a, ref]))
+
+    def _take(self, tick: int, budget: int) -> np.ndarray | None:
+        """The newest tick sample from the other end (in lockstep, the one stamped ``tick``,
+        waited for as long as the other end may take to start)."""
+        newest = None
+        timeout = CONNECT_S if self.constants.lockstep else None
+        while True:
+            message = self.wire.receive(timeout)
+            if message is None:
+                return newest
+            if message[0] == Sample.STATE.value and self.role is Role.UP:  # our READY was lost
+                self.wire.send(np.array([Sample.READY.value, 0.0]))
+            if message[0] != Sample.TICK.value or int(message[1]) <= self._newest:
+                continue  # not a tick's, or older than one already written
+            if newest is None or message[1] > newest[1]:
+                newest = message
+            if not self.constants.lockstep:
+                timeout = None  # drain what has come, keep the newest
+            elif int(message[1]) >= tick:
+                return newest
+
+    def _write(self, message: np.ndarray | None, budget: int, t_s: float, dt_s: float) -> None:
+        n = self.end.dim
+        half_dt = 0.5 * dt_s
+        if message is None and not self._started:  # the other side still starting: hold as begun
+            self._age += 1
+            budget = round(CONNECT_S / dt_s)
+            if self._age > budget and not self.silent:
+                self.silent = True
+                msg = f"the other end sent no wave in {CONNECT_S:g} s"
+                self._events.append(Event(EventKind.FAULT, self.name, t_s, msg, float(self._age)))
+                self.end.b[:] = 0.0
+            return
+        if message is not None:
+            self._started = True
+            self._newest = int(message[1])
+            self._last = message[2 : 2 + n].copy()
+            self._age = 0
+            self._energy += half_dt * float(self._last @ self._last)
+            if self.role is Role.DOWN:
+                self._write_reference(message[2 + n : 2 + n + self._slot])
+                self._ref_fade = 1.0
+            self.silent = False  # it answers again
+        else:
+            self._age += 1
+        if self._age > 0 and self.role is Role.DOWN:
+            self._ease_reference(max(0.0, 1.0 - self._age / budget), dt_s)
+        if self._age > budget and not self.silent:
+            self.silent = True
+            msg = f"no wave over the wire for {self._age} ticks (budget {self.constants.budget_s * 1e3:g} ms)"
+            self._events.append(Event(EventKind.FAULT, self.name, t_s, msg, float(self._age)))
+        fade = 0.0 if self.silent else max(0.0, 1.0 - self._age / budget)
+        b = self._last * (1.0 if self._age == 0 else fade)
+        e = half_dt * float(b @ b)
+        if e > self._energy:  # never more out than came in
+            b = b * (self._energy / e) ** 0.5
+            e = self._energy
+        self._energy = max(0.0, self._energy - e)
+        self.end.b[:] = b
+
+    def _ease_reference(self, fade: float, dt_s: float) -> None:
+        """With no new sample, the last reference goes on along its motion, slowing with the
+        waves' fade: the robot side comes to rest along its path, not with a jolt."""
+        slot = self.end.fwd
+        ref = slot.value
+        if ref is None:
+            return
+        v0 = np.asarray(ref.v, dtype=float)
+        v = v0 * (fade / self._ref_fade if self._ref_fade > 0 else 0.0)
+        self._ref_fade = fade
+        if self.constants.space is Space.TASK:
+            X = pin.SE3(pin.exp3(v[3:] * dt_s) @ ref.x.rotation, ref.x.translation + v[:3] * dt_s)
+            slot.value = Reference(X, v)
+        else:
+            slot.value = Reference(np.asarray(ref.x, dtype=float) + v * dt_s, v)
+
+    def _write_reference(self, floats: np.ndarray) -> None:
+        if floats[0] == 0.0:
+            return  # none sent: the last stays, as a controller keeps its last setpoint
+        slot = self.end.fwd
+        slot.buf[slot.off : slot.off + self._slot] = floats
+
+
+def _state_message(state: PortState, space: Space) -> np.ndarray:
+    x = pose_floats(state.x) if space is Space.TASK else np.asarray(state.x, dtype=float)
+    return np.concatenate([[Sample.STATE.value, 0.0], x, state.v, state.f])
+
+
+def _read_state(message: np.ndarray, space: Space, n: int) -> PortState:
+    body = message[2:]
+    k = 12 if space is Space.TASK else n
+    x = read_pose(body, 0) if space is Space.TASK else body[:k].copy()
+    return PortState(x, body[k : k + n].copy(), body[k + n : k + 2 * n].copy())
