@@ -96,6 +96,10 @@ class Module(ABC):
     def update(self, t_s: float, dt_s: float) -> None:
         """One tick: read incoming waves and references, write outgoing ones."""
 
+    # A Python module may also define ``complete(t_s, dt_s)``: run once every module of the tick
+    # has updated, before the tick's waves are kept; its outgoing waves may be written there
+    # (a wire's end writes there what came over it).
+
     def rewired(self) -> None:  # noqa: B027 - optional hook
         """Called when a module that stays gets a new neighbour; default: nothing."""
 

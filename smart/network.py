@@ -109,6 +109,7 @@ class Network:
         self._injected: dict[str, tuple[int, str]] = {}  # module → (fault mode, why it fails)
         self._prepare: list = []
         self._deliver: list = []
+        self._completing: list[Module] = []  # modules whose waves come in at the tick's end
         self._G = np.zeros((0, 6), dtype=np.int64)  # what the tick gathers from outside (`gather_row`)
         self._gathered: list[np.ndarray] = []  # the arrays it reads, kept alive
         self._run_plan = None  # the compiled plan and the tick's bookkeeping, loaded at the first edit
@@ -191,6 +192,14 @@ class Network:
     # -- topology --------------------------------------------------------------
     def edit(self) -> NetworkEdit:
         return NetworkEdit(self)
+
+    def rewired_below(self, name: str) -> None:
+        """What module ``name`` feeds through its DOWN ports hands over to a new command side
+        (`Module.rewired`), as if those ports' partners had changed: a wire's far end did."""
+        m = self._modules[name]
+        start = {self._partner[p].module for p in m.ports.values() if p.spec.role is Role.DOWN}
+        for fed in _downstream_of(start, self._partner, set()):
+            fed.rewired()
 
     def build(self, modules: Iterable[Module], links: Iterable[tuple[str, str] | LinkSpec]) -> Network:
         """Shorthand for one edit adding ``modules`` and ``links``."""
@@ -356,6 +365,7 @@ class Network:
         self._prepare = list(dict.fromkeys(f for m in running for f in m.measurements()))
         self._gather_sources(running)
         self._deliver = [m.deliver for m in running if hasattr(m, "deliver")]
+        self._completing = [m for m in self._order if hasattr(m, "complete") and m.name not in self._fades]
 
     def _gather_sources(self, running: list[Module]) -> None:
         """The gather rows of the running modules' sources (`Module.sources`), at their state's
@@ -514,6 +524,11 @@ class Network:
             if mode == FAULT_NAN:
                 for p in m.ports.values():
                     p.b[:] = np.nan
+        for m in self._completing:
+            try:
+                m.complete(t, dt)
+            except Exception as err:
+                self._fail(m, f"raised {type(err).__name__}: {err}")
         self._settle(dt)
         return self._finish(tick)
 

@@ -6,7 +6,7 @@ remote cell or a hardware cell is another, behind the same names."""
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -15,6 +15,9 @@ from smart.cells import BoxSpec, CellSpec
 from smart.events import Event, EventKind
 from smart.perturbation import Perturbation
 from smart.robot import Robot
+
+if TYPE_CHECKING:
+    from smart.robot_side import Tails
 
 
 class CellRobot(Robot, Protocol):
@@ -88,6 +91,11 @@ class Cell(Protocol):
     def key_events(self) -> Mapping[int, int]:
         """The keys held and just pressed in the cell's window (pybullet's codes and states;
         none where it has no window)."""
+        ...
+
+    def robot_side(self, robots: tuple[str, ...], clearance_m: float | None) -> Tails:
+        """The tails of ``robots`` (`smart.robot_side`): modules of the caller's network here,
+        stand-ins for modules that run beside the drives in a served cell."""
         ...
 
     def close(self) -> None: ...

@@ -9,27 +9,21 @@ DUAL-KINs per coordinated object.  A robot the state does not mention holds.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 
 import pinocchio as pin
 
-from smart.chains import Arm, Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
+from smart.chains import Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
 from smart.links import LinkSpec
 from smart.module import Module
 from smart.modules import (
-    Clearance,
-    ClearanceConstants,
     KeepOut,
     KeepOutConstants,
     Obstacle,
-    RobotJoints,
-    RobotKin,
-    Runway,
-    RunwayConstants,
     Teleop,
     TeleopConstants,
 )
+from smart.robot_side import ALONE_YIELD_PER_S, Tails
 from smart.trajectory import Timing
 from smart.workcell import Cell
 from tasklang import program as prog
@@ -39,7 +33,6 @@ TELEOP = TeleopConstants()  # how operator input moves a tool or a held object
 # Three or more robots holding one part follow the operator's changes of speed less quickly
 # than a pair (full speed within 1 s): the more holders, the more a change of speed squeezes.
 TELEOP_GROUP = dataclasses.replace(TELEOP, accel_m_per_s2=0.1, turn_accel_rad_per_s2=0.3)
-ALONE_YIELD_PER_S = group_yield_rate_per_s(2)  # a robot not in a group yields as in a pair
 
 
 @dataclass
@@ -58,73 +51,6 @@ class Heads:
                 self.modules.append(m)
                 self.robots_of[m.name] = robots
         self.links.extend(link for link in chain.links if link.down.split(".")[0] not in tails)
-
-
-class Tails:
-    """Every robot's ROBOT-KIN and ROBOT-JOINTS, built once from the start pose."""
-
-    def __init__(self, cell: Cell, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
-        from smart.chains import arm_tail
-
-        self.arms = {r: Arm(cell.robot(r), cell.robot(r).X_W_B) for r in robots}
-        self.pairs: dict[str, tuple[RobotKin, RobotJoints]] = {
-            r: arm_tail(a, admittance_rate_per_s=ALONE_YIELD_PER_S) for r, a in self.arms.items()
-        }
-        self.keepers: list[Module] = [*_runways(cell, self), *_clearance(cell, self, clearance_m)]
-        self.names = {m.name for pair in self.pairs.values() for m in pair} | {m.name for m in self.keepers}
-        self.unable: set[str] = set()  # robots that can no longer follow a motion (a fault)
-
-    def robot_of_tail(self, module: str) -> str | None:
-        """The robot whose ROBOT-KIN or ROBOT-JOINTS is named ``module``."""
-        return next((r for r, pair in self.pairs.items() if module in (m.name for m in pair)), None)
-
-    @property
-    def clearance(self) -> Clearance | None:
-        return next((m for m in self.keepers if isinstance(m, Clearance)), None)
-
-    def modules(self) -> list[Module]:
-        return [m for pair in self.pairs.values() for m in pair] + self.keepers
-
-    def links(self) -> list:
-        return [LinkSpec(k.name + ".joint", j.name + ".joint") for k, j in self.pairs.values()]
-
-    def tool_W(self, robot: str) -> pin.SE3:
-        arm = self.arms[robot]
-        return arm.X_W_B * arm.robot.model.fk(arm.robot.measure().q)
-
-    def tracking(self, robot: str) -> tuple[float, float] | None:
-        """How far the robot's tool is from where its chain commands it (mm, degrees)."""
-        gap = self.pairs[robot][0].tracking()
-        return None if gap is None else (1e3 * gap[0], math.degrees(gap[1]))
-
-    def yield_rate(self, robot: str, rate: float) -> None:
-        joints = self.pairs[robot][1]
-        if joints.constants.admittance_rate_per_s != rate:
-            joints.set_constants(dataclasses.replace(joints.constants, admittance_rate_per_s=rate))
-
-
-def _runways(cell: Cell, tails: Tails) -> list[Module]:
-    """The cell's runways whose two gantries the task uses."""
-    out = []
-    for rw in cell.spec.runways:
-        if rw.a in tails.pairs and rw.b in tails.pairs:
-            a, b = tails.arms[rw.a], tails.arms[rw.b]
-            c = RunwayConstants(clearance_m=rw.clearance_m, axis=rw.axis)
-            out.append(
-                Runway(
-                    f"runway_{rw.a}_{rw.b}", tails.pairs[rw.a][1], tails.pairs[rw.b][1], a.X_W_B, b.X_W_B, c
-                )
-            )
-    return out
-
-
-def _clearance(cell: Cell, tails: Tails, clearance_m: float | None) -> list[Module]:
-    """With a ``clearance``: one CLEARANCE over every robot of the task and the cell's obstacles."""
-    if clearance_m is None:
-        return []
-    obstacles = [Obstacle.of_box(o) for o in cell.spec.obstacles]
-    robots = [(tails.pairs[r][1], a.X_W_B) for r, a in tails.arms.items()]
-    return [Clearance("clearance", robots, obstacles, ClearanceConstants(clearance_m=clearance_m))]
 
 
 def _kept_off_obstacles(chain: Chain, name: str, cell: Cell, size_m) -> Chain:

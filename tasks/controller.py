@@ -20,7 +20,7 @@ from smart.network import Network
 from smart.operator import OperatorSample
 from smart.workcell import Cell
 from tasklang import program as prog
-from tasks.behaviours import Heads, Tails, heads_for, working_together
+from tasks.behaviours import Heads, heads_for, working_together
 from tasks.scope import SAFE_HOLD, Scope
 from tasks.situation import evidence, holds
 
@@ -48,7 +48,7 @@ class TaskController:
         self.program = program
         self.cell = cell
         self.network = network
-        self.tails = Tails(cell, program.robots, program.clearance_m)
+        self.tails = cell.robot_side(program.robots, program.clearance_m)
         self.visits: list[Visit] = []
         self.log: list[str] = []
         self._entries = 0
@@ -185,9 +185,7 @@ class TaskController:
 
     def _work_together(self) -> None:
         """Robots that share an object in the running states are not kept apart."""
-        clearance = self.tails.clearance
-        if clearance is not None:
-            clearance.exempt = set().union(*(working_together(s.current, self.cell) for s in self.scopes))
+        self.tails.set_exempt(set().union(*(working_together(s.current, self.cell) for s in self.scopes)))
 
     def _open_grippers(self, scope: Scope) -> None:
         """The state's releases happen on entry; its grips close later, once still (`Scope`)."""
@@ -305,8 +303,7 @@ class TaskController:
                     m.halt()
 
     def _held_off(self, robot: str) -> bool:
-        clearance = self.tails.clearance
-        return clearance is not None and clearance.held_off(robot)
+        return self.tails.held_off(robot)
 
     def _robot_of(self, source: str) -> tuple[str, ...]:
         for r in self.program.robots:

@@ -23,6 +23,8 @@ from smart.operator import (
 )
 from smart.perturbation import Perturbation
 from smart.recording import Recorder
+from smart.remote.connect import Remote, connect_cell
+from smart.remote.errors import RemoteError
 from smart.workcell import Cell, open_cell
 from tasklang import program as prog
 from tasks.controller import TaskController, Visit
@@ -57,6 +59,7 @@ class RunOptions:
     probe: Callable[[int, TaskController], None] | None = None  # after every tick (monitoring, soak)
     settle_s: float = SETTLE_S  # how long a run goes on once a final state is entered
     perturbation: Perturbation | None = None  # the start moved by the last bits (None: SMART_PERTURB's)
+    remote: Remote | None = None  # run against a cell served elsewhere (`smart serve`)
 
 
 @dataclass
@@ -106,10 +109,23 @@ class RunSummary:
         }
 
 
-def build_cell(program: prog.Program, gui: bool = False, perturbation: Perturbation | None = None) -> Cell:
-    cell = open_cell(program.cell, gui=gui, perturbation=perturbation)
-    for o in program.objects.values():
-        cell.add_object(BoxSpec(o.name, o.size_m, o.mass_kg, o.X_W, dict(o.grips)))
+def build_cell(
+    program: prog.Program,
+    gui: bool = False,
+    perturbation: Perturbation | None = None,
+    remote: Remote | None = None,
+) -> Cell:
+    """The task's cell, simulated here or served at ``remote``, with the task's objects in it."""
+    if remote is not None:
+        cell = connect_cell(program.cell, remote, task=program.name)
+    else:
+        cell = open_cell(program.cell, gui=gui, perturbation=perturbation)
+    try:
+        for o in program.objects.values():
+            cell.add_object(BoxSpec(o.name, o.size_m, o.mass_kg, o.X_W, dict(o.grips)))
+    except BaseException:
+        cell.close()
+        raise
     return cell
 
 
@@ -162,7 +178,8 @@ def run(
         from smart.kernels.warm import warm_up
 
         warm_up()  # the compiled kernels loaded before the clock starts
-        cell = build_cell(program, options.gui, options.perturbation)
+        _check_remote(options)
+        cell = build_cell(program, options.gui, options.perturbation, options.remote)
     except BaseException:
         if recorder is not None:
             recorder.close()  # an empty recording, finished
@@ -260,6 +277,25 @@ def run(
             raise RunInterrupted(cell.t_s, cell.tick) from err
         finally:
             cell.close()
+
+
+def _check_remote(options: RunOptions) -> None:
+    """What a run against a served cell cannot do (yet): the cell's window, recording, faults,
+    perturbation are the served cell's to give."""
+    if options.remote is None:
+        return
+    unable = [
+        ("--gui", options.gui),
+        ("--keyboard", options.keyboard),
+        ("--fault", bool(options.faults)),
+        ("--rerun/--spawn", bool(options.rerun or options.spawn)),
+        ("--perturb", options.perturbation is not None),
+    ]
+    if given := [name for name, on in unable if on]:
+        raise RemoteError(
+            f"{', '.join(given)} with --remote: not available in a run against a served cell "
+            "(perturb the served cell with SMART_PERTURB where `smart serve` runs)"
+        )
 
 
 def _injector(options: RunOptions, cell: Cell, net: Network, ctl: TaskController) -> FaultInjector | None:

@@ -9,9 +9,12 @@ newest wave that came over the wire.  Only waves cross: whatever their delay, a 
 waves stays passive.
 
 When no new sample arrives, the last one is written again fading linearly to zero (a late
-sample or two are bridged, never a step); a sample older than one already written is dropped;
-and an end never writes more energy than it has received (each wave's ``½·dt·|w|²``): no
-delay, jitter or loss gives out more than was sent.  A silence longer than the link's budget
+sample or two are bridged, never a step); a sample older than one already written is dropped,
+and what it carried credited.  An end never writes more energy than it has
+received (each wave's ``½·dt·|w|²``), but for an advance of `DEBT_TICKS` ticks of its last
+wave, which a late sample pays back when it is dropped: so a sample one tick late is bridged
+without a jolt, and no delay, jitter or loss gives out more than was sent, beyond that
+bounded advance.  A silence longer than the link's budget
 is a fault (`EventKind.FAULT`), and the end then writes zero waves (a matched termination:
 the side it serves comes to rest, with its last reference).
 
@@ -22,7 +25,7 @@ bit: for tests and reproducible runs.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from enum import Enum
 from typing import Protocol
@@ -38,6 +41,7 @@ from smart.port import PortSpec, PortState, Reference, Role, Space, slot_size
 
 DEFAULT_BUDGET_S = 0.1  # a silence this long on a wire is a fault
 CONNECT_S = 10.0  # how long an end waits for the other to start
+DEBT_TICKS = 3  # an end may write this many ticks of the last wave ahead of what it received
 RESEND_S = 0.05  # how often the robot side says its state until the task side has it
 
 
@@ -79,23 +83,50 @@ class WireConstants:
 
 
 class WireEnd(Module):
-    """Port ``end``: UP (``role`` UP) on the task side, where the robot side's chain would be;
-    DOWN on the robot side, where the task side's would be."""
+    """Port ``port`` (default ``end``): UP (``role`` UP) on the task side, where the robot side's
+    chain would be; DOWN on the robot side, where the task side's would be.
+
+    Where the chain beyond starts: by default the two ends say it to each other once, before
+    the first tick (the robot side's end its chain's state, the task side's end waits for it).
+    A served cell answers instead each time the task side asks: ``far_state`` (task side) is
+    that question, and the robot side's end is built with ``announce=False``.
+    ``on_rewired`` (robot side): the task side's end got a new neighbour, as the chain beyond
+    would have (`Module.rewired`); it is told with the next tick's sample.  ``send_after_step``
+    (robot side): the caller sends each tick's sample with `after_step`.
+    """
 
     KIND = "WIRE"
 
-    def __init__(self, name: str, role: Role, wire: Wire, constants: WireConstants) -> None:
+    def __init__(
+        self,
+        name: str,
+        role: Role,
+        wire: Wire,
+        constants: WireConstants,
+        *,
+        port: str = "end",
+        far_state: Callable[[], PortState] | None = None,
+        announce: bool = True,
+        on_rewired: Callable[[], None] | None = None,
+        send_after_step: bool = False,
+    ) -> None:
         super().__init__(name)
         self.role = role
         self.wire = wire
         self.constants = constants
+        self._far_state = far_state
+        self._announce = announce
+        self._on_rewired = on_rewired
+        self._send_after_step = send_after_step
+        self._rewired = False
         n = len(constants.B)
         what = "the robot side, over the wire" if role is Role.UP else "the task side, over the wire"
-        self.end = self._declare(PortSpec("end", n, role, constants.space, what), np.array(constants.B))
+        self.end = self._declare(PortSpec(port, n, role, constants.space, what), np.array(constants.B))
         self._slot = slot_size(constants.space, n)
         self._last = np.zeros(n)  # the newest wave from the other end
         self._age = 0  # ticks since it came
         self._energy = 0.0  # received minus written (J): what the fade may still give out
+        self._dropped_sq = 0.0  # |w|² of the samples dropped for a newer one since the last written
         self._ref_fade = 1.0  # how much of the last reference's motion it still has
         self._started = False
         self._tick = 0
@@ -111,12 +142,20 @@ class WireEnd(Module):
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         """The robot side's end tells the task side where its chain starts; the task side's end
         starts from that."""
+        port = self.end.name
         if self.role is Role.DOWN:
-            self._say_state(known["end"])
+            if self._announce:
+                self._say_state(known[port])
             return dict(known)
+        if self._far_state is not None:
+            return {port: self._far_state()}
         if self._far is None:
             self._far = self._wait_state()
-        return {"end": self._far}
+        return {port: self._far}
+
+    def rewired(self) -> None:
+        """The task side's end has a new neighbour: the robot side's chain is told so."""
+        self._rewired = True
 
     def _say_state(self, state: PortState) -> None:
         """The robot side: its chain's state, again and again until the task side has it."""
@@ -148,22 +187,40 @@ class WireEnd(Module):
 
     # -- every tick ---------------------------------------------------------------------------------
     def update(self, t_s: float, dt_s: float) -> None:
-        budget = max(1, round(self.constants.budget_s / dt_s))
-        if self.role is Role.DOWN:  # what the robot side did last tick, then the task side's tick
-            self._send(self._tick - 1)
-            got = self._take(self._tick, budget)
-        else:  # what the task side asks this tick, then the robot side's answer to it
+        if self.role is Role.UP:  # what the task side asks this tick; the answer at its end
             self._send(self._tick)
-            got = self._take(self._tick, budget)
-        self._write(got, budget, t_s, dt_s)
+            return
+        budget = max(1, round(self.constants.budget_s / dt_s))
+        if not self._send_after_step:  # what the robot side did last tick
+            self._send(self._tick - 1)
+        self._write(self._take(self._tick, budget), budget, t_s, dt_s)  # the task side's tick
         self._tick += 1
+
+    def complete(self, t_s: float, dt_s: float) -> None:
+        """Task side, once every module of the tick has run (and every wire end has sent): the
+        robot side's answer to this tick.  Its chain reads the answer next tick, as it would read
+        a module scheduled after it; waiting for it here rather than in `update` lets a robot
+        side with several wires have all of this tick's samples before it steps."""
+        if self.role is Role.DOWN:
+            return
+        budget = max(1, round(self.constants.budget_s / dt_s))
+        self._write(self._take(self._tick, budget), budget, t_s, dt_s)
+        self._tick += 1
+
+    def after_step(self) -> None:
+        """Robot side, built with ``send_after_step``: send what its chain did this tick now,
+        once the network's step is over, rather than at the start of the next (a served cell
+        waits between ticks for the task to begin its next)."""
+        self._send(self._tick - 1)
 
     def _send(self, tick: int) -> None:
         ref = np.zeros(self._slot)
         if self.role is Role.UP and self.end.fwd.value is not None:
             buf, off = self.end.fwd.buf, self.end.fwd.off
             ref = buf[off : off + self._slot].copy()
-        self.wire.send(np.concatenate([[Sample.TICK.value, float(tick)], self.end.a, ref]))
+        flags = 1.0 if self._rewired else 0.0
+        self._rewired = False
+        self.wire.send(np.concatenate([[Sample.TICK.value, float(tick), flags], self.end.a, ref]))
 
     def _take(self, tick: int, budget: int) -> np.ndarray | None:
         """The newest tick sample from the other end (in lockstep, the one stamped ``tick``,
@@ -176,14 +233,26 @@ class WireEnd(Module):
                 return newest
             if message[0] == Sample.STATE.value and self.role is Role.UP:  # our READY was lost
                 self.wire.send(np.array([Sample.READY.value, 0.0]))
-            if message[0] != Sample.TICK.value or int(message[1]) <= self._newest:
-                continue  # not a tick's, or older than one already written
+            if message[0] != Sample.TICK.value:
+                continue
+            if int(message[1]) <= self._newest:  # older than one already written
+                self._drop(message)
+                continue
             if newest is None or message[1] > newest[1]:
+                if newest is not None:
+                    self._drop(newest)
                 newest = message
+            else:
+                self._drop(message)
             if not self.constants.lockstep:
                 timeout = None  # drain what has come, keep the newest
             elif int(message[1]) >= tick:
                 return newest
+
+    def _drop(self, message: np.ndarray) -> None:
+        """A sample that came, but too late to be written: what it carried is credited."""
+        w = message[3 : 3 + self.end.dim]
+        self._dropped_sq += float(w @ w)
 
     def _write(self, message: np.ndarray | None, budget: int, t_s: float, dt_s: float) -> None:
         n = self.end.dim
@@ -200,12 +269,15 @@ class WireEnd(Module):
         if message is not None:
             self._started = True
             self._newest = int(message[1])
-            self._last = message[2 : 2 + n].copy()
+            self._last = message[3 : 3 + n].copy()
             self._age = 0
-            self._energy += half_dt * float(self._last @ self._last)
+            self._energy += half_dt * (float(self._last @ self._last) + self._dropped_sq)
+            self._dropped_sq = 0.0
             if self.role is Role.DOWN:
-                self._write_reference(message[2 + n : 2 + n + self._slot])
+                self._write_reference(message[3 + n : 3 + n + self._slot])
                 self._ref_fade = 1.0
+                if message[2] and self._on_rewired is not None:
+                    self._on_rewired()
             self.silent = False  # it answers again
         else:
             self._age += 1
@@ -218,10 +290,11 @@ class WireEnd(Module):
         fade = 0.0 if self.silent else max(0.0, 1.0 - self._age / budget)
         b = self._last * (1.0 if self._age == 0 else fade)
         e = half_dt * float(b @ b)
-        if e > self._energy:  # never more out than came in
-            b = b * (self._energy / e) ** 0.5
-            e = self._energy
-        self._energy = max(0.0, self._energy - e)
+        limit = self._energy + (DEBT_TICKS * e if self._age <= DEBT_TICKS else 0.0)
+        if e > limit and e > 0.0:  # never more out than came in, but for a few ticks' advance
+            b = b * (max(limit, 0.0) / e) ** 0.5
+            e = max(limit, 0.0)
+        self._energy -= e
         self.end.b[:] = b
 
     def _ease_reference(self, fade: float, dt_s: float) -> None:

@@ -46,6 +46,10 @@ class SimObject:
         pos, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=self._client)
         return np.array(pos), np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
 
+    def velocity_W(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The velocity (m/s) of the object's centre and its angular velocity (rad/s)."""
+        return pb.getBaseVelocity(self.body, physicsClientId=self._client)
+
     def point_velocity_W(self, p_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The velocity (m/s) of the object's point at ``p_W``, and its angular velocity (rad/s)."""
         v, w = pb.getBaseVelocity(self.body, physicsClientId=self._client)

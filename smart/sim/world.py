@@ -15,6 +15,7 @@ from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.geometry.kinematics import RobotModel, joint_for_tool
 from smart.perturbation import Perturbation
+from smart.robot_side import RobotSide
 from smart.sim.bullet_capi import open_api
 from smart.sim.cell_calls import CellCalls, Sensed, Ticked
 from smart.sim.grasp import Grasp, GripSpec
@@ -431,6 +432,10 @@ class World:
 
     def _event(self, kind: EventKind, source: str, message: str) -> None:
         self.events.append(Event(kind, source, self.t_s, message))
+
+    def robot_side(self, robots: tuple[str, ...], clearance_m: float | None) -> RobotSide:
+        """The tails of ``robots``, modules of the caller's network."""
+        return RobotSide(self, robots, clearance_m)
 
     def key_events(self) -> dict[int, int]:
         """The keys held and just pressed in this cell's pybullet window (``--gui``): pybullet's

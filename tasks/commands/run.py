@@ -67,6 +67,17 @@ def _perturbation(text: str):
         raise argparse.ArgumentTypeError(str(err)) from None
 
 
+def _remote(args: argparse.Namespace):
+    from smart.commands.serve import impairment
+    from smart.remote import Remote
+
+    if args.remote is None:
+        if args.link_delay or args.link_loss or args.insecure:
+            raise SystemExit("smart run: error: --link-delay, --link-loss and --insecure go with --remote")
+        return None
+    return Remote(args.remote, impairment(args), args.insecure)
+
+
 def cmd(args: argparse.Namespace) -> int:
     import tasklang
 
@@ -105,6 +116,7 @@ def execute(program, args: argparse.Namespace) -> int:
         commands=sys.stdin if sys.stdin.isatty() else None,
         faults=tuple(args.fault),
         perturbation=args.perturb,
+        remote=_remote(args),
     )
     from smart.kernels.warm import compiled_already
 
@@ -188,6 +200,15 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
         metavar="TIME",
         help="stop after this much simulated time (e.g. 60, 90s, 2min; default 600 s)",
     )
+    p.add_argument(
+        "--remote",
+        metavar="ENDPOINT",
+        help="run against a cell served at ENDPOINT (smart serve CELL --listen ENDPOINT, e.g. "
+        "tcp/127.0.0.1:7447): this process runs the task and its modules, the cell its robots",
+    )
+    from smart.commands.serve import add_link_options
+
+    add_link_options(p)
     p.add_argument("--json", metavar="SUMMARY.json", help="also write the summary as JSON")
     p.add_argument(
         "--rerun", metavar="RUN.rrd", help="record the run for Rerun (open it with: rerun RUN.rrd)"

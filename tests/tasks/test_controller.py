@@ -115,8 +115,8 @@ def test_a_task_with_both_gantries_keeps_them_apart_on_their_runway(tmp_path):
     """par_a is sent at par_b faster than par_b moves out of its way: each move ends 1.5 m from
     the other (so `smart check` accepts it), but par_a would pass inside the clearance midway."""
     from smart.cells import CELLS, sandia
+    from smart.robot_side import RobotSide as Tails
     from smart.sim import World
-    from tasks.behaviours import Tails
 
     with World(sandia()) as world:
         assert Tails(world, ("par_a", "puma_a")).keepers == [], "no RUNWAY with one gantry, no clearance"

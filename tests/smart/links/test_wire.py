@@ -74,7 +74,10 @@ def test_in_lockstep_the_two_halves_run_as_one_network_to_the_bit():
         assert task["energy"][name] == local["energy"][name]
     for name in ("puma_a_frame", "puma_a_kin", "puma_a_joints"):
         assert robot["energy"][name] == local["energy"][name]
-    assert abs(robot["energy"]["wire"] + task["energy"]["wire"]) < 1e-9, "the wire stores nothing"
+    sent_r, written_r = zip(*robot["trace"], strict=True)
+    sent_t, written_t = zip(*task["trace"], strict=True)
+    assert list(written_t) == list(sent_r), "each tick, the task side writes what the robot side sent"
+    assert list(written_r) == list(sent_t), "and the robot side what the task side sent"
     assert np.ptp(np.array(robot["q"]), axis=0).max() > 0.1, "the robot moved"
 
 
@@ -84,12 +87,13 @@ def test_when_the_task_side_dies_the_robot_comes_to_rest_with_no_jolt():
     assert np.isfinite(q).all(), "never NaN to a robot"
     faults = [f for f in robot["faults"] if f[1] == "fault" and f[2] == "wire"]
     assert len(faults) == 1, robot["faults"]
-    tick, _, _, silent_ticks = faults[0]
+    tick, _, _, silent_ticks, _ = faults[0]
     assert silent_ticks == 101, "raised as the 100 ms budget (100 ticks) runs out, not later"
     speed = np.abs(np.diff(q[tick + 500 :], axis=0)).max() / 1e-3
     assert speed < 1e-3, f"at rest 0.5 s after ({speed:.2e} rad/s)"
     accel = np.abs(np.diff(q, n=2, axis=0)).max(axis=1) / 1e-6  # rad/s², the largest joint's
-    moving, stopping = accel[50 : tick - 150].max(), accel[tick - 150 : tick + 150].max()
+    silent_from = tick - int(silent_ticks) + 1  # no sample came from here on: no jitter either
+    moving, stopping = accel[50 : silent_from - 50].max(), accel[silent_from : tick + 300].max()
     assert stopping <= 1.5 * moving, (
         f"no jolt as the waves stop: {stopping:.0f} rad/s² for {moving:.0f} moving"
     )

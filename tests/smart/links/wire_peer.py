@@ -1,8 +1,9 @@
 """One robot's autonomous chain, whole in one process (``local``) or cut at its KBI's output
 with the two halves in two processes over a Zenoh wire (``task``: PATH, KBI; ``robot``: FRAME,
-ROBOT-KIN, ROBOT-JOINTS and the ideal robot).  Prints, as JSON, the robot's joints every tick
-and each port's energy; ``--ticks``, ``--lockstep``, ``--delay-ticks`` (the robot side answers
-that many ticks late), ``--stop-after`` (the task side goes silent from that tick on)."""
+ROBOT-KIN, ROBOT-JOINTS and the ideal robot).  Prints, as JSON, the robot's joints every tick,
+each module's energy and each tick's waves at the wire's end (sent, written); ``--ticks``,
+``--lockstep``, ``--stop-after`` (the task side goes silent from that tick on), and the link's
+impairment (``--delay-s``, ``--jitter-s``, ``--loss``)."""
 
 import argparse
 import json
@@ -54,9 +55,9 @@ else:
         end = WireEnd("wire", Role.UP, wire, constants)
         net.build([path, kbi, end], [chain.links[0], LinkSpec(f"{kbi.name}.down", "wire.end")])
     else:
-        end = WireEnd("wire", Role.DOWN, wire, constants)
+        end = WireEnd("wire", Role.DOWN, wire, constants, send_after_step=True)
         net.build([end, frame, kin, joints], [LinkSpec("wire.end", f"{frame.name}.world"), *chain.links[2:]])
-q, faults = [], []
+q, faults, trace = [], [], []
 start = time.perf_counter()
 for tick in range(args.ticks):
     if not args.lockstep and args.role != "local":  # paced to the wall clock, a tick a millisecond
@@ -64,10 +65,14 @@ for tick in range(args.ticks):
     if args.role == "task" and tick == args.stop_after:
         break  # the task side dies: nothing more goes over the wire
     for ev in net.step():
-        faults.append([tick, ev.kind.value, ev.source, ev.value])
+        faults.append([tick, ev.kind.value, ev.source, ev.value, ev.message])
+    if args.role == "robot":
+        end.after_step()  # what the robot side did this tick, now
+    if args.role != "local":  # the wave this end sent, and the one it wrote
+        trace.append([list(end.end.a), list(end.end.b)])
     if args.role != "task":
         scene.step_robots(net.dt_s)
         q.append(list(arm.robot.measure().q))
-print(json.dumps({"q": q, "energy": net.module_energy(), "faults": faults}))
+print(json.dumps({"q": q, "energy": net.module_energy(), "faults": faults, "trace": trace}))
 if session is not None:
     session.close()
