@@ -35,9 +35,22 @@ def add_link_options(p: argparse.ArgumentParser) -> None:
                    help="and up to this much more or less, at random (at most the delay)")  # fmt: skip
     p.add_argument("--link-loss", type=share, default=0.0, metavar="SHARE",
                    help="and lose this share of them (e.g. 1%%)")  # fmt: skip
+    p.add_argument("--tls-ca", metavar="CA.pem",
+                   help="with a tls/HOST:PORT endpoint: the authority that signed the other side's "
+                   "certificate (given to a cell, it asks every task for one: mutual TLS)")  # fmt: skip
+    p.add_argument("--tls-cert", metavar="CERT.pem", help="with tls/...: this side's certificate")
+    p.add_argument("--tls-key", metavar="KEY.pem", help="with tls/...: this side's private key")
     p.add_argument("--insecure", action="store_true",
                    help="allow an address beyond loopback without TLS: the cell's waves, states and "
                    "requests then cross that network unencrypted and unauthenticated")  # fmt: skip
+
+
+def tls_files(args: argparse.Namespace):
+    from smart.links.zenoh_wire import TlsFiles
+
+    if args.tls_ca is None and args.tls_cert is None and args.tls_key is None:
+        return None
+    return TlsFiles(args.tls_ca, args.tls_cert, args.tls_key)
 
 
 def impairment(args: argparse.Namespace):
@@ -61,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
         lockstep=args.lockstep,
         budget_s=args.link_budget,
         insecure=args.insecure,
+        tls=tls_files(args),
         impairment=impairment(args),
         tasks=args.tasks,
     )

@@ -43,6 +43,14 @@ def joint_impedance(
     return tuple(float(x) for x in np.maximum(np.einsum("ij,i,ij->j", J, B, J), floor))
 
 
+def task_state(model: RobotModel, js: PortState) -> PortState:
+    """The task port's steady state that goes with the joint port's ``js`` (as ROBOT-KIN sees
+    it): the tool pose, ``J q̇`` and the task force whose ``−Jᵀ f`` is the joint force."""
+    X, J = model.fk_jacobian(js.x)
+    f_task = -np.linalg.lstsq(J.T, js.f, rcond=None)[0]
+    return PortState(X, J @ js.v, f_task)
+
+
 class RobotKin(Module):
     """``v_task = J(q) q̇``, ``τ = −Jᵀ f`` (forces on the module), as an orthogonal scattering.
 
@@ -150,9 +158,7 @@ class RobotKin(Module):
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
         js = known["joint"]
-        X, J = self.model.fk_jacobian(js.x)
-        f_task = -np.linalg.lstsq(J.T, js.f, rcond=None)[0]
-        return {"joint": js, "task": PortState(X, J @ js.v, f_task)}
+        return {"joint": js, "task": task_state(self.model, js)}
 
     def init(self, states: Mapping[str, PortState]) -> None:
         super().init(states)

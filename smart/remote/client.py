@@ -19,11 +19,12 @@ from smart.chains import Arm
 from smart.errors import GraspError, SimError, UnknownNameError
 from smart.events import Event, EventKind
 from smart.geometry.kinematics import RobotModel
-from smart.kernels.layout import read_pose
 from smart.links import LinkSpec, WireConstants, WireEnd
-from smart.links.shim import ImpairedWire, Impairment
+from smart.links.shim import Impairment
 from smart.links.wire import CONNECT_S
+from smart.links.zenoh_wire import TlsFiles
 from smart.module import Module
+from smart.modules.robot_kin import task_state
 from smart.port import PortState, Role
 from smart.remote.errors import RemoteError
 from smart.remote.link import HELLO, Link, task_keys
@@ -46,6 +47,8 @@ class RemoteRobot:
         self.measuring = True
         self.tracking: list[float] | None = None
         self.held_off = False
+        self.qm = np.zeros(model.dof)  # ROBOT-JOINTS' joint port, as it measures it (`RemoteCell.measure`)
+        self.fm = np.zeros(model.dof)
 
     def measure(self) -> JointState:
         return JointState(self.io.q, self.io.qd)
@@ -54,14 +57,15 @@ class RemoteRobot:
         raise RemoteError(f"{self.name} is commanded in the served cell, by its own ROBOT-JOINTS")
 
     def hold_here(self) -> None:
-        if not self._cell.lost:  # a cell that is gone holds its robots itself
-            self._cell.request("hold", robot=self.name)
+        self._cell.ask("hold", robot=self.name)  # a cell that is gone holds its robots itself
 
     def update(self, row: dict) -> None:
         self.io.q[:] = row["q"]
         self.io.qd[:] = row["qd"]
         self.braked, self.measuring = row["braked"], row["measuring"]
         self.tracking, self.held_off = row["track"], row.get("held_off", False)
+        if "qm" in row:
+            self.qm[:], self.fm[:] = row["qm"], row["fm"]
 
 
 class RemoteObject:
@@ -118,7 +122,7 @@ class RemoteCell:
         task: str = "",
         impairment: Impairment | None = None,
         insecure: bool = False,
-        tls: dict | None = None,
+        tls: TlsFiles | None = None,
     ) -> None:
         from smart.links.zenoh_wire import open_session
 
@@ -130,6 +134,7 @@ class RemoteCell:
         self.grasps: dict[str, RemoteGrasp] = {}
         self.grasp_revision = 0
         self.robots = {p.name: RemoteRobot(self, p.name, _model(p), p.X_W_B) for p in spec.robots}
+        self._t, self._tick = 0.0, -1  # the newest state's time and tick
         self._forces: dict[str, float] = {}
         self._sources: dict[str, np.ndarray] = {}
         self._pending: list[dict] = []  # states that came while a reply was awaited
@@ -139,7 +144,7 @@ class RemoteCell:
         self.session = open_session(endpoint, listen=False, insecure=insecure, tls=tls)
         client = uuid.uuid4().hex
         to_cell, to_task = task_keys(client)
-        self.link = Link(self.session, to_cell, to_task)
+        self.link = Link(self.session, to_cell, to_task, self.impairment)
         try:
             welcome = self._hello(client, task)
         except BaseException:
@@ -187,6 +192,9 @@ class RemoteCell:
         return self._tick
 
     def _apply(self, state: dict) -> None:
+        if int(state["tick"]) < self._tick:  # overtaken on the way (jitter): its events only
+            self.events.extend(read_event(e) for e in state["events"])
+            return
         self._t, self._tick = float(state["t"]), int(state["tick"])
         for name, row in state["robots"].items():
             self.robots[name].update(row)
@@ -209,6 +217,22 @@ class RemoteCell:
             a[0] = self._forces.get(obj, 0.0)
 
     # -- requests ---------------------------------------------------------------------------------
+    def ask(self, op: str, **args) -> None:
+        """A request whose answer changes nothing here but the internal forces: waited for in
+        lockstep (the forces of the same moment as a local run's), told when paced (the next
+        state brings them).  Nothing once the cell is gone."""
+        if self.lost:
+            return
+        if self.lockstep:
+            self.request(op, **args)
+        else:
+            self.tell(op, **args)
+
+    def tell(self, op: str, **args) -> None:
+        """A request no one waits for (its failure, if any, comes back as an event)."""
+        self.link.send_control({"op": op, "async": True, **args})
+        self.link.flush()
+
     def request(self, op: str, **args):
         """Ask the cell, and wait for its answer (the states that come meanwhile are kept): as
         long as the link's budget (in lockstep, as long as the cell may take to start).  A cell
@@ -218,13 +242,19 @@ class RemoteCell:
         self._next_id += 1
         rid = self._next_id
         self.link.send_control({"op": op, "id": rid, **args})
-        wait_s = CONNECT_S if self.lockstep or self._tick == 0 else self.budget_s
-        end = time.monotonic() + wait_s
+        end = time.monotonic() + CONNECT_S
+        heard = time.monotonic()
+        paced = not self.lockstep and self._tick > 0  # the cell sends a state every tick
         while (left := end - time.monotonic()) > 0:
-            msg = self.link.receive_control(left)
+            msg = self.link.receive_control(min(left, self.budget_s))
             if msg is None:
-                break
+                if paced and time.monotonic() - heard > self.budget_s:
+                    ms = 1e3 * (time.monotonic() - heard)
+                    self._lose(f"no state from the served cell for {ms:.0f} ms (asked to {op})", ms)
+                    raise RemoteError(f"the cell at {self.endpoint} went silent while asked to {op}")
+                continue
             if msg.get("op") == "state":
+                heard = time.monotonic()
                 self._pending.append(msg)
             elif msg.get("op") == "reply" and msg.get("id") == rid:
                 if "error" in msg:
@@ -232,8 +262,8 @@ class RemoteCell:
                 self._set_forces(msg["forces"])
                 self.grasp_revision = int(msg["rev"])
                 return msg["ok"]
-        self._lose(f"the served cell did not answer '{op}' within {1e3 * wait_s:.0f} ms", 1e3 * wait_s)
-        raise RemoteError(f"the cell at {self.endpoint} did not answer '{op}' within {wait_s:g} s")
+        self._lose(f"the served cell did not answer '{op}' within {CONNECT_S:g} s", 1e3 * CONNECT_S)
+        raise RemoteError(f"the cell at {self.endpoint} did not answer '{op}' within {CONNECT_S:g} s")
 
     def _lose(self, why: str, ms: float) -> None:
         """The cell is gone: a FAULT event says so, once."""
@@ -258,14 +288,19 @@ class RemoteCell:
         return obj
 
     def grasp(self, robot: str, obj: str, grasp: str) -> RemoteGrasp:
-        _, _, wrench = self.request("grasp", robot=robot, obj=obj, grasp=grasp)
+        """Paced, the grasp is asked for and taken as made: if the cell cannot make it, a FAULT
+        event from it says so a round trip later (a local cell raises `GraspError` at once)."""
+        if self.lockstep:
+            _, _, wrench = self.request("grasp", robot=robot, obj=obj, grasp=grasp)
+        else:
+            self.tell("grasp", robot=robot, obj=obj, grasp=grasp)
+            wrench = [0.0] * 6
         g = self.grasps[robot] = RemoteGrasp(self.robot(robot), self.object(obj), grasp, wrench)
         return g
 
     def release(self, robot: str, why: EventKind = EventKind.RELEASED, reason: str = "") -> None:
         if robot in self.grasps:
-            if not self.lost:
-                self.request("release", robot=robot, why=why.value, reason=reason)
+            self.ask("release", robot=robot, why=why.value, reason=reason)
             self.grasps.pop(robot, None)
 
     def internal_force_N(self, obj: str) -> float:
@@ -285,16 +320,12 @@ class RemoteCell:
         return RemoteTails(self, robots, reply["B"])
 
     def measure(self, robot: str) -> PortState:
-        """ROBOT-KIN's task port as the cell measures it; once the cell is gone, the tool where
-        it was last seen, at rest (the task side can only stop what it drives)."""
-        if not self.lost:
-            try:
-                x, v, f = self.request("measure", robot=robot)
-                return PortState(read_pose(np.array(x), 0), np.array(v), np.array(f))
-            except RemoteError:
-                pass  # gone meanwhile
+        """ROBOT-KIN's task port as the network would measure it, from the joint port ROBOT-JOINTS
+        measured at the cell's last state (`smart.modules.robot_kin.task_state`): no question
+        to the cell, so a state switch costs no round trip."""
         r = self.robot(robot)
-        return PortState(r.model.fk(r.io.q), np.zeros(6), np.zeros(6))
+        js = PortState(r.qm.copy(), np.array(r.io.qd, dtype=float), r.fm.copy())
+        return task_state(r.model, js.seen_from_partner())
 
     # -- ticks ------------------------------------------------------------------------------------
     def begin_tick(self, _message=None) -> None:
@@ -306,12 +337,24 @@ class RemoteCell:
     def step(self) -> None:
         """The cell's state after this tick: in lockstep, the one it sends for this tick; paced,
         the newest by the time this tick is due (a silence longer than the budget is a fault)."""
-        if self.lost:  # the robots' side holds them; this side finishes its run
+        if self.lost:  # the robots' side holds them; this side's clock goes on to its run's end
+            self._t += self.dt_s
+            self._tick += 1
+            self._pace()
             return
         self.begin_tick()
         if self.lockstep:
             self._await_state(self._tick + 1, CONNECT_S)
             return
+        self._pace()
+        for st in self._drain_states():
+            self._apply(st)
+            self._heard = time.perf_counter()
+        if (silent_s := time.perf_counter() - self._heard) > self.budget_s:
+            self._lose(f"no state from the served cell for {1e3 * silent_s:.0f} ms", 1e3 * silent_s)
+
+    def _pace(self) -> None:
+        """Wait for this tick's time on the wall clock (taken up afresh after a stall)."""
         now = time.perf_counter()
         if self._paced_ticks == 0 or now - self._due > REANCHOR_TICKS * self.dt_s:
             self._due = now  # the clock taken up from now: no burst to catch up
@@ -319,11 +362,6 @@ class RemoteCell:
         self._due += self.dt_s
         if (ahead := self._due - time.perf_counter()) > 0:
             time.sleep(ahead)
-        for st in self._drain_states():
-            self._apply(st)
-            self._heard = time.perf_counter()
-        if not self.lost and (silent_s := time.perf_counter() - self._heard) > self.budget_s:
-            self._lose(f"no state from the served cell for {1e3 * silent_s:.0f} ms", 1e3 * silent_s)
 
     def _drain_states(self) -> list[dict]:
         states, self._pending = self._pending, []
@@ -375,8 +413,6 @@ class RemoteTails:
         self.pairs: dict[str, tuple[WireEnd, _JointsStandIn]] = {}
         for i, r in enumerate(robots):
             wire = cell.link.channel(i, before_send=cell.begin_tick)
-            if cell.impairment.delay_s or cell.impairment.loss:
-                wire = ImpairedWire(wire, cell.impairment)
             constants = WireConstants(tuple(B[r]), budget_s=cell.budget_s, lockstep=cell.lockstep)
             end = WireEnd(f"{r}_kin", Role.UP, wire, constants, port="task", far_state=self._far(r))
             self.pairs[r] = (end, _JointsStandIn(f"{r}_joints"))
@@ -407,14 +443,12 @@ class RemoteTails:
     def yield_rate(self, robot: str, rate: float) -> None:
         joints = self.pairs[robot][1]
         if joints.constants.admittance_rate_per_s != rate:
-            if not self.cell.lost:
-                self.cell.request("yield", robot=robot, rate=rate)
+            self.cell.ask("yield", robot=robot, rate=rate)
             joints.constants.admittance_rate_per_s = rate
 
     def set_exempt(self, pairs: set[frozenset[str]]) -> None:
         if pairs != self._exempt:
-            if not self.cell.lost:
-                self.cell.request("exempt", pairs=[sorted(p) for p in pairs])
+            self.cell.ask("exempt", pairs=[sorted(p) for p in pairs])
             self._exempt = set(pairs)
 
     def held_off(self, robot: str) -> bool:

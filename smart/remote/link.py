@@ -7,11 +7,13 @@ it goes as one Zenoh message.  So each tick's waves of every robot travel togeth
 cell never steps one robot on a newer tick's wave than another.  A message holds records, each
 one byte saying what it is, four its length, then its body: ``J`` + UTF-8 JSON, or ``W`` + the
 channel (two bytes) + the floats.  `channel` gives the `smart.links.wire.Wire` of one robot's
-waves; `receive_control` the next control message.
+waves; `receive_control` the next control message.  An `Impairment` holds what comes in for its
+delay (± its jitter) and loses its share of the waves (tests: a link made worse on purpose).
 """
 
 from __future__ import annotations
 
+import heapq
 import json
 import queue
 import time
@@ -19,6 +21,8 @@ from collections import deque
 from collections.abc import Callable
 
 import numpy as np
+
+from smart.links.shim import Impairment
 
 ROOT = "smart/cell"
 HELLO = f"{ROOT}/hello"  # where a task asks for the cell: {"task": key, ...}
@@ -32,7 +36,12 @@ def task_keys(client: str) -> tuple[str, str]:
 class Link:
     """One side of a task's link: it publishes on ``send_key`` and reads ``receive_key``."""
 
-    def __init__(self, session, send_key: str, receive_key: str) -> None:
+    def __init__(
+        self, session, send_key: str, receive_key: str, impairment: Impairment | None = None
+    ) -> None:
+        self.impairment = impairment or Impairment()
+        self._rng = np.random.default_rng(self.impairment.seed)
+        self._held: list[tuple[float, int, bytes]] = []  # (due, order, message): the impairment's
         self._inbox: queue.SimpleQueue[bytes] = queue.SimpleQueue()
         self._control: deque[dict] = deque()
         self._waves: dict[int, deque[np.ndarray]] = {}
@@ -72,22 +81,44 @@ class Link:
 
     def _wait(self, take: Callable, timeout_s: float | None):
         self.flush()
+        self._release()
         got = take()
         end = time.monotonic() + (0.0 if self.gone else timeout_s or 0.0)
         while got is None:
-            left = end - time.monotonic()
+            now = time.monotonic()
+            left = end - now
+            wait = min(left, self._held[0][0] - now) if self._held else left
             try:
-                data = self._inbox.get(timeout=left) if left > 0 else self._inbox.get_nowait()
+                data = self._inbox.get(timeout=wait) if wait > 0 else self._inbox.get_nowait()
             except queue.Empty:
-                return None
-            self._sort(data)
-            while True:  # everything else already here, in order
-                try:
-                    self._sort(self._inbox.get_nowait())
-                except queue.Empty:
-                    break
+                if left <= 0:
+                    return None
+                data = None
+            if data is not None:
+                self._arrive(data)
+                while True:  # everything else already here, in order
+                    try:
+                        self._arrive(self._inbox.get_nowait())
+                    except queue.Empty:
+                        break
+            self._release()
             got = take()
         return got
+
+    def _arrive(self, data: bytes) -> None:
+        """A message has come: read now, or held as the impairment says."""
+        imp = self.impairment
+        if not imp.delay_s:
+            self._sort(data)
+            return
+        jitter = self._rng.uniform(-1.0, 1.0) * imp.jitter_s if imp.jitter_s else 0.0
+        heapq.heappush(self._held, (time.monotonic() + imp.delay_s + jitter, self.received, data))
+        self.received += 1
+
+    def _release(self) -> None:
+        now = time.monotonic()
+        while self._held and self._held[0][0] <= now:
+            self._sort(heapq.heappop(self._held)[2])
 
     def _sort(self, data: bytes) -> None:
         self.received += 1
@@ -99,6 +130,8 @@ class Link:
             if kind == b"J":
                 self._control.append(json.loads(body))
             elif kind == b"W":
+                if self.impairment.loss and self._rng.random() < self.impairment.loss:
+                    continue  # a wave lost on the way (control messages are delivered, as Zenoh's are)
                 channel = int.from_bytes(body[:2], "little")
                 self._waves.setdefault(channel, deque()).append(np.frombuffer(body[2:], dtype=np.float64))
 

@@ -21,11 +21,11 @@ import numpy as np
 
 from smart.cells import BoxSpec, CellSpec
 from smart.errors import SmartError
-from smart.events import EventKind
-from smart.kernels.layout import pose_floats
+from smart.events import Event, EventKind
 from smart.links import LinkSpec, WireConstants, WireEnd
-from smart.links.shim import ImpairedWire, Impairment
+from smart.links.shim import Impairment
 from smart.links.wire import CONNECT_S, DEFAULT_BUDGET_S
+from smart.links.zenoh_wire import TlsFiles
 from smart.network import Network
 from smart.port import Role
 from smart.remote.errors import RemoteError
@@ -47,7 +47,7 @@ class ServeOptions:
     lockstep: bool = False
     budget_s: float = DEFAULT_BUDGET_S
     insecure: bool = False
-    tls: dict | None = None
+    tls: TlsFiles | None = None
     impairment: Impairment = field(default_factory=Impairment)
     tasks: int = 0
 
@@ -87,6 +87,8 @@ class Served:
             self._reply(msg, ok=value, forces=self._forces(), rev=self.cell.grasp_revision)
         except SmartError as err:
             self._reply(msg, error=str(err), kind=type(err).__name__)
+            if msg.get("async") and "robot" in msg:  # nobody waits for the answer: an event says it
+                self.cell.events.append(Event(EventKind.FAULT, msg["robot"], self.cell.t_s, str(err)))
         except (KeyError, TypeError, ValueError) as err:  # a request this cell cannot read
             self._reply(msg, error=f"the cell cannot read the request '{op}': {type(err).__name__}: {err}")
 
@@ -110,8 +112,6 @@ class Served:
         for i, r in enumerate(robots):
             kin = side.pairs[r][0]
             wire = self.link.channel(i)
-            if self.options.impairment.delay_s or self.options.impairment.loss:
-                wire = ImpairedWire(wire, self.options.impairment)
             name = wire_name(r)
             constants = WireConstants(
                 tuple(kin.task.B), budget_s=self.options.budget_s, lockstep=self.options.lockstep
@@ -134,14 +134,6 @@ class Served:
 
     def _rewire(self, name: str) -> Callable[[], None]:
         return lambda: self.net.rewired_below(name)
-
-    def _op_measure(self, msg: dict) -> list:
-        """ROBOT-KIN's task port as the network would measure it now (`Network` measures the
-        tails first: ROBOT-JOINTS, then ROBOT-KIN from what it knows)."""
-        kin, joints = self._side().pairs[msg["robot"]]
-        js = joints.measure({})["joint"]
-        st = kin.measure({"joint": js.seen_from_partner()})["task"]
-        return [pose_floats(st.x).tolist(), np.asarray(st.v).tolist(), np.asarray(st.f).tolist()]
 
     def _op_grasp(self, msg: dict) -> list:
         g = self.cell.grasp(msg["robot"], msg["obj"], msg["grasp"])
@@ -180,6 +172,8 @@ class Served:
         if side is not None:
             for r, row in out["robots"].items():
                 row["held_off"] = side.held_off(r)
+                js = side.pairs[r][1].measure({})["joint"]  # what a new head on it starts from
+                row["qm"], row["fm"] = np.asarray(js.x).tolist(), np.asarray(js.f).tolist()
         return out
 
     def tick(self) -> None:
@@ -325,7 +319,7 @@ class CellServer:
         client = str(hello.get("client", uuid.uuid4().hex))
         self._clients.add(client)
         to_cell, to_task = task_keys(client)
-        link = Link(self.session, to_task, to_cell)
+        link = Link(self.session, to_task, to_cell, self.options.impairment)
         try:
             if (why := self._refusal(hello)) is not None:
                 link.send_control({"op": "refused", "why": why})

@@ -68,14 +68,14 @@ def _perturbation(text: str):
 
 
 def _remote(args: argparse.Namespace):
-    from smart.commands.serve import impairment
+    from smart.commands.serve import impairment, tls_files
     from smart.remote import Remote
 
     if args.remote is None:
-        if args.link_delay or args.link_loss or args.insecure:
-            raise SystemExit("smart run: error: --link-delay, --link-loss and --insecure go with --remote")
+        if args.link_delay or args.link_loss or args.insecure or tls_files(args) is not None:
+            raise SystemExit("smart run: error: --link-*, --tls-* and --insecure go with --remote")
         return None
-    return Remote(args.remote, impairment(args), args.insecure)
+    return Remote(args.remote, impairment(args), args.insecure, tls_files(args))
 
 
 def cmd(args: argparse.Namespace) -> int:

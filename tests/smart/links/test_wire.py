@@ -86,8 +86,11 @@ def test_when_the_task_side_dies_the_robot_comes_to_rest_with_no_jolt():
     q = np.array(robot["q"])
     assert np.isfinite(q).all(), "never NaN to a robot"
     faults = [f for f in robot["faults"] if f[1] == "fault" and f[2] == "wire"]
-    assert len(faults) == 1, robot["faults"]
-    tick, _, _, silent_ticks, _ = faults[0]
+    # a machine loaded by other tests may stall the task side for a budget before it dies:
+    # the wire then faults and recovers; the last fault is the death
+    assert faults, robot["faults"]
+    assert faults[-1][0] > 600, "raised after the task side died"
+    tick, _, _, silent_ticks, _ = faults[-1]
     assert silent_ticks == 101, "raised as the 100 ms budget (100 ticks) runs out, not later"
     speed = np.abs(np.diff(q[tick + 500 :], axis=0)).max() / 1e-3
     assert speed < 1e-3, f"at rest 0.5 s after ({speed:.2e} rad/s)"

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -177,3 +178,54 @@ def test_the_task_dies_its_robots_come_to_rest_and_hold():
     assert "each robot brings its motion to rest along its path and holds" in said
     rest = next(line for line in said.splitlines() if "its robots" in line)
     assert "at rest" in rest and "not at rest" not in rest, rest
+
+
+def _certificates(d: Path) -> None:
+    """A certificate authority, and a certificate it signed for each side (for localhost)."""
+    ext = "subjectAltName=DNS:localhost,IP:127.0.0.1\nbasicConstraints=CA:FALSE\n"
+    ext += "keyUsage=digitalSignature,keyEncipherment\nextendedKeyUsage=serverAuth,clientAuth\n"
+
+    def ssl(*args: str) -> None:
+        subprocess.run(["openssl", *args], cwd=d, check=True, capture_output=True, timeout=60)
+
+    ssl("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", "ca.key", "-out", "ca.pem",
+        "-days", "1", "-subj", "/CN=smart-test-ca")  # fmt: skip
+    for who in ("cell", "task"):
+        (d / f"{who}.ext").write_text(ext)
+        ssl("req", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{who}.key", "-out", f"{who}.csr",
+            "-subj", "/CN=localhost")  # fmt: skip
+        ssl("x509", "-req", "-in", f"{who}.csr", "-CA", "ca.pem", "-CAkey", "ca.key", "-CAcreateserial",
+            "-out", f"{who}.pem", "-days", "1", "-extfile", f"{who}.ext")  # fmt: skip
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="makes its certificates with openssl")
+def test_over_mutual_tls_a_task_with_a_signed_certificate_runs_one_without_is_not(tmp_path):
+    _certificates(tmp_path)
+    endpoint = f"tls/localhost:{free_port()}"
+    cell = ("--tls-ca", str(tmp_path / "ca.pem"), "--tls-cert", str(tmp_path / "cell.pem"),
+            "--tls-key", str(tmp_path / "cell.key"))  # fmt: skip
+    server = subprocess.Popen(
+        smart("serve", "sandia", "--listen", endpoint, "--lockstep", *cell),
+        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        wait_for(server, "serving cell", 30)
+        stranger = run_remote("beam_carry.task", endpoint, "--tls-ca", str(tmp_path / "ca.pem"))
+        signed = run_remote(
+            "beam_carry.task", endpoint, "--tls-ca", str(tmp_path / "ca.pem"),
+            "--tls-cert", str(tmp_path / "task.pem"), "--tls-key", str(tmp_path / "task.key"),
+        )  # fmt: skip
+    finally:
+        server.terminate()
+        stop(server)
+    assert stranger.returncode == 2
+    assert "no cell answered" in stranger.stderr or "cannot connect" in stranger.stderr, stranger.stderr
+    assert signed.returncode == 0, signed.stderr
+    assert "result: success" in signed.stdout
+
+
+def test_a_tls_endpoint_without_its_certificates_is_refused_with_what_is_missing():
+    r = subprocess.run(smart("serve", "sandia", "--listen", "tls/localhost:7447"), env=ENV,
+                       capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert r.returncode == 2
+    assert "listening on tls/... needs this side's --tls-cert and --tls-key" in r.stderr
