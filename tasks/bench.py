@@ -118,6 +118,78 @@ def task_runs(task: str, repeats: int, max_seconds: float, recorded: bool, tmp: 
     ]
 
 
+def served_cell(task: str, tmp: Path, lockstep: bool) -> tuple[dict, float]:
+    """``task`` run against a cell served by `smart serve` in a process of its own on loopback:
+    the served cell's tick lateness (`smart.remote.Lateness` figures) and the run's real-time
+    factor."""
+    import json
+    import socket
+    import subprocess
+    import sys
+
+    from smart.remote import Remote
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        endpoint = f"tcp/127.0.0.1:{sock.getsockname()[1]}"
+    figures = tmp / "lateness.json"
+    program = tasklang.load(EXAMPLES / task)
+    cmd = [
+        sys.executable,
+        "-m",
+        "tasks.cli",
+        "serve",
+        program.cell.name,
+        "--listen",
+        endpoint,
+        "--tasks",
+        "1",
+    ]
+    cmd += ["--figures", str(figures)] + (["--lockstep"] if lockstep else [])
+    server = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        assert server.stdout is not None
+        server.stdout.readline()  # it listens
+        s = run(program, RunOptions(remote=Remote(endpoint)))
+        server.wait(timeout=60)
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait(timeout=10)
+    return json.loads(figures.read_text()), s.real_time_factor
+
+
+def remote_runs(task: str, tmp: Path) -> list[Figure]:
+    """A task against a served cell: paced (the cell's tick lateness, with the task's process
+    beside it), and in lockstep (the real-time factor, against the local run's)."""
+    name = task.removesuffix(".task").replace("_", " ")
+    late, _ = served_cell(task, tmp, lockstep=False)
+    _, rtf_lockstep = served_cell(task, tmp, lockstep=True)
+    local = run(tasklang.load(EXAMPLES / task), RunOptions()).real_time_factor
+    note = (
+        f"p99 {late['p99_ms']:.3f}, p99.9 {late['p999_ms']:.3f} ms; {late['missed']} of {late['ticks']} "
+        "ticks missed; goal p99 ≤ 1 ms, none missed"
+    )
+    return [
+        Figure(
+            f"served cell's tick lateness, {name} beside it",
+            "ms",
+            late["median_ms"],
+            late["median_ms"],
+            late["p99_ms"],
+            note,
+        ),
+        Figure(
+            f"real-time factor, {name}, remote in lockstep",
+            "×",
+            rtf_lockstep,
+            rtf_lockstep,
+            rtf_lockstep,
+            f"local: {local:.2f}×",
+        ),
+    ]
+
+
 def parse_check(states: int, repeats: int) -> list[Figure]:
     out = []
     for busy in (False, True):
@@ -202,6 +274,9 @@ def bench(
         if demo:
             say(f"examples/paper_demo.task, {repeats} runs...")
             figures += task_runs("paper_demo.task", repeats, run_s, False, tmp)
+        remote_task = "paper_demo.task" if demo else "beam_carry.task"
+        say(f"examples/{remote_task} against a served cell (smart serve): paced, then in lockstep...")
+        figures += remote_runs(remote_task, tmp)
     say(f"parse + check of generated {states}-state tasks...")
     figures += parse_check(states, max(repeats, 3))
     say("smart check and smart lsp on the paper demo...")

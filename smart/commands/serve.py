@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import sys
+from pathlib import Path
 
 from smart.units import Kind, QuantityError, parse_quantity
 
@@ -87,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         server.close()
         print(f"smart serve: {server.lateness.summary()}", flush=True)
+        if args.figures:
+            Path(args.figures).write_text(json.dumps(server.lateness.figures_ms()) + "\n")
     return 0
 
 
@@ -114,5 +118,7 @@ def add_parser(sub) -> None:
                    "rest and holds (default 100ms)")  # fmt: skip
     p.add_argument("--tasks", type=int, default=0, metavar="N",
                    help="stop after serving N tasks (default: serve until stopped)")  # fmt: skip
+    p.add_argument("--figures", metavar="LATENESS.json",
+                   help="on exit, also write the tick lateness figures here, as JSON")  # fmt: skip
     add_link_options(p)
     p.set_defaults(func=run)

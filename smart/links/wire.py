@@ -11,10 +11,11 @@ waves stays passive.
 When no new sample arrives, the last one is written again fading linearly to zero (a late
 sample or two are bridged, never a step); a sample older than one already written is dropped,
 and what it carried credited.  An end never writes more energy than it has
-received (each wave's ``½·dt·|w|²``), but for an advance of `DEBT_TICKS` ticks of its last
-wave, which a late sample pays back when it is dropped: so a sample one tick late is bridged
-without a jolt, and no delay, jitter or loss gives out more than was sent, beyond that
-bounded advance.  A silence longer than the link's budget
+received (each wave's ``½·dt·|w|²``), but for one fade of its last wave over the budget
+(``½·dt·|w|²·budget/3``), which the samples that come late pay back when they are dropped.
+So a gap is bridged by the fading last wave, never cut short to a zero wave (a held part's
+weight would drop with it), and no delay, jitter or loss gives out more than was sent,
+beyond that one bounded advance.  A silence longer than the link's budget
 is a fault (`EventKind.FAULT`), and the end then writes zero waves (a matched termination:
 the side it serves comes to rest, with its last reference).
 
@@ -41,7 +42,7 @@ from smart.port import PortSpec, PortState, Reference, Role, Space, slot_size
 
 DEFAULT_BUDGET_S = 0.1  # a silence this long on a wire is a fault
 CONNECT_S = 10.0  # how long an end waits for the other to start
-DEBT_TICKS = 3  # an end may write this many ticks of the last wave ahead of what it received
+PLAYOUT_MARGIN = 2  # paced: samples an end keeps waiting beyond the one it writes (jitter it absorbs)
 RESEND_S = 0.05  # how often the robot side says its state until the task side has it
 
 
@@ -131,6 +132,7 @@ class WireEnd(Module):
         self._started = False
         self._tick = 0
         self._newest = -(2**62)  # the tick of the newest sample written
+        self._queue: dict[int, np.ndarray] = {}  # paced: samples come, by stamp, not yet written
         self._far: PortState | None = None
         self.silent = False  # the budget ran out
 
@@ -184,6 +186,7 @@ class WireEnd(Module):
         self._age = 0
         self._tick = 0
         self._started = False  # a sample has come: the budget counts from then
+        self._queue.clear()
 
     # -- every tick ---------------------------------------------------------------------------------
     def update(self, t_s: float, dt_s: float) -> None:
@@ -223,10 +226,12 @@ class WireEnd(Module):
         self.wire.send(np.concatenate([[Sample.TICK.value, float(tick), flags], self.end.a, ref]))
 
     def _take(self, tick: int, budget: int) -> np.ndarray | None:
-        """The newest tick sample from the other end (in lockstep, the one stamped ``tick``,
-        waited for as long as the other end may take to start)."""
+        """The sample to write this tick: in lockstep, the one stamped ``tick`` (waited for as
+        long as the other end may take to start); paced, the oldest not yet written (`_play`)."""
+        if not self.constants.lockstep:
+            return self._play(tick)
         newest = None
-        timeout = CONNECT_S if self.constants.lockstep else None
+        timeout = CONNECT_S
         while True:
             message = self.wire.receive(timeout)
             if message is None:
@@ -244,10 +249,32 @@ class WireEnd(Module):
                 newest = message
             else:
                 self._drop(message)
-            if not self.constants.lockstep:
-                timeout = None  # drain what has come, keep the newest
-            elif int(message[1]) >= tick:
+            if int(message[1]) >= tick:
                 return newest
+
+    def _play(self, tick: int) -> np.ndarray | None:
+        """Paced: the oldest sample come and not yet written, one a tick, with no more than
+        `PLAYOUT_MARGIN` left waiting (older ones dropped).  A sample a tick late is bridged
+        once (the last wave again); the one after it then waits a tick, and from there on the
+        queue holds a sample in hand: a link whose samples come a tick or two early or late
+        acts as a link of constant delay, which waves keep passive.  If the other side's clock
+        runs faster, the queue is kept short by dropping; if slower, the last wave bridges."""
+        while (message := self.wire.receive(None)) is not None:
+            if message[0] == Sample.STATE.value and self.role is Role.UP:  # our READY was lost
+                self.wire.send(np.array([Sample.READY.value, 0.0]))
+            if message[0] != Sample.TICK.value:
+                continue
+            stamp = int(message[1])
+            if stamp <= self._newest or stamp in self._queue:  # older than one written, or again
+                self._drop(message)
+                continue
+            self._queue[stamp] = message
+        if not self._queue:
+            return None
+        stamps = sorted(self._queue)
+        for stamp in stamps[: max(0, len(stamps) - PLAYOUT_MARGIN - 1)]:
+            self._drop(self._queue.pop(stamp))
+        return self._queue.pop(min(self._queue))
 
     def _drop(self, message: np.ndarray) -> None:
         """A sample that came, but too late to be written: what it carried is credited."""
@@ -290,8 +317,9 @@ class WireEnd(Module):
         fade = 0.0 if self.silent else max(0.0, 1.0 - self._age / budget)
         b = self._last * (1.0 if self._age == 0 else fade)
         e = half_dt * float(b @ b)
-        limit = self._energy + (DEBT_TICKS * e if self._age <= DEBT_TICKS else 0.0)
-        if e > limit and e > 0.0:  # never more out than came in, but for a few ticks' advance
+        # never more out than came in, but for the one fade of the last wave over the budget
+        limit = self._energy + half_dt * float(self._last @ self._last) * budget / 3.0
+        if e > limit and e > 0.0:
             b = b * (max(limit, 0.0) / e) ** 0.5
             e = max(limit, 0.0)
         self._energy -= e

@@ -10,6 +10,7 @@ up; in lockstep it waits for each of the task's ticks (tests, reproducible runs)
 
 from __future__ import annotations
 
+import gc
 import queue
 import time
 import uuid
@@ -130,6 +131,8 @@ class Served:
             links.append(LinkSpec(f"{name}.end", f"{kin.name}.task"))
         self.net.build([*ends, *side.modules()], [*links, *side.links()])
         self.ends = ends
+        gc.collect()
+        gc.freeze()  # what the task's session is made of is never scanned again: no long pause
         return {"B": {r: list(side.pairs[r][0].task.B) for r in robots}, "state": self.state()}
 
     def _rewire(self, name: str) -> Callable[[], None]:
@@ -336,6 +339,7 @@ class CellServer:
                 self._run(served, stop)
             finally:
                 served.close()
+                gc.unfreeze()
                 self.served += 1
                 if (rest := served.silence.summary()) is not None:
                     self.say(rest)
