@@ -9,14 +9,14 @@ newest wave that came over the wire.  Only waves cross: whatever their delay, a 
 waves stays passive.
 
 When no new sample arrives, the last one is written again fading linearly to zero (a late
-sample or two are bridged, never a step); a sample older than one already written is dropped,
-and what it carried credited.  An end never writes more energy than it has
-received (each wave's ``½·dt·|w|²``), but for one fade of its last wave over the budget
-(``½·dt·|w|²·budget/3``), which the samples that come late pay back when they are dropped.
-So a gap is bridged by the fading last wave, never cut short to a zero wave (a held part's
-weight would drop with it), and no delay, jitter or loss gives out more than was sent,
-beyond that one bounded advance.  A silence longer than the link's budget
-is a fault (`EventKind.FAULT`), and the end then writes zero waves (a matched termination:
+sample or two are bridged, never a step); a sample older than one already written is dropped.
+What every sample carried counts as received when it comes, written or not.  An end
+never writes more energy than it has received (each wave's ``½·dt·|w|²``), but for one fade
+of its last wave over the budget (``½·dt·|w|²·budget/3``), which the samples that come after
+a gap pay back.  So a gap is bridged by the fading last wave, never cut short to a zero wave
+(a held part's weight would drop with it), and no delay, jitter or loss gives out more than
+was sent, beyond that one bounded advance.  A silence longer than the link's budget is a
+fault (`EventKind.FAULT`), and the end then writes zero waves (a matched termination:
 the side it serves comes to rest, with its last reference).
 
 ``lockstep``: each end waits for the other's sample of this tick (the task side's end for the
@@ -127,7 +127,7 @@ class WireEnd(Module):
         self._last = np.zeros(n)  # the newest wave from the other end
         self._age = 0  # ticks since it came
         self._energy = 0.0  # received minus written (J): what the fade may still give out
-        self._dropped_sq = 0.0  # |w|² of the samples dropped for a newer one since the last written
+        self._came_sq = 0.0  # Σ|w|² of the samples come since the last tick written
         self._ref_fade = 1.0  # how much of the last reference's motion it still has
         self._started = False
         self._tick = 0
@@ -240,15 +240,11 @@ class WireEnd(Module):
                 self.wire.send(np.array([Sample.READY.value, 0.0]))
             if message[0] != Sample.TICK.value:
                 continue
+            self._came(message)
             if int(message[1]) <= self._newest:  # older than one already written
-                self._drop(message)
                 continue
             if newest is None or message[1] > newest[1]:
-                if newest is not None:
-                    self._drop(newest)
                 newest = message
-            else:
-                self._drop(message)
             if int(message[1]) >= tick:
                 return newest
 
@@ -264,26 +260,29 @@ class WireEnd(Module):
                 self.wire.send(np.array([Sample.READY.value, 0.0]))
             if message[0] != Sample.TICK.value:
                 continue
+            self._came(message)
             stamp = int(message[1])
             if stamp <= self._newest or stamp in self._queue:  # older than one written, or again
-                self._drop(message)
                 continue
             self._queue[stamp] = message
         if not self._queue:
             return None
         stamps = sorted(self._queue)
         for stamp in stamps[: max(0, len(stamps) - PLAYOUT_MARGIN - 1)]:
-            self._drop(self._queue.pop(stamp))
+            del self._queue[stamp]
         return self._queue.pop(min(self._queue))
 
-    def _drop(self, message: np.ndarray) -> None:
-        """A sample that came, but too late to be written: what it carried is credited."""
+    def _came(self, message: np.ndarray) -> None:
+        """A sample has come: what it carried is in this end's hands from now on, written or
+        not (a sample kept waiting, or dropped for a newer one, was still received)."""
         w = message[3 : 3 + self.end.dim]
-        self._dropped_sq += float(w @ w)
+        self._came_sq += float(w @ w)
 
     def _write(self, message: np.ndarray | None, budget: int, t_s: float, dt_s: float) -> None:
         n = self.end.dim
         half_dt = 0.5 * dt_s
+        self._energy += half_dt * self._came_sq  # received: what may be written
+        self._came_sq = 0.0
         if message is None and not self._started:  # the other side still starting: hold as begun
             self._age += 1
             budget = round(CONNECT_S / dt_s)
@@ -298,8 +297,7 @@ class WireEnd(Module):
             self._newest = int(message[1])
             self._last = message[3 : 3 + n].copy()
             self._age = 0
-            self._energy += half_dt * (float(self._last @ self._last) + self._dropped_sq)
-            self._dropped_sq = 0.0
+
             if self.role is Role.DOWN:
                 self._write_reference(message[3 + n : 3 + n + self._slot])
                 self._ref_fade = 1.0

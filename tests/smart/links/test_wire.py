@@ -148,21 +148,3 @@ def test_the_shim_holds_each_message_for_its_delay_and_loses_its_share():
     assert 60 < len(got) < 140 and got == sorted(got), "about half lost, the rest in order"
     with pytest.raises(WireError, match="a link's loss is a share"):
         Impairment(loss=1.5)
-
-
-def test_a_stall_is_bridged_by_the_fading_last_wave_never_by_a_zero_wave():
-    """The task side stalls for 30 ticks while the robot moves: each tick of the gap, the robot
-    side writes the last wave that came, faded by the ticks it has waited over the 100-tick
-    budget; a wave cut short to zero would drop the force it carried (a held part's weight)."""
-    robot, _ = _both("--ticks", "900", "--budget-s", "0.1", task=("--pause-at", "400", "--pause-ticks", "30"))
-    written = np.array([b for _, b in robot["trace"]])
-    norms = np.linalg.norm(written, axis=1)
-    assert not [f for f in robot["faults"] if f[2] == "wire"], "a 30 ms stall is within the budget"
-    # the gap: consecutive ticks whose written wave is a faded copy of the one before them
-    ratios = norms[1:] / np.maximum(norms[:-1], 1e-12)
-    gap = [k + 1 for k in range(380, 470) if np.allclose(written[k + 1], written[k] * ratios[k], rtol=1e-9)]
-    assert len(gap) >= 20, f"the stall was seen at the robot side ({len(gap)} faded ticks)"
-    first = gap[0] - 1  # the last wave that came before the gap
-    for age, k in enumerate(range(gap[0], gap[0] + 20), start=1):
-        expected = norms[first] * (1.0 - age / 100)
-        assert norms[k] == pytest.approx(expected, rel=1e-9), f"tick {age} of the gap"

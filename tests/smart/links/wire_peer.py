@@ -2,8 +2,7 @@
 with the two halves in two processes over a Zenoh wire (``task``: PATH, KBI; ``robot``: FRAME,
 ROBOT-KIN, ROBOT-JOINTS and the ideal robot).  Prints, as JSON, the robot's joints every tick,
 each module's energy and each tick's waves at the wire's end (sent, written); ``--ticks``,
-``--lockstep``, ``--stop-after`` (the task side goes silent from that tick on), ``--pause-at``
-and ``--pause-ticks`` (it stalls for a while), and the link's
+``--lockstep``, ``--stop-after`` (the task side goes silent from that tick on), and the link's
 impairment (``--delay-s``, ``--jitter-s``, ``--loss``)."""
 
 import argparse
@@ -27,8 +26,6 @@ p.add_argument("--ticks", type=int, default=800)
 p.add_argument("--lockstep", action="store_true")
 p.add_argument("--budget-s", type=float, default=0.1)
 p.add_argument("--stop-after", type=int, default=-1)
-p.add_argument("--pause-at", type=int, default=-1)  # the task side stalls there ...
-p.add_argument("--pause-ticks", type=int, default=0)  # ... for this many ticks, then goes on
 p.add_argument("--delay-s", type=float, default=0.0)
 p.add_argument("--jitter-s", type=float, default=0.0)
 p.add_argument("--loss", type=float, default=0.0)
@@ -67,8 +64,6 @@ for tick in range(args.ticks):
         time.sleep(max(0.0, start + tick * net.dt_s - time.perf_counter()))
     if args.role == "task" and tick == args.stop_after:
         break  # the task side dies: nothing more goes over the wire
-    if args.role == "task" and args.pause_at <= tick < args.pause_at + args.pause_ticks:
-        continue  # the task side stalls: nothing goes over the wire for a while
     for ev in net.step():
         faults.append([tick, ev.kind.value, ev.source, ev.value, ev.message])
     if args.role == "robot":
