@@ -73,7 +73,7 @@ def _remote(args: argparse.Namespace):
 
     if args.remote is None:
         if args.link_delay or args.link_loss or args.insecure or tls_files(args) is not None:
-            raise SystemExit("smart run: error: --link-*, --tls-* and --insecure go with --remote")
+            raise ValueError("--link-*, --tls-* and --insecure go with --remote ENDPOINT")
         return None
     return Remote(args.remote, impairment(args), args.insecure, tls_files(args))
 
@@ -96,6 +96,11 @@ def execute(program, args: argparse.Namespace) -> int:
     from smart.recording import viewer_unavailable
     from tasks.runner import RunInterrupted, RunOptions, format_summary, run
 
+    try:
+        remote = _remote(args)
+    except ValueError as err:
+        print(f"smart {args.command}: error: {err}", file=sys.stderr)
+        return 2
     print(f"smart {args.command}: {program.name}" + (f" ({program.title})" if program.title else ""))
     spawn = args.spawn
     if spawn and (why := viewer_unavailable()) is not None:
@@ -116,7 +121,7 @@ def execute(program, args: argparse.Namespace) -> int:
         commands=sys.stdin if sys.stdin.isatty() else None,
         faults=tuple(args.fault),
         perturbation=args.perturb,
-        remote=_remote(args),
+        remote=remote,
     )
     from smart.kernels.warm import compiled_already
 

@@ -65,6 +65,16 @@ def test_bad_arguments_exit_two_with_a_message_and_no_traceback():
             "unknown robot 'robbie'; valid choices: par_a, par_b, puma_560",
         ),
         (["cell", "lab"], "unknown cell 'lab'; valid choices: a .toml cell file, sandia"),
+        (
+            [
+                "run",
+                str(Path(__file__).resolve().parents[2] / "examples" / "beam_carry.task"),
+                "--link-delay",
+                "5ms",
+            ],
+            "--link-*, --tls-* and --insecure go with --remote ENDPOINT",
+        ),
+        (["serve", "sandia", "--link-loss", "150%"], "a share of messages lost is 0–100 %, got '150%'"),
     ]
     for argv, message in cases:
         r = subprocess.run([sys.executable, "-m", "tasks.cli", *argv], capture_output=True, text=True)
