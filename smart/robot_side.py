@@ -64,7 +64,27 @@ class Tails(Protocol):
     def held_off(self, robot: str) -> bool: ...
 
 
-class RobotSide:
+class TailsBase:
+    """What every kind of tails answers the same way, from ``arms`` and ``pairs``."""
+
+    arms: dict[str, Arm]
+    pairs: dict
+
+    def robot_of_tail(self, module: str) -> str | None:
+        """The robot whose ROBOT-KIN or ROBOT-JOINTS is named ``module``."""
+        return next((r for r, pair in self.pairs.items() if module in (m.name for m in pair)), None)
+
+    def tool_W(self, robot: str) -> pin.SE3:
+        arm = self.arms[robot]
+        return arm.X_W_B * arm.robot.model.fk(arm.robot.measure().q)
+
+
+def gap_mm_deg(gap: tuple[float, float] | None) -> tuple[float, float] | None:
+    """A tracking gap (m, rad), as the summary gives it (mm, degrees)."""
+    return None if gap is None else (1e3 * gap[0], math.degrees(gap[1]))
+
+
+class RobotSide(TailsBase):
     """Every robot's ROBOT-KIN and ROBOT-JOINTS, built once from the start pose, and the keepers."""
 
     def __init__(self, cell: TailCell, robots: tuple[str, ...], clearance_m: float | None = None) -> None:
@@ -76,10 +96,6 @@ class RobotSide:
         self.names = {m.name for pair in self.pairs.values() for m in pair} | {m.name for m in self.keepers}
         self.unable: set[str] = set()  # robots that can no longer follow a motion (a fault)
 
-    def robot_of_tail(self, module: str) -> str | None:
-        """The robot whose ROBOT-KIN or ROBOT-JOINTS is named ``module``."""
-        return next((r for r, pair in self.pairs.items() if module in (m.name for m in pair)), None)
-
     @property
     def clearance(self) -> Clearance | None:
         return next((m for m in self.keepers if isinstance(m, Clearance)), None)
@@ -90,14 +106,9 @@ class RobotSide:
     def links(self) -> list[LinkSpec]:
         return [LinkSpec(k.name + ".joint", j.name + ".joint") for k, j in self.pairs.values()]
 
-    def tool_W(self, robot: str) -> pin.SE3:
-        arm = self.arms[robot]
-        return arm.X_W_B * arm.robot.model.fk(arm.robot.measure().q)
-
     def tracking(self, robot: str) -> tuple[float, float] | None:
         """How far the robot's tool is from where its chain commands it (mm, degrees)."""
-        gap = self.pairs[robot][0].tracking()
-        return None if gap is None else (1e3 * gap[0], math.degrees(gap[1]))
+        return gap_mm_deg(self.pairs[robot][0].tracking())
 
     def yield_rate(self, robot: str, rate: float) -> None:
         joints = self.pairs[robot][1]

@@ -32,15 +32,44 @@ class Impairment:
             raise WireError(f"a link's loss is a share in [0, 1), got {self.loss}")
 
 
+class HeldBack:
+    """What has come, held back as ``impairment`` says: `hold` keeps an item for the delay (±
+    up to the jitter), `pop_due` gives back the earliest whose time has come, `lost` draws
+    whether a message is lost.  One seeded draw sequence for both, in the order they are asked."""
+
+    def __init__(self, impairment: Impairment) -> None:
+        self.impairment = impairment
+        self._rng = np.random.default_rng(impairment.seed)
+        self._held: list[tuple[float, int, object]] = []  # (due, order, item)
+        self._count = 0
+
+    def lost(self) -> bool:
+        return bool(self.impairment.loss) and self._rng.random() < self.impairment.loss
+
+    def hold(self, item) -> None:
+        imp = self.impairment
+        jitter = self._rng.uniform(-1.0, 1.0) * imp.jitter_s if imp.jitter_s else 0.0
+        heapq.heappush(self._held, (time.monotonic() + imp.delay_s + jitter, self._count, item))
+        self._count += 1
+
+    def next_due_s(self) -> float | None:
+        """How long until the earliest item is due (None: nothing held)."""
+        return self._held[0][0] - time.monotonic() if self._held else None
+
+    def pop_due(self):
+        """The earliest item whose time has come, or None."""
+        if self._held and self._held[0][0] <= time.monotonic():
+            return heapq.heappop(self._held)[2]
+        return None
+
+
 class ImpairedWire:
     """``wire``, its incoming messages held, jittered and lost as ``impairment`` says."""
 
     def __init__(self, wire: Wire, impairment: Impairment) -> None:
         self.wire = wire
         self.impairment = impairment
-        self._rng = np.random.default_rng(impairment.seed)
-        self._held: list[tuple[float, int, np.ndarray]] = []  # (due, order, message)
-        self._count = 0
+        self._held = HeldBack(impairment)
 
     def send(self, message: np.ndarray) -> None:
         self.wire.send(message)
@@ -49,13 +78,13 @@ class ImpairedWire:
         end = time.monotonic() + (timeout_s or 0.0)
         while True:
             self._take_in()
-            if self._held and self._held[0][0] <= time.monotonic():
-                return heapq.heappop(self._held)[2]
+            if (due := self._held.pop_due()) is not None:
+                return due
             left = end - time.monotonic()
             if left <= 0:
                 return None
-            wait = min(left, self._held[0][0] - time.monotonic()) if self._held else left
-            got = self.wire.receive(max(wait, 1e-4))
+            later = self._held.next_due_s()
+            got = self.wire.receive(max(left if later is None else min(left, later), 1e-4))
             if got is not None:
                 self._hold(got)
 
@@ -64,13 +93,5 @@ class ImpairedWire:
             self._hold(got)
 
     def _hold(self, message: np.ndarray) -> None:
-        imp = self.impairment
-        if imp.loss and self._rng.random() < imp.loss:
-            return
-        due = (
-            time.monotonic()
-            + imp.delay_s
-            + (self._rng.uniform(-1.0, 1.0) * imp.jitter_s if imp.jitter_s else 0.0)
-        )
-        heapq.heappush(self._held, (due, self._count, message))
-        self._count += 1
+        if not self._held.lost():
+            self._held.hold(message)

@@ -6,7 +6,6 @@ robot's ROBOT-KIN is, on this side, the task end of a wave wire to the real one.
 from __future__ import annotations
 
 import json
-import math
 import time
 import uuid
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ from smart.remote.link import HELLO, Link, task_keys
 from smart.remote.server import REANCHOR_TICKS, box_row, placement_row
 from smart.remote.state import read_event, read_object_row
 from smart.robot import JointCommand, JointIO, JointState
-from smart.robot_side import ALONE_YIELD_PER_S
+from smart.robot_side import ALONE_YIELD_PER_S, TailsBase, gap_mm_deg
 
 ERRORS = {"GraspError": GraspError, "SimError": SimError}
 
@@ -401,7 +400,7 @@ def _model(placement) -> RobotModel:
     return RobotModel(robot.urdf, robot.tool_frame, placement.name, robot.ik_damping)
 
 
-class RemoteTails:
+class RemoteTails(TailsBase):
     """The task side's tails: for each robot, the task end of the wire to its ROBOT-KIN (named
     as that module, port ``task``, so that a state's heads link to it as to the real one) and
     where its ROBOT-JOINTS is named.  Tool poses, tracking and the clearance's hold come from
@@ -423,22 +422,14 @@ class RemoteTails:
     def _far(self, robot: str):
         return lambda: self.cell.measure(robot)
 
-    def robot_of_tail(self, module: str) -> str | None:
-        return next((r for r, pair in self.pairs.items() if module in (m.name for m in pair)), None)
-
     def modules(self) -> list[Module]:
         return [end for end, _ in self.pairs.values()]
 
     def links(self) -> list[LinkSpec]:
         return []
 
-    def tool_W(self, robot: str) -> pin.SE3:
-        arm = self.arms[robot]
-        return arm.X_W_B * arm.robot.model.fk(arm.robot.measure().q)
-
     def tracking(self, robot: str) -> tuple[float, float] | None:
-        gap = self.cell.robot(robot).tracking
-        return None if gap is None else (1e3 * gap[0], math.degrees(gap[1]))
+        return gap_mm_deg(self.cell.robot(robot).tracking)
 
     def yield_rate(self, robot: str, rate: float) -> None:
         joints = self.pairs[robot][1]

@@ -13,7 +13,6 @@ delay (± its jitter) and loses its share of the waves (tests: a link made worse
 
 from __future__ import annotations
 
-import heapq
 import json
 import queue
 import time
@@ -22,7 +21,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from smart.links.shim import Impairment
+from smart.links.shim import HeldBack, Impairment
 
 ROOT = "smart/cell"
 HELLO = f"{ROOT}/hello"  # where a task asks for the cell: {"task": key, ...}
@@ -40,8 +39,7 @@ class Link:
         self, session, send_key: str, receive_key: str, impairment: Impairment | None = None
     ) -> None:
         self.impairment = impairment or Impairment()
-        self._rng = np.random.default_rng(self.impairment.seed)
-        self._held: list[tuple[float, int, bytes]] = []  # (due, order, message): the impairment's
+        self._held = HeldBack(self.impairment)  # what has come, held back by the impairment
         self._inbox: queue.SimpleQueue[bytes] = queue.SimpleQueue()
         self._control: deque[dict] = deque()
         self._waves: dict[int, deque[np.ndarray]] = {}
@@ -87,7 +85,8 @@ class Link:
         while got is None:
             now = time.monotonic()
             left = end - now
-            wait = min(left, self._held[0][0] - now) if self._held else left
+            later = self._held.next_due_s()
+            wait = left if later is None else min(left, later)
             try:
                 data = self._inbox.get(timeout=wait) if wait > 0 else self._inbox.get_nowait()
             except queue.Empty:
@@ -107,18 +106,15 @@ class Link:
 
     def _arrive(self, data: bytes) -> None:
         """A message has come: read now, or held as the impairment says."""
-        imp = self.impairment
-        if not imp.delay_s:
+        if not self.impairment.delay_s:
             self._sort(data)
             return
-        jitter = self._rng.uniform(-1.0, 1.0) * imp.jitter_s if imp.jitter_s else 0.0
-        heapq.heappush(self._held, (time.monotonic() + imp.delay_s + jitter, self.received, data))
+        self._held.hold(data)
         self.received += 1
 
     def _release(self) -> None:
-        now = time.monotonic()
-        while self._held and self._held[0][0] <= now:
-            self._sort(heapq.heappop(self._held)[2])
+        while (data := self._held.pop_due()) is not None:
+            self._sort(data)
 
     def _sort(self, data: bytes) -> None:
         self.received += 1
@@ -130,7 +126,7 @@ class Link:
             if kind == b"J":
                 self._control.append(json.loads(body))
             elif kind == b"W":
-                if self.impairment.loss and self._rng.random() < self.impairment.loss:
+                if self._held.lost():
                     continue  # a wave lost on the way (control messages are delivered, as Zenoh's are)
                 channel = int.from_bytes(body[:2], "little")
                 self._waves.setdefault(channel, deque()).append(np.frombuffer(body[2:], dtype=np.float64))
