@@ -118,6 +118,33 @@ def task_runs(task: str, repeats: int, max_seconds: float, recorded: bool, tmp: 
     ]
 
 
+STALL = "stall:puma_a.j2@4s+3s=0.1"  # beam_carry's lift: then its fault state, held by group torques
+
+
+def stall_ticks() -> list[Figure]:
+    """beam_carry's ticks while a stalled drive's holders are driven together
+    (`smart.sim.group_torques`, every tick of its fault state) against its ticks in the lift
+    before the stall: what a served cell beside the drives pays through a fault."""
+    from smart.faults import parse_fault
+
+    stamps: list[tuple[float, int]] = []
+
+    def probe(tick: int, ctl: TaskController) -> None:
+        stamps.append((ctl.cell.t_s, time.perf_counter_ns()))
+
+    run(tasklang.load(EXAMPLES / "beam_carry.task"), RunOptions(faults=(parse_fault(STALL),), probe=probe))
+    t_s = np.array([t for t, _ in stamps])
+    dt_us = np.diff([ns for _, ns in stamps]) / 1e3
+    before = dt_us[(t_s[1:] > 3.5) & (t_s[1:] < 3.99)]
+    held = dt_us[t_s[1:] > 4.05]
+    ratio = float(np.median(held) / np.median(before))
+    return [
+        _per_tick("full tick, beam carry, lift", before, "before the stall"),
+        _per_tick("full tick, beam carry, held through a stall", held, f"group torques every tick ({STALL})"),
+        Figure("  / the lift's tick", "×", ratio, ratio, ratio, "a served cell has 1 ms a tick"),
+    ]
+
+
 def served_cell(task: str, tmp: Path, lockstep: bool) -> tuple[dict, float]:
     """``task`` run against a cell served by `smart serve` in a process of its own on loopback:
     the served cell's tick lateness (`smart.remote.Lateness` figures) and the run's real-time
@@ -274,6 +301,8 @@ def bench(
         if demo:
             say(f"examples/paper_demo.task, {repeats} runs...")
             figures += task_runs("paper_demo.task", repeats, run_s, False, tmp)
+        say(f"examples/beam_carry.task through a stalled drive ({STALL})...")
+        figures += stall_ticks()
         remote_task = "paper_demo.task" if demo else "beam_carry.task"
         say(f"examples/{remote_task} against a served cell (smart serve): paced, then in lockstep...")
         figures += remote_runs(remote_task, tmp)

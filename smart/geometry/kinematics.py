@@ -48,6 +48,7 @@ class RobotModel:
         self.prismatic = np.array([j.shortname().startswith("JointModelP") for j in self.model.joints[1:]])
         self._fk_key = b""
         self._dynamics_data: pin.Data | None = None  # `tool_dynamics`', made when first asked
+        self._lower = np.tril_indices(self.dof, -1)
         self._fk: tuple[np.ndarray, np.ndarray] = (np.zeros((3, 4)), np.zeros((6, self.dof)))  # H, J
         tool = self.data.oMf[self.tool_id]  # Pinocchio's own memory: views it updates in place
         self._tool_R, self._tool_p = tool.rotation, tool.translation
@@ -129,17 +130,20 @@ class RobotModel:
         return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
 
     def tool_dynamics(
-        self, q: np.ndarray, qd: np.ndarray
+        self, q: np.ndarray, qd: np.ndarray, *, full: bool = True
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """At ``q``, ``q̇`` (base axes, at the tool point): the joint-space mass matrix, the bias
         torques (gravity, Coriolis and centrifugal), the tool Jacobian, its drift (the tool's
         classical acceleration at zero joint acceleration) and the tool point; Pinocchio's, in
-        a ``Data`` of their own."""
+        a ``Data`` of their own (``full=False``: the mass matrix's upper triangle only, as
+        Pinocchio fills it, in that ``Data``)."""
         if self._dynamics_data is None:
             self._dynamics_data = self.model.createData()
         m, d = self.model, self._dynamics_data
         M = pin.crba(m, d, q)
-        M = np.triu(M) + np.triu(M, 1).T  # Pinocchio fills the upper triangle
+        if full:
+            M = M.copy()
+            M[self._lower] = M.T[self._lower]  # Pinocchio fills the upper triangle
         h = pin.nonLinearEffects(m, d, q, qd).copy()
         J = pin.computeFrameJacobian(m, d, q, self.tool_id, _LWA).copy()
         pin.forwardKinematics(m, d, q, qd, np.zeros(self.dof))

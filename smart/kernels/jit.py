@@ -24,6 +24,7 @@ F = TypeVar("F", bound=Callable)
 _SMART = Path(__file__).resolve().parents[1]
 _ALSO_COMPILED = (
     "geometry/grasp_matrix.py",
+    "gravity.py",
     "port.py",
     "trajectory.py",
     "waves.py",

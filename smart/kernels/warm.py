@@ -27,6 +27,7 @@ from smart.kernels import (
     ft_guard,
     gather,
     grasp,
+    group_torques,
     kmath,
     obstacle,
     path,
@@ -73,6 +74,8 @@ _ENTRIES = (
     bullet.weld_gap,
     bullet.held_shares,
     bullet.held_gaps,
+    group_torques.group_torques_into,
+    group_torques.put_holder,
 )
 
 
@@ -175,6 +178,21 @@ def _warm_math() -> None:
     grasp.squeeze_held(empty_held(2))
     grasp.load_into(points + [[1.0, 0, 0], [0, 0, 0]], p, np.zeros(6), np.zeros((2, 6)))
     obstacle.box_offsets(points, p, R, np.ones(3), np.zeros((2, 3)), np.zeros((2, 3)))
+    _warm_group_torques()
+
+
+def _warm_group_torques() -> None:
+    """A part's holders driven together (one holder of one joint), with the types a run gives:
+    Pinocchio's dynamics, a base's rotation as Pinocchio keeps it."""
+    one, no, F = np.zeros(1), np.zeros(1, dtype=np.bool_), np.eye(3, order="F")
+    M, J, drift, p_W = np.ones((1, 1)), np.zeros((6, 1)), np.zeros(6), np.zeros((1, 3))
+    packed = (M, J, drift, p_W, one, one, one, one, np.ones(1))
+    dynamics = (M, one, J, drift, np.zeros(3))
+    group_torques.put_holder(packed, 0, 0, dynamics, F, np.zeros(3), one, one, one, no, no, one)
+    ns, I_W, p = np.ones(1, dtype=np.int64), np.eye(3), np.zeros(3)
+    group_torques.group_torques_into(
+        ns, M, one, J, drift, p_W, one, one, one, np.ones(1), 1.0, I_W, p, p, 1e-3, 2, np.zeros(1)
+    )
 
 
 def _held_by_two() -> tuple[np.ndarray, ...]:

@@ -12,11 +12,11 @@ to know: the drive says what it can give).
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
-from smart.sim.group_torques import HolderDynamics, JointDrive, PartDynamics, group_torques
+from smart.kernels import group_torques as kernel
+from smart.kernels.jit import Bound
+from smart.sim.group_torques import JointDrive, Packed, PartDynamics
 from smart.sim.held import HeldObject
 from smart.sim.quiet_pybullet import pb
 from smart.sim.sim_robot import SimRobot
@@ -28,6 +28,8 @@ class GroupDrive:
     def __init__(self, held: HeldObject, client: int, dt_s: float) -> None:
         self._held, self._client, self._dt_s = held, client, dt_s
         self._robots = [g.robot for g in held.grasps]
+        self._packed = Packed([r.model.dof for r in self._robots])
+        self._put = [Bound(kernel.put_holder) for _ in self._robots]  # each holder's types its own
         spec = held.obj.spec
         sx, sy, sz = spec.size_m
         m = spec.mass_kg
@@ -42,58 +44,69 @@ class GroupDrive:
     def drive(self) -> bool:
         """Each holder's torques for this step found together and sent (what its servo sent
         changed); False, nothing changed, when the chain has no finite answer."""
-        holders = [holder_dynamics(r) for r in self._robots]
+        packed = self._packed
+        for i, r in enumerate(self._robots):
+            put_holder(packed, i, r, self._put[i].call)
         c_W, R = self._held.placement_W()
         _, omega = pb.getBaseVelocity(self._held.obj.body, physicsClientId=self._client)
         part = PartDynamics(self._mass_kg, R @ self._I_obj @ R.T, np.array(c_W), np.array(omega))
-        taus, share = group_torques(holders, part, self._dt_s), 1.0
-        if taus is None and any((h.drive == JointDrive.BRAKED).any() for h in holders):
-            share, taus = gentlest_share(holders, part, self._dt_s)
+        taus, share = packed.torques(part, self._dt_s), 1.0
+        if taus is None and (packed.drive == JointDrive.BRAKED).any():
+            share, taus = gentlest_share(packed, part, self._dt_s)
         if taus is None:
             for r in self._robots:
                 r.brake_with(1.0)
             return False
-        for r, h, tau in zip(self._robots, holders, taus, strict=True):
-            r.add_torques(tau - h.tau_Nm)
+        delta = taus - packed.tau
+        for i, r in enumerate(self._robots):
+            r.add_torques(delta[packed.joints(i)])
             r.brake_with(share)
         return True
 
 
-def holder_dynamics(r: SimRobot) -> HolderDynamics:
-    """Robot ``r``'s dynamics at its measured joints and its servo's torques for this step,
-    as `group_torques` takes a holder's (world axes): a drive at its limit, or one found
-    stalled, gives what it gives, a joint under its brake is stopped by it (or slows as it
-    slips at its holding torque, the joint's effort)."""
-    io, R = r.io, r.X_W_B.rotation
-    M, h, J_B, drift_B, p_B = r.model.tool_dynamics(io.q, io.qd)
-    J_W = np.vstack([R @ J_B[:3], R @ J_B[3:]])
-    drift_W = np.concatenate([R @ drift_B[:3], R @ drift_B[3:]])
-    caps, braked = r.torque_caps_Nm, r.drives_off
-    drive = np.where((caps > 0.0) & (np.abs(r.tau) < caps), JointDrive.SERVO, JointDrive.AT_LIMIT)
-    drive[list(r.locked)] = JointDrive.AT_LIMIT  # a stalled drive: what it gives is all it gives
-    drive[braked] = JointDrive.BRAKED
-    caps = np.where(braked, r.model.effort, caps)
-    return HolderDynamics(M, h, J_W, drift_W, r.X_W_B.act(p_B), io.qd.copy(), r.tau.copy(), drive, caps)
+def put_holder(packed: Packed, i: int, r: SimRobot, put=kernel.put_holder) -> None:
+    """Robot ``r``'s dynamics at its measured joints and its servo's torques for this step into
+    holder ``i``'s place (world axes, at its tool point; `HolderDynamics`): a drive at its limit,
+    or one found stalled, gives what it gives, a joint under its brake is stopped by it (or
+    slows as it slips at its holding torque, the joint's effort).  ``put``: the kernel, or its
+    machine code bound to this robot's types (`smart.kernels.jit.Bound`)."""
+    io, X = r.io, r.X_W_B
+    dynamics = r.model.tool_dynamics(io.q, io.qd, full=False)
+    locked = np.zeros(r.model.dof, dtype=np.bool_)
+    locked[list(r.locked)] = True
+    start, caps, off = int(packed.starts[i]), r.torque_caps_Nm, r.drives_off
+    put(
+        packed.arrays,
+        i,
+        start,
+        dynamics,
+        X.rotation,
+        X.translation,
+        io.qd,
+        r.tau,
+        caps,
+        off,
+        locked,
+        r.model.effort,
+    )
 
 
 BRAKE_SEARCH_STEPS = 8  # halvings of the brake's share: to within 0.4 % of its holding torque
 
 
-def gentlest_share(
-    holders: list[HolderDynamics], part: PartDynamics, dt_s: float
-) -> tuple[float, list[np.ndarray] | None]:
+def gentlest_share(packed: Packed, part: PartDynamics, dt_s: float) -> tuple[float, np.ndarray | None]:
     """The largest share of their holding torque the holders' brakes can slip at while the
     group, within its drives' limits, slows with them (a brake stopping a heavy joint at once
     outruns its partners, and the part is wrenched from their grips), bisected to within
-    ``2**-BRAKE_SEARCH_STEPS``; and the group's torques then (None, share 0: not even a brake
-    let go entirely is followed)."""
-    lo, found = 0.0, group_torques([_braking(h, 0.0) for h in holders], part, dt_s)
+    ``2**-BRAKE_SEARCH_STEPS``; and the group's torques then, packed (None, share 0: not even a
+    brake let go entirely is followed)."""
+    lo, found = 0.0, packed.torques(part, dt_s, cap=braking_caps(packed, 0.0))
     if found is None:
         return 0.0, None
     hi = 1.0
     for _ in range(BRAKE_SEARCH_STEPS):
         mid = 0.5 * (lo + hi)
-        taus = group_torques([_braking(h, mid) for h in holders], part, dt_s)
+        taus = packed.torques(part, dt_s, cap=braking_caps(packed, mid))
         if taus is None:
             hi = mid
         else:
@@ -101,7 +114,6 @@ def gentlest_share(
     return lo, found
 
 
-def _braking(h: HolderDynamics, share: float) -> HolderDynamics:
-    """``h`` with its brakes slipping at ``share`` of their holding torque at most."""
-    cap = np.where(h.drive == JointDrive.BRAKED, share * h.cap_Nm, h.cap_Nm)
-    return replace(h, cap_Nm=cap)
+def braking_caps(packed: Packed, share: float) -> np.ndarray:
+    """The holders' limits with their brakes slipping at ``share`` of their holding torque at most."""
+    return np.where(packed.drive == JointDrive.BRAKED, share * packed.cap, packed.cap)

@@ -119,6 +119,7 @@ class SimRobot:
         self.frozen: dict[int, float] = {}
         self.lost_joint, self.lost_why = -1, ""  # a frozen encoder's joint, and what was found
         self.locked: dict[int, float] = {}  # joints a stalled drive left where they are
+        self._braking: tuple[float, bytes] | None = None  # the brakes' share and joints last sent
         self._stall: tuple[int, int, float] | None = None  # a stalled joint due its brake: ticks left, speed
         self.watch = JointWatch(name, list(model.joint_names))
         self._watch, self._limits = self.watch.arrays, self.watch.encoder_limits
@@ -305,8 +306,15 @@ class SimRobot:
 
     def brake_with(self, share: float) -> None:
         """Its brakes on joints whose drive is off hold with ``share`` of their holding torque
-        (its joints' effort) this step: what its group can follow (`smart.sim.group_drive`)."""
-        for j in np.flatnonzero(self.drives_off):
+        (its joints' effort) this step: what its group can follow (`smart.sim.group_drive`).
+        pybullet keeps a motor's setting from step to step: the same brakes at the same share
+        are not sent again."""
+        off = self.drives_off
+        key = (share, off.tobytes())
+        if key == self._braking:
+            return
+        self._braking = key
+        for j in np.flatnonzero(off):
             pb.setJointMotorControl2(
                 self.body,
                 self.joint_ids[j],

@@ -140,6 +140,7 @@ def test_bench_prints_one_table_of_medians_with_their_spread(capsys):
         "plain pybullet + Pinocchio loop, one tick",
         "full tick, triple lift, recorded",
         "real-time factor, triple lift, recorded",
+        "full tick, beam carry, held through a stall",
         "parse + check, 50 states (move, 3 transitions)",
     ):
         assert name in rows, sorted(rows)

@@ -10,7 +10,8 @@ from smart.cells import sandia
 from smart.geometry.frames import skew
 from smart.geometry.grasp_matrix import internal_wrench
 from smart.geometry.kinematics import RobotModel
-from smart.sim.group_torques import G_W, HolderDynamics, JointDrive, PartDynamics, group_torques
+from smart.gravity import G_W
+from smart.sim.group_torques import HolderDynamics, JointDrive, Packed, PartDynamics, group_torques
 
 DT_S = 1e-3
 MASS_KG = 20.0
@@ -234,19 +235,31 @@ def test_a_brake_its_group_cannot_follow_slips_at_the_largest_share_the_group_ca
     stopping it at its full holding torque: the brake slips at the largest share they can
     follow, to within the bisection's step, and the group's torques keep every drive within
     its limit."""
-    from smart.sim.group_drive import BRAKE_SEARCH_STEPS, _braking, gentlest_share
+    from smart.sim.group_drive import BRAKE_SEARCH_STEPS, braking_caps, gentlest_share
 
     holders, part = _pair()
     holders = _braked(holders)
     holders[1] = _with(holders[1], cap_Nm=0.05 * holders[1].cap_Nm)
     assert group_torques(holders, part, DT_S) is None, "the full brake outruns puma_b"
-    share, taus = gentlest_share(holders, part, DT_S)
+    packed = Packed.of(holders)
+    share, found = gentlest_share(packed, part, DT_S)
+    taus = packed.split(found)
     step = 2.0**-BRAKE_SEARCH_STEPS
     assert 0.1 < share < 0.9
-    assert group_torques([_braking(h, share) for h in holders], part, DT_S) is not None
-    assert group_torques([_braking(h, share + step) for h in holders], part, DT_S) is None
+    assert packed.torques(part, DT_S, cap=braking_caps(packed, share)) is not None
+    assert packed.torques(part, DT_S, cap=braking_caps(packed, share + step)) is None
     assert (np.abs(taus[1]) <= holders[1].cap_Nm * (1 + 1e-9)).all()
     with_brake = [taus[0].copy(), taus[1]]
     a = holders[0]
     with_brake[0][1] = a.tau_Nm[1] - np.sign(a.qd[1]) * share * a.cap_Nm[1]
     assert _squeeze_N(holders, part, with_brake) < 1e-6
+
+
+def test_constraint_rows_that_repeat_those_before_them_are_kept_once():
+    """Two braked joints whose stops say the same thing as a third row: the repeated row is
+    dropped."""
+    from smart.kernels.group_torques import independent_rows
+
+    C = np.array([[1.0, 2.0, 0.0], [0.0, 1.0, 1.0], [1.0, 3.0, 1.0], [2.0, 4.0, 0.0 + 1e-15]])
+    assert independent_rows(C).tolist() == [0, 1]
+    assert independent_rows(np.eye(3)).tolist() == [0, 1, 2]
