@@ -4,12 +4,14 @@ beside the drives, the task's side where the task runs, and only wave links cros
 
 from smart.remote.client import RemoteCell, RemoteTails
 from smart.remote.connect import Remote, connect_cell
+from smart.remote.cut import Coupling, delayed_at_robots, robot_links
 from smart.remote.errors import RemoteError
 from smart.remote.lateness import Lateness
 from smart.remote.server import CellServer, ServeOptions
 
 __all__ = [
     "CellServer",
+    "Coupling",
     "Lateness",
     "Remote",
     "RemoteCell",
@@ -17,4 +19,6 @@ __all__ = [
     "RemoteTails",
     "ServeOptions",
     "connect_cell",
+    "delayed_at_robots",
+    "robot_links",
 ]
