@@ -20,7 +20,7 @@ from smart.modules import (
     KeepOut,
     KeepOutConstants,
     Obstacle,
-    Teleop,
+    OperatedHead,
     TeleopConstants,
 )
 from smart.robot_side import ALONE_YIELD_PER_S, Tails
@@ -43,7 +43,7 @@ class Heads:
     links: list = field(default_factory=list)
     robots_of: dict[str, tuple[str, ...]] = field(default_factory=dict)  # module name → robots
     targets: dict[str, pin.SE3] = field(default_factory=dict)  # where each moving robot's tool goes
-    teleops: dict[str, Teleop] = field(default_factory=dict)  # robot or object → its TELEOP head
+    teleops: dict[str, OperatedHead] = field(default_factory=dict)  # robot or object → its TELEOP head
 
     def add(self, chain: Chain, tails: set[str], robots: tuple[str, ...]) -> None:
         for m in chain.modules:

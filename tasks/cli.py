@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from smart.commands import cell, modules, serve
+from smart.commands import cell, modules, serve, teleop
 from smart.errors import CellFileError, SmartError
 from tasks.commands import bench, check, demo, fmt, graph, lsp
 from tasks.commands import run as run_cmd
@@ -20,7 +20,7 @@ def build_parser() -> argparse.ArgumentParser:
         "that hold one object), rebuilt at run time on the simulated Sandia cell.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for command in (run_cmd, check, fmt, graph, lsp, demo, cell, modules, serve, bench):
+    for command in (run_cmd, check, fmt, graph, lsp, demo, cell, modules, serve, teleop, bench):
         command.add_parser(sub)
     return parser
 

@@ -10,11 +10,12 @@ is not entered until it is free (its robots hold meanwhile).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from smart.events import Event, EventKind
-from smart.modules import Path, Teleop
+from smart.modules import OperatedHead, Path, Teleop
 from smart.modules.path import PAUSE_RAMP_S
 from smart.network import Network
 from smart.operator import OperatorSample
@@ -23,6 +24,9 @@ from tasklang import program as prog
 from tasks.behaviours import Heads, heads_for, working_together
 from tasks.scope import SAFE_HOLD, Scope
 from tasks.situation import evidence, holds
+
+if TYPE_CHECKING:
+    from smart.remote import RemoteOperator
 
 __all__ = ["SAFE_HOLD", "TaskController", "Visit"]
 
@@ -44,10 +48,13 @@ class TaskController:
     """Each tick: `observe` the events, then `step` fires, in every running scope, the first
     transition of its current state that holds."""
 
-    def __init__(self, program: prog.Program, cell: Cell, network: Network) -> None:
+    def __init__(
+        self, program: prog.Program, cell: Cell, network: Network, operator: RemoteOperator | None = None
+    ) -> None:
         self.program = program
         self.cell = cell
         self.network = network
+        self.operator = operator  # a station elsewhere operates the TELEOP heads (None: here)
         self.tails = cell.robot_side(program.robots, program.clearance_m)
         self.visits: list[Visit] = []
         self.log: list[str] = []
@@ -104,7 +111,24 @@ class TaskController:
 
     def _heads(self, scope: Scope, state: prog.State) -> Heads:
         self._entries += 1
-        return heads_for(state, self.program, self.cell, self.tails, self._entries, scope.robots)
+        heads = heads_for(state, self.program, self.cell, self.tails, self._entries, scope.robots)
+        if self.operator is not None:
+            self._operated_from_station(heads)
+        return heads
+
+    def _operated_from_station(self, heads: Heads) -> None:
+        """Each TELEOP head cut where it meets its chain, its module run at the station."""
+        assert self.operator is not None
+        t = self.cell.t_s
+        for subject, teleop in list(heads.teleops.items()):
+            assert isinstance(teleop, Teleop)
+            end = self.operator.head(teleop, t, subject, self.cell.dt_s)
+            if end is None:
+                self.log.append(f"[{t:8.3f} s] {subject}: no operator station connected: held where it is")
+                continue
+            heads.modules[heads.modules.index(teleop)] = end
+            heads.teleops[subject] = end
+            self.log.append(f"[{t:8.3f} s] {subject}: operated from station {self.operator.station}")
 
     def _enter_top(self, first: bool = False) -> None:
         """The top level entered a state: new heads everywhere, regions started afresh."""
@@ -248,7 +272,7 @@ class TaskController:
         for _, teleop in self.teleops():
             teleop.set_input(axes, self.cell.t_s)
 
-    def teleops(self) -> list[tuple[str, Teleop]]:
+    def teleops(self) -> list[tuple[str, OperatedHead]]:
         """The operated heads of the running states: (robot or object, TELEOP module)."""
         return [item for s in self.scopes for item in s.heads.teleops.items()]
 

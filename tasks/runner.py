@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from smart.workcell import Cell, open_cell
 from tasklang import program as prog
 from tasks.controller import TaskController, Visit
 from tasks.run_recording import RunRecording
+
+if TYPE_CHECKING:
+    from smart.remote import RemoteOperator
 
 SETTLE_S = 0.5  # after a final state is entered, keep running this long, then stop
 TRACKING_EVERY = 5  # ticks between samples of the tool errors for the summary
@@ -60,6 +63,7 @@ class RunOptions:
     settle_s: float = SETTLE_S  # how long a run goes on once a final state is entered
     perturbation: Perturbation | None = None  # the start moved by the last bits (None: SMART_PERTURB's)
     remote: Remote | None = None  # run against a cell served elsewhere (`smart serve`)
+    operator: RemoteOperator | None = None  # a station elsewhere operates the TELEOP heads (the caller's)
 
 
 @dataclass
@@ -139,6 +143,8 @@ def operator_input(program: prog.Program, options: RunOptions, cell: Cell) -> li
         if not options.gui:
             raise OperatorInputError("--keyboard reads the keys of the pybullet window: add --gui")
         sources.append(KeyboardInput(cell.key_events))
+    elif options.operator is not None:
+        pass  # the station gives the motion and its events
     elif path := options.input or program.input_path:
         sources.append(RecordedInput.load(path))
     if options.commands is not None:
@@ -188,14 +194,18 @@ def run(
     sources: list[InputSource] = []
     try:
         sources = operator_input(program, options, cell)
+        if options.operator is not None:
+            options.operator.wait_for_station()
         net = Network(dt_s=cell.dt_s)
-        ctl = TaskController(program, cell, net)
+        ctl = TaskController(program, cell, net, options.operator)
         feedback: dict[str, float] = {}
         pending = sorted(options.events, key=lambda e: e[1])
         peaks = dict.fromkeys(program.objects, 0.0)
         per_visit: list[dict[str, list[float]]] = []  # obj → [peak, sum of squares, ticks]
         tracking: list[float] = []  # per visit, the worst tool error (mm) of any of its robots
         start = time.perf_counter()
+        operated = False  # a station elsewhere operates a state now
+        paced_from = start  # the wall clock's time at the run's 0 s, when it keeps to it
         end_at: float | None = None
         max_ticks = round(options.max_seconds / cell.dt_s)
         if recorder is not None:
@@ -208,6 +218,9 @@ def run(
                 ctl.inject(pending.pop(0)[0])
             if sources:
                 ctl.operate(_poll(sources, cell.t_s))
+            if options.operator is not None:
+                for name in options.operator.poll(set(net.modules)):
+                    ctl.inject(name)
             for subject, teleop in ctl.teleops():
                 f = float(np.linalg.norm(teleop.feedback_W[:3]))
                 feedback[subject] = max(feedback.get(subject, 0.0), f)
@@ -241,8 +254,11 @@ def run(
                 end_at = cell.t_s + options.settle_s
             if end_at is not None and cell.t_s >= end_at:
                 break
-            if options.realtime and (ahead := cell.t_s - (time.perf_counter() - start)) > 0:
-                time.sleep(ahead)
+            if options.operator is not None and options.operator.operating != operated:
+                operated = options.operator.operating  # an operator lives in real time: from now
+                paced_from = time.perf_counter() - cell.t_s
+            if options.realtime or operated:
+                _keep_to_wall_clock(cell.t_s, paced_from)
             if progress is not None and tick % 100 == 0:
                 progress(ctl.state, cell.t_s, time.perf_counter() - start, _note(ctl))
         wall = time.perf_counter() - start
@@ -277,6 +293,12 @@ def run(
             raise RunInterrupted(cell.t_s, cell.tick) from err
         finally:
             cell.close()
+
+
+def _keep_to_wall_clock(t_s: float, zero: float) -> None:
+    """Wait until the wall clock (`time.perf_counter`, ``zero`` at the run's 0 s) reaches ``t_s``."""
+    if (ahead := t_s - (time.perf_counter() - zero)) > 0:
+        time.sleep(ahead)
 
 
 def _check_remote(options: RunOptions) -> None:

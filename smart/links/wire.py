@@ -77,6 +77,7 @@ class WireConstants:
     space: Space = Space.TASK
     budget_s: float = DEFAULT_BUDGET_S
     lockstep: bool = False
+    connect_s: float = CONNECT_S  # how long the robot side says its state before it gives up
 
     def __post_init__(self) -> None:
         if not (self.budget_s > 0 and np.isfinite(self.budget_s)):
@@ -162,14 +163,14 @@ class WireEnd(Module):
     def _say_state(self, state: PortState) -> None:
         """The robot side: its chain's state, again and again until the task side has it."""
         message = _state_message(state, self.constants.space)
-        for _ in range(round(CONNECT_S / RESEND_S)):
+        for _ in range(max(1, round(self.constants.connect_s / RESEND_S))):
             self.wire.send(message)
             reply = self.wire.receive(RESEND_S)
             while reply is not None and reply[0] != Sample.READY.value:
                 reply = self.wire.receive(None)
             if reply is not None:
                 return
-        raise WireError(f"{self.name}: no task side answered in {CONNECT_S:g} s")
+        raise WireError(f"{self.name}: no task side answered in {self.constants.connect_s:g} s")
 
     def _wait_state(self) -> PortState:
         """The task side: the robot side's state (its end's partner's, as the partner sees it)."""

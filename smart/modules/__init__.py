@@ -12,7 +12,7 @@ from smart.modules.raw_delay import RawDelay, RawDelayConstants
 from smart.modules.robot_joints import RobotJoints, RobotJointsConstants
 from smart.modules.robot_kin import RobotKin, RobotKinConstants, joint_impedance
 from smart.modules.runway import Runway, RunwayConstants
-from smart.modules.teleop import Teleop, TeleopConstants
+from smart.modules.teleop import OperatedHead, Teleop, TeleopConstants
 from smart.modules.wall import Wall, WallConstants
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "KeepOut",
     "KeepOutConstants",
     "Obstacle",
+    "OperatedHead",
     "Path",
     "PathConstants",
     "RawDelay",

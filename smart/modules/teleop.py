@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -53,6 +54,21 @@ class TeleopConstants:
             raise ConstantsError("TELEOP: a stall push must be larger than its free push")
         if not 0 <= self.deadband < 1:
             raise ConstantsError(f"TELEOP: deadband must be in [0, 1), got {self.deadband}")
+
+
+class OperatedHead(Protocol):
+    """What a task asks of a teleoperated head, here (`Teleop`) or at a station elsewhere
+    (`smart.remote.OperatorEnd`): its name, the operator's input, what the operator feels."""
+
+    name: str
+
+    @property
+    def feedback_W(self) -> np.ndarray: ...
+
+    @property
+    def v_cmd(self) -> np.ndarray: ...
+
+    def set_input(self, axes: np.ndarray, t_s: float) -> None: ...
 
 
 class Teleop(Module):

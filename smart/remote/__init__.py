@@ -7,17 +7,23 @@ from smart.remote.connect import Remote, connect_cell
 from smart.remote.cut import Coupling, delayed_at_robots, robot_links
 from smart.remote.errors import RemoteError
 from smart.remote.lateness import Lateness
+from smart.remote.operator import OperatorEnd, RemoteOperator
 from smart.remote.server import CellServer, ServeOptions
+from smart.remote.station import OperatorStation, StationReport
 
 __all__ = [
     "CellServer",
     "Coupling",
     "Lateness",
+    "OperatorEnd",
+    "OperatorStation",
     "Remote",
     "RemoteCell",
     "RemoteError",
+    "RemoteOperator",
     "RemoteTails",
     "ServeOptions",
+    "StationReport",
     "connect_cell",
     "delayed_at_robots",
     "robot_links",

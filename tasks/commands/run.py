@@ -72,10 +72,32 @@ def _remote(args: argparse.Namespace):
     from smart.remote import Remote
 
     if args.remote is None:
-        if args.link_delay or args.link_loss or args.insecure or tls_files(args) is not None:
-            raise ValueError("--link-*, --tls-* and --insecure go with --remote ENDPOINT")
+        if args.operator is None and (
+            args.link_delay or args.link_loss or args.insecure or tls_files(args) is not None
+        ):
+            raise ValueError("--link-*, --tls-* and --insecure go with --remote or --operator ENDPOINT")
         return None
     return Remote(args.remote, impairment(args), args.insecure, tls_files(args))
+
+
+def _operator(args: argparse.Namespace):
+    """The operator station's link (None: the operator is here): listening at once, a station
+    waited for once the run is ready to start."""
+    if args.operator is None:
+        return None
+    if args.input or args.keyboard or args.spacemouse:
+        raise ValueError("with --operator the station gives the input: no --input, --keyboard, --spacemouse")
+    from smart.commands.serve import impairment, tls_files
+    from smart.remote import RemoteOperator
+
+    return RemoteOperator(
+        args.operator,
+        impairment=impairment(args),
+        insecure=args.insecure,
+        tls=tls_files(args),
+        wait_s=args.operator_wait,
+        say=lambda line: print(f"smart {args.command}: {line}", file=sys.stderr, flush=True),
+    )
 
 
 def cmd(args: argparse.Namespace) -> int:
@@ -93,15 +115,26 @@ def execute(program, args: argparse.Namespace) -> int:
     """Run a checked ``program`` as `smart run` does, with ``args``' options: its log, its
     summary and its exit status (also `smart demo`'s, whose task is made from its options)."""
     from smart.errors import SmartError
+
+    print(f"smart {args.command}: {program.name}" + (f" ({program.title})" if program.title else ""))
+    try:
+        remote = _remote(args)
+        operator = _operator(args)
+    except (ValueError, SmartError) as err:
+        print(f"smart {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    try:
+        return _execute(program, args, remote, operator)
+    finally:
+        if operator is not None:
+            operator.close(operator.outcome)
+
+
+def _execute(program, args: argparse.Namespace, remote, operator) -> int:
+    from smart.errors import SmartError
     from smart.recording import viewer_unavailable
     from tasks.runner import RunInterrupted, RunOptions, format_summary, run
 
-    try:
-        remote = _remote(args)
-    except ValueError as err:
-        print(f"smart {args.command}: error: {err}", file=sys.stderr)
-        return 2
-    print(f"smart {args.command}: {program.name}" + (f" ({program.title})" if program.title else ""))
     spawn = args.spawn
     if spawn and (why := viewer_unavailable()) is not None:
         kept = f"recording to {args.rerun} only" if args.rerun else "running without a viewer"
@@ -122,6 +155,7 @@ def execute(program, args: argparse.Namespace) -> int:
         faults=tuple(args.fault),
         perturbation=args.perturb,
         remote=remote,
+        operator=operator,
     )
     from smart.kernels.warm import compiled_already
 
@@ -148,6 +182,8 @@ def execute(program, args: argparse.Namespace) -> int:
         print(f"recording: {args.rerun} (open it with: rerun {args.rerun})")
     if args.json:
         Path(args.json).write_text(json.dumps(summary.as_dict(), indent=2) + "\n")
+    if operator is not None:
+        operator.outcome = summary.outcome
     return 0 if summary.outcome == "success" else 3
 
 
@@ -210,6 +246,20 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
         metavar="ENDPOINT",
         help="run against a cell served at ENDPOINT (smart serve CELL --listen ENDPOINT, e.g. "
         "tcp/127.0.0.1:7447): this process runs the task and its modules, the cell its robots",
+    )
+    p.add_argument(
+        "--operator",
+        metavar="ENDPOINT",
+        help="listen at ENDPOINT (e.g. tcp/127.0.0.1:7448) for an operator station (smart teleop "
+        "--remote ENDPOINT) that drives the teleoperated states over a wave link and feels the "
+        "push-back; the run then keeps to the wall clock",
+    )
+    p.add_argument(
+        "--operator-wait",
+        type=duration_s,
+        default=30.0,
+        metavar="TIME",
+        help="with --operator: how long to wait for the station before starting (default 30 s)",
     )
     from smart.commands.serve import add_link_options
 

@@ -12,6 +12,8 @@ import pytest
 
 from tasks.cli import main
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
 
 def test_modules_lists_every_module_with_ports_and_constants(capsys):
     assert main(["modules"]) == 0
@@ -72,7 +74,26 @@ def test_bad_arguments_exit_two_with_a_message_and_no_traceback():
                 "--link-delay",
                 "5ms",
             ],
-            "--link-*, --tls-* and --insecure go with --remote ENDPOINT",
+            "--link-*, --tls-* and --insecure go with --remote or --operator ENDPOINT",
+        ),
+        (
+            [
+                "run",
+                str(Path(__file__).resolve().parents[2] / "examples" / "paper_demo.task"),
+                "--operator",
+                "tcp/127.0.0.1:9",
+                "--input",
+                "x.input",
+            ],
+            "with --operator the station gives the input: no --input, --keyboard, --spacemouse",
+        ),
+        (
+            ["teleop", "--remote", "tcp/127.0.0.1:9"],
+            "give one operator: --input FILE, --keyboard or --spacemouse",
+        ),
+        (
+            ["teleop", "--remote", "tcp/10.1.2.3:7448", "--input", str(EXAMPLES / "paper_demo.input")],
+            "endpoint 'tcp/10.1.2.3:7448' is reachable beyond this machine",
         ),
         (["serve", "sandia", "--link-loss", "150%"], "a share of messages lost is 0–100 %, got '150%'"),
     ]

@@ -5,39 +5,16 @@ refusals that name what is wrong; and what each side does when the other dies.""
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import socket
 import subprocess
-import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from processes import ENV, ROOT, free_port, smart, stop
 
-ROOT = Path(__file__).resolve().parents[3]
 EXAMPLES = ROOT / "examples"
-ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def smart(*args: str) -> list[str]:
-    return [sys.executable, "-m", "tasks.cli", *args]
-
-
-def stop(p: subprocess.Popen, timeout_s: float = 20.0) -> tuple[str, str]:
-    """``p``'s output, once it has ended (killed if it has not within ``timeout_s``)."""
-    try:
-        return p.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        return p.communicate(timeout=10)
 
 
 @contextmanager
