@@ -67,13 +67,28 @@ class Chain:
         edit.links.extend(self.links)
 
 
-def group_yield_rate_per_s(n_robots: int) -> float:
+DELAYED_GROUP_YIELD_PER_S = 30.0  # behind a delayed link, every group's holders yield this fast
+DELAYED_JUNCTION_ABSORPTION = 0.3  # and each DUAL-KIN absorbs this share of the internal wave
+
+
+def group_yield_rate_per_s(n_robots: int, *, delayed: bool = False) -> float:
     """How fast each robot of a group holding one object yields to the squeeze (s⁻¹).
 
-    30 s⁻¹ for two robots, 5 s⁻¹ for three or more (measured in the pybullet cell:
-    a pair is still stable at 40 s⁻¹, a triple rings from 10 s⁻¹ on).
+    30 s⁻¹ for two robots, 5 s⁻¹ for three or more when the group's links have no delay (the
+    local figures are measured with these); behind a delayed link (a served cell, paced) 30 s⁻¹
+    for any group: the squeeze is then relieved beside the robots, not a round trip away.
     """
+    if delayed:
+        return DELAYED_GROUP_YIELD_PER_S
     return 30.0 if n_robots <= 2 else 5.0
+
+
+def junction_absorption(*, delayed: bool) -> float:
+    """The share of the internal wave each DUAL-KIN absorbs (`smart.scattering.rigid_junction`):
+    none when the robots' links have no delay (the paper's lossless junction: the internal
+    wave's quick echo is what holds the grasps together), `DELAYED_JUNCTION_ABSORPTION` behind a
+    delayed link, where that echo would run a round trip late, back and forth."""
+    return DELAYED_JUNCTION_ABSORPTION if delayed else 0.0
 
 
 def arm_tail(
@@ -176,12 +191,14 @@ def coordinated(
     tails: list[tuple[RobotKin, RobotJoints]] | None = None,
     command_delay_ticks: int = 0,
     teleop: TeleopConstants | None = None,
+    internal_absorption: float = 0.0,
 ) -> Chain:
     """PATH → KBI → N−1 DUAL-KINs in series → each robot's KIN → JOINTS.
 
     ``grasps[i]`` is robot i's tool frame in the object frame; the command
     point (default: the object frame's origin) is what the path moves.
     ``command_delay_ticks`` delays both directions of the KBI → junction link.
+    ``internal_absorption``: each DUAL-KIN's (`DualKinConstants`; `junction_absorption`).
     """
     if len(arms) < 2 or len(arms) != len(grasps):
         raise ValueError(f"{name}: need ≥ 2 arms and one grasp each, got {len(arms)} and {len(grasps)}")
@@ -220,6 +237,7 @@ def coordinated(
                 X_W_t=X_W_t,
                 B_t=Z.B_t,
                 B_r=Z.B_r,
+                internal_absorption=internal_absorption,
             ),
         )
         modules.append(dk)

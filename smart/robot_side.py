@@ -46,6 +46,7 @@ class Tails(Protocol):
     pairs: dict
     names: set[str]
     unable: set[str]
+    delayed: bool  # the links to the robots have a delay (a served cell, paced)
 
     def robot_of_tail(self, module: str) -> str | None: ...
 
@@ -95,6 +96,7 @@ class RobotSide(TailsBase):
         self.keepers: list[Module] = [*_runways(cell, self), *_clearance(cell, self, clearance_m)]
         self.names = {m.name for pair in self.pairs.values() for m in pair} | {m.name for m in self.keepers}
         self.unable: set[str] = set()  # robots that can no longer follow a motion (a fault)
+        self.delayed = False  # in this process: no link to a robot is delayed
 
     @property
     def clearance(self) -> Clearance | None:

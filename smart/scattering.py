@@ -24,10 +24,20 @@ def rigid_junction_general(points: np.ndarray, B_t: float, B_r: float) -> np.nda
     return 2.0 * J @ np.linalg.solve(J.T @ J, J.T) - np.eye(J.shape[0])
 
 
-def rigid_junction(points: np.ndarray, B_t: float, B_r: float) -> np.ndarray:
+def rigid_junction(
+    points: np.ndarray, B_t: float, B_r: float, *, internal_absorption: float = 0.0
+) -> np.ndarray:
     """The same operator about the centroid, where ``JᵀJ = diag(N I, N I + s² Σ XᵢᵀXᵢ)``.
 
     This is the paper's ``D_cr`` form: one 3×3 inverse instead of 6×6.
+
+    ``internal_absorption`` α: of the incoming wave's internal part (``(I − P) a``, with
+    ``P = J (JᵀJ)⁻¹ Jᵀ`` the rigid motions: what squeezes the object) the junction returns only
+    ``1 − α``, reflected as before; the rigid part passes as before.  ``S + α (I − S)/2``: its
+    eigenvalues are 1 on the rigid motions and ``α − 1`` on the internal ones, so it stays
+    passive (norm 1), lossless only at α = 0.  A robot held in a rigid grasp reflects the
+    internal part fully too, so behind a delayed link a lossless junction and its robots keep
+    a squeeze's wave going back and forth; absorbing part of it lets the echo die out.
     """
     points = np.asarray(points, dtype=float)
     n = len(points)
@@ -41,7 +51,8 @@ def rigid_junction(points: np.ndarray, B_t: float, B_r: float) -> np.ndarray:
     inv = np.zeros((6, 6))
     inv[:3, :3] = np.eye(3) / n
     inv[3:, 3:] = np.linalg.inv(rot)
-    return 2.0 * J @ inv @ J.T - np.eye(6 * n)
+    S = 2.0 * J @ inv @ J.T - np.eye(6 * n)
+    return S + internal_absorption * 0.5 * (np.eye(6 * n) - S) if internal_absorption else S
 
 
 def robot_kin_scattering(Jn: np.ndarray) -> np.ndarray:

@@ -13,7 +13,14 @@ from dataclasses import dataclass, field
 
 import pinocchio as pin
 
-from smart.chains import Chain, autonomous, coordinated, group_yield_rate_per_s, measured_grasps
+from smart.chains import (
+    Chain,
+    autonomous,
+    coordinated,
+    group_yield_rate_per_s,
+    junction_absorption,
+    measured_grasps,
+)
 from smart.links import LinkSpec
 from smart.module import Module
 from smart.modules import (
@@ -116,7 +123,7 @@ def heads_for(
                 target, duration = tails.tool_W(b.robots[i]) * declared[i].inverse(), HOLD_S
             else:
                 target, duration = b.X_W, b.duration_s
-            rate = group_yield_rate_per_s(len(b.robots))
+            rate = group_yield_rate_per_s(len(b.robots), delayed=tails.delayed)
             for r in b.robots:
                 tails.yield_rate(r, rate)
             chain = coordinated(
@@ -128,6 +135,7 @@ def heads_for(
                 timing=_stop(tails, b.robots) if b.X_W is None and not b.teleop else Timing.MIN_JERK,
                 tails=[tails.pairs[r] for r in b.robots],
                 teleop=(TELEOP_GROUP if len(b.robots) > 2 else TELEOP) if b.teleop else None,
+                internal_absorption=junction_absorption(delayed=tails.delayed),
             )
             if program.clearance_m is not None:
                 chain = _kept_off_obstacles(chain, f"{b.obj}{k}", cell, program.objects[b.obj].size_m)

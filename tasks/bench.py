@@ -186,6 +186,55 @@ def served_cell(task: str, tmp: Path, lockstep: bool) -> tuple[dict, float]:
     return json.loads(figures.read_text()), s.real_time_factor
 
 
+def link_costs(ticks: int, robots: int = 3) -> list[Figure]:
+    """One tick's waves of ``robots`` robots, each way over Zenoh on loopback between two
+    sessions (`smart.remote.Link`, as a served cell and its task use it): the round trip, and
+    the CPU time (every thread of this process: Zenoh's too) per link per tick on one side."""
+    import socket
+
+    from smart.links.zenoh_wire import open_session
+    from smart.remote.link import Link
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        endpoint = f"tcp/127.0.0.1:{sock.getsockname()[1]}"
+    listener = open_session(endpoint, listen=True)
+    caller = open_session(endpoint, listen=False)
+    try:
+        here = Link(caller, "bench/link/out", "bench/link/back")
+        there = Link(listener, "bench/link/back", "bench/link/out")
+        wave = np.zeros(3 + 6 + 22)  # a sample: kind, stamp, flags, the wave, a task reference
+        time.sleep(0.5)  # the sessions meet
+        rtt_us, cpu_ns = np.empty(ticks), np.empty(ticks)
+        for i in range(ticks):
+            t0, c0 = time.perf_counter_ns(), time.process_time_ns()
+            for r in range(robots):
+                here.send_wave(r, wave)
+            here.flush()
+            for r in range(robots):
+                while there.receive_wave(r, 1.0) is None:
+                    pass
+                there.send_wave(r, wave)
+            there.flush()
+            for r in range(robots):
+                while here.receive_wave(r, 1.0) is None:
+                    pass
+            rtt_us[i] = (time.perf_counter_ns() - t0) / 1e3
+            cpu_ns[i] = time.process_time_ns() - c0
+    finally:
+        for session in (caller, listener):
+            session.close()
+    per_link = cpu_ns / 2 / robots / 1e3  # both sides ran here: one side's share, per link
+    return [
+        _per_tick(
+            f"round trip of a tick's waves, {robots} robots (Zenoh, loopback)",
+            rtt_us,
+            f"p99 {np.percentile(rtt_us, 99):.0f} µs; {ticks} ticks",
+        ),
+        _per_tick("  CPU per link per tick, one side", per_link, "every thread of the process"),
+    ]
+
+
 def remote_runs(task: str, tmp: Path) -> list[Figure]:
     """A task against a served cell: paced (the cell's tick lateness, with the task's process
     beside it), and in lockstep (the real-time factor, against the local run's)."""
@@ -306,6 +355,8 @@ def bench(
         remote_task = "paper_demo.task" if demo else "beam_carry.task"
         say(f"examples/{remote_task} against a served cell (smart serve): paced, then in lockstep...")
         figures += remote_runs(remote_task, tmp)
+        say(f"a tick's waves over Zenoh on loopback ({ticks} round trips)...")
+        figures += link_costs(ticks)
     say(f"parse + check of generated {states}-state tasks...")
     figures += parse_check(states, max(repeats, 3))
     say("smart check and smart lsp on the paper demo...")

@@ -44,6 +44,7 @@ DEFAULT_BUDGET_S = 0.1  # a silence this long on a wire is a fault
 CONNECT_S = 10.0  # how long an end waits for the other to start
 PLAYOUT_MARGIN = 2  # paced: samples an end keeps waiting beyond the one it writes (jitter it absorbs)
 RESEND_S = 0.05  # how often the robot side says its state until the task side has it
+REWIRED, ANSWERS_NEW = 1.0, 2.0  # a sample's flags: the task side's chain is new; this answers it
 
 
 class WireError(SmartError):
@@ -121,6 +122,10 @@ class WireEnd(Module):
         self._on_rewired = on_rewired
         self._send_after_step = send_after_step
         self._rewired = False
+        self._answering = False  # robot side: the next sample is the first to answer a new chain
+        self._awaiting = 0  # task side: ticks left waiting for the answer to a new chain
+        self._primed: np.ndarray | None = None  # task side: the wave written meanwhile
+        self._half_dt = 0.0
         n = len(constants.B)
         what = "the robot side, over the wire" if role is Role.UP else "the task side, over the wire"
         self.end = self._declare(PortSpec(port, n, role, constants.space, what), np.array(constants.B))
@@ -157,8 +162,13 @@ class WireEnd(Module):
         return {port: self._far}
 
     def rewired(self) -> None:
-        """The task side's end has a new neighbour: the robot side's chain is told so."""
+        """The task side's end has a new neighbour: the robot side's chain is told so.  Until
+        its answer to the new chain comes (a round trip), what comes answers the chain before:
+        meanwhile the end writes the wave the new chain was primed with, as the steady state of
+        the motion under way (`_write`)."""
         self._rewired = True
+        if self.role is Role.UP and not self.constants.lockstep:
+            self._awaiting, self._primed = -1, None  # counted from the next write
 
     def _say_state(self, state: PortState) -> None:
         """The robot side: its chain's state, again and again until the task side has it."""
@@ -222,8 +232,8 @@ class WireEnd(Module):
         if self.role is Role.UP and self.end.fwd.value is not None:
             buf, off = self.end.fwd.buf, self.end.fwd.off
             ref = buf[off : off + self._slot].copy()
-        flags = 1.0 if self._rewired else 0.0
-        self._rewired = False
+        flags = (REWIRED if self._rewired else 0.0) + (ANSWERS_NEW if self._answering else 0.0)
+        self._rewired = self._answering = False
         self.wire.send(np.concatenate([[Sample.TICK.value, float(tick), flags], self.end.a, ref]))
 
     def _take(self, tick: int, budget: int) -> np.ndarray | None:
@@ -281,9 +291,11 @@ class WireEnd(Module):
 
     def _write(self, message: np.ndarray | None, budget: int, t_s: float, dt_s: float) -> None:
         n = self.end.dim
-        half_dt = 0.5 * dt_s
+        half_dt = self._half_dt = 0.5 * dt_s
         self._energy += half_dt * self._came_sq  # received: what may be written
         self._came_sq = 0.0
+        if self._awaiting and self._write_primed(message, budget):
+            return
         if message is None and not self._started:  # the other side still starting: hold as begun
             self._age += 1
             budget = round(CONNECT_S / dt_s)
@@ -302,8 +314,10 @@ class WireEnd(Module):
             if self.role is Role.DOWN:
                 self._write_reference(message[3 + n : 3 + n + self._slot])
                 self._ref_fade = 1.0
-                if message[2] and self._on_rewired is not None:
-                    self._on_rewired()
+                if int(message[2]) & int(REWIRED):
+                    self._answering = True
+                    if self._on_rewired is not None:
+                        self._on_rewired()
             self.silent = False  # it answers again
         else:
             self._age += 1
@@ -323,6 +337,24 @@ class WireEnd(Module):
             e = max(limit, 0.0)
         self._energy -= e
         self.end.b[:] = b
+
+    def _write_primed(self, message: np.ndarray | None, budget: int) -> bool:
+        """Task side, after a rewire: whether this tick's wave is the primed one (the samples
+        that come answer the chain before); no longer once the answer to the new chain has
+        come, or after three budgets' worth of ticks.  What comes meanwhile still counts as
+        received, and the primed wave it writes is drawn from that count."""
+        if self._awaiting < 0:  # a round trip, each way as late as the budget, and a margin
+            self._awaiting, self._primed = 3 * budget, self.end.b.copy()
+        answered = message is not None and int(message[2]) & int(ANSWERS_NEW)
+        self._awaiting -= 1
+        if answered or self._awaiting <= 0 or self._primed is None:
+            self._awaiting = 0
+            return False
+        if message is not None:
+            self._started, self._newest, self._age = True, int(message[1]), 0
+        self.end.b[:] = self._primed
+        self._energy -= self._half_dt * float(self._primed @ self._primed)
+        return True
 
     def _ease_reference(self, fade: float, dt_s: float) -> None:
         """With no new sample, the last reference goes on along its motion, slowing with the

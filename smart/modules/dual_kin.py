@@ -29,6 +29,9 @@ class DualKinConstants:
     centre of rotation, ``x_pp``), ``g_n`` and ``g_t`` the grasp (tool) frames.
     ``X_W_n`` / ``X_W_t`` are the frames the ``n``/``t`` ports speak in: a
     robot's base pose in the world, or identity for a chained DUAL-KIN.
+    ``internal_absorption``: the share of the incoming internal wave (the part no rigid
+    motion carries: a squeeze) the junction absorbs instead of reflecting (0: the paper's
+    lossless junction; `smart.scattering.rigid_junction`).
     """
 
     g_n: pin.SE3
@@ -38,8 +41,13 @@ class DualKinConstants:
     X_W_t: pin.SE3 = field(default_factory=pin.SE3.Identity)
     B_t: float = 200.0
     B_r: float = 10.0
+    internal_absorption: float = 0.0
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.internal_absorption <= 1.0:
+            raise ConstantsError(
+                f"DUAL-KIN: internal_absorption must be in [0, 1], got {self.internal_absorption}"
+            )
         pts = np.array([self.g_p.translation, self.g_n.translation, self.g_t.translation])
         if np.linalg.matrix_rank(pts[1:] - pts[0], tol=1e-9) == 0:
             raise ConstantsError("DUAL-KIN: the three points coincide; give distinct grasp points")
@@ -80,7 +88,10 @@ class DualKin(Module):
         self.g = {"p": c.g_p, "n": c.g_n, "t": c.g_t}
         self.X_W = {"p": pin.SE3.Identity(), "n": c.X_W_n, "t": c.X_W_t}
         self.S_obj = rigid_junction(
-            np.array([c.g_p.translation, c.g_n.translation, c.g_t.translation]), c.B_t, c.B_r
+            np.array([c.g_p.translation, c.g_n.translation, c.g_t.translation]),
+            c.B_t,
+            c.B_r,
+            internal_absorption=c.internal_absorption,
         )
         self._g_p_inv = c.g_p.inverse()
         frames = np.stack([np.eye(3), c.X_W_n.rotation, c.X_W_t.rotation]).reshape(27)

@@ -417,6 +417,7 @@ class RemoteTails(TailsBase):
             self.pairs[r] = (end, _JointsStandIn(f"{r}_joints"))
         self.names = {m.name for pair in self.pairs.values() for m in pair}
         self.unable: set[str] = set()
+        self.delayed = not cell.lockstep  # paced, every wire has a delay; in lockstep, none
         self._exempt: set[frozenset[str]] = set()
 
     def _far(self, robot: str):

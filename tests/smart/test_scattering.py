@@ -67,6 +67,24 @@ def test_dual_kin_is_orthogonal_and_centroid_form_equals_general():
         np.testing.assert_allclose(S, S.T, atol=1e-9)  # symmetric: a reflection
 
 
+def test_an_absorbing_junction_passes_rigid_motions_as_before_and_damps_the_squeeze():
+    """With ``internal_absorption`` α, a wave that is a rigid motion comes back as from the
+    lossless junction; the internal part (a squeeze) comes back scaled by α − 1 instead of −1:
+    passive (norm 1), and no longer lossless."""
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(-1.5, 1.5, (3, 3))
+    S0 = rigid_junction(pts, 200.0, 10.0)
+    P = 0.5 * (S0 + np.eye(18))  # the rigid motions
+    for alpha in (0.3, 1.0):
+        S = rigid_junction(pts, 200.0, 10.0, internal_absorption=alpha)
+        rigid, internal = P @ rng.normal(size=18), (np.eye(18) - P) @ rng.normal(size=18)
+        np.testing.assert_allclose(S @ rigid, S0 @ rigid, atol=1e-12)
+        np.testing.assert_allclose(S @ internal, (alpha - 1.0) * internal, atol=1e-12)
+        assert np.linalg.norm(S, 2) <= 1.0 + 1e-12
+        a = rigid + internal
+        assert np.linalg.norm(S @ a) < np.linalg.norm(a), "the squeeze's energy is taken"
+
+
 def _series(pts_a: np.ndarray, pts_b: np.ndarray) -> np.ndarray:
     """Two 3-port junctions, A's t joined to B's p with no delay, as one 4-port operator."""
     Sa = rigid_junction(pts_a, 200.0, 10.0)
