@@ -60,7 +60,6 @@ class OperatorEnd(WireEnd):
         B = tuple(float(b) for b in head.out.B)
         constants = WireConstants(B, budget_s=budget_s, connect_s=STATION_ANSWER_S)
         super().__init__(head.name, Role.DOWN, wire, constants, port="out")
-        self.teleop_constants = head.constants
         self._unanswered = ""  # why the station did not answer, until it is said
 
     def measure(self, known: Mapping[str, PortState]) -> dict[str, PortState]:
