@@ -227,9 +227,9 @@ def link_costs(ticks: int, robots: int = 3) -> list[Figure]:
     per_link = cpu_ns / 2 / robots / 1e3  # both sides ran here: one side's share, per link
     return [
         _per_tick(
-            f"round trip of a tick's waves, {robots} robots (Zenoh, loopback)",
+            f"round trip, a tick's waves ({robots} robots, Zenoh)",
             rtt_us,
-            f"p99 {np.percentile(rtt_us, 99):.0f} µs; {ticks} ticks",
+            f"loopback; p99 {np.percentile(rtt_us, 99):.0f} µs; {ticks} ticks",
         ),
         _per_tick("  CPU per link per tick, one side", per_link, "every thread of the process"),
     ]

@@ -162,6 +162,8 @@ def test_bench_prints_one_table_of_medians_with_their_spread(capsys):
         "full tick, triple lift, recorded",
         "real-time factor, triple lift, recorded",
         "full tick, beam carry, held through a stall",
+        "round trip, a tick's waves (3 robots, Zenoh)",
+        "CPU per link per tick, one side",
         "parse + check, 50 states (move, 3 transitions)",
     ):
         assert name in rows, sorted(rows)
