@@ -1,3 +1,4 @@
+import os
 import sys
 from pathlib import Path
 
@@ -7,6 +8,29 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 
 FUZZED: dict[str, int] = {}  # counts sent back by xdist workers
+ALONE = "alone"  # a test that keeps to the wall clock beside a process of its own
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers",
+        f"{ALONE}: keeps to the wall clock with a second process: run alone (pytest -m {ALONE} -p no:xdist), "
+        "skipped beside other tests",
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked `alone` hold a figure that real time decides (a squeeze behind a 100 ms
+    link, a fault's detection time): beside other tests on a 2-core machine they measure the
+    load, not the product.  Under xdist with more than one worker they are skipped; CI runs
+    them on their own."""
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))  # set in each worker
+    if workers <= 1:
+        return
+    skip = pytest.mark.skip(reason=f"keeps to the wall clock: run alone (pytest -m {ALONE} -p no:xdist)")
+    for item in items:
+        if ALONE in item.keywords:
+            item.add_marker(skip)
 
 
 @pytest.fixture

@@ -21,6 +21,9 @@ from smart.links.shim import Impairment
 from smart.remote import RemoteOperator
 from tasks.runner import RunOptions, run
 
+# Paced on the wall clock, each with a process of its own: run alone (tests/conftest.py).
+pytestmark = pytest.mark.alone
+
 MOTION = """# up for 2 s, then along +y for 2 s, at full speed (0.1 m/s); then at rest
 0.0  0 0 0 0 0 0
 3.5  0 0 1 0 0 0
@@ -111,7 +114,7 @@ def test_a_second_station_is_refused_and_a_station_that_dies_faults_the_task(tmp
     assert any("no wave over the wire" in line for line in summary.log), "\n".join(summary.log)
     fault = next(line for line in summary.log if "no wave over the wire" in line)
     detected_s = float(fault.split("]")[0].strip("[ s"))
-    assert 0.1 <= detected_s - t_killed[0] <= 0.2, fault
+    assert 0.1 <= detected_s - t_killed[0] <= 0.2, fault  # the budget, and a sample or two
 
 
 def test_a_station_with_no_task_says_so_and_exits_2(tmp_path):

@@ -119,6 +119,7 @@ def test_what_a_remote_run_cannot_do_is_refused_before_it_connects():
     assert "--fault with --remote: not available in a run against a served cell" in r.stderr
 
 
+@pytest.mark.alone  # a detection time and a rest, on the wall clock (tests/conftest.py)
 def test_the_cell_dies_the_task_ends_in_its_failure_state(tmp_path):
     with serving("sandia") as (endpoint, server):
         task = subprocess.Popen(
@@ -139,6 +140,7 @@ def test_the_cell_dies_the_task_ends_in_its_failure_state(tmp_path):
     assert "Traceback" not in err
 
 
+@pytest.mark.alone
 def test_the_task_dies_its_robots_come_to_rest_and_hold():
     with serving("sandia", "--tasks", "1") as (endpoint, server):
         task = subprocess.Popen(
