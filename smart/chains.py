@@ -83,12 +83,15 @@ def group_yield_rate_per_s(n_robots: int, *, delayed: bool = False) -> float:
     return 30.0 if n_robots <= 2 else 5.0
 
 
-def junction_absorption(*, delayed: bool) -> float:
+def junction_absorption(n_robots: int, *, delayed: bool) -> float:
     """The share of the internal wave each DUAL-KIN absorbs (`smart.scattering.rigid_junction`):
     none when the robots' links have no delay (the paper's lossless junction: the internal
-    wave's quick echo is what holds the grasps together), `DELAYED_JUNCTION_ABSORPTION` behind a
-    delayed link, where that echo would run a round trip late, back and forth."""
-    return DELAYED_JUNCTION_ABSORPTION if delayed else 0.0
+    wave's quick echo is what holds the grasps together), `DELAYED_JUNCTION_ABSORPTION` for a
+    group of three or more behind a delayed link, where that echo would run a round trip late,
+    back and forth.  A pair keeps the lossless junction: with it absorbing, a served pair left
+    alone by a task that died was still drifting (0.002–0.007 rad/s) when the cell gave up on
+    the task."""
+    return DELAYED_JUNCTION_ABSORPTION if delayed and n_robots > 2 else 0.0
 
 
 def arm_tail(

@@ -135,7 +135,7 @@ def heads_for(
                 timing=_stop(tails, b.robots) if b.X_W is None and not b.teleop else Timing.MIN_JERK,
                 tails=[tails.pairs[r] for r in b.robots],
                 teleop=(TELEOP_GROUP if len(b.robots) > 2 else TELEOP) if b.teleop else None,
-                internal_absorption=junction_absorption(delayed=tails.delayed),
+                internal_absorption=junction_absorption(len(b.robots), delayed=tails.delayed),
             )
             if program.clearance_m is not None:
                 chain = _kept_off_obstacles(chain, f"{b.obj}{k}", cell, program.objects[b.obj].size_m)
