@@ -264,6 +264,8 @@ def run(
         wall = time.perf_counter() - start
         ctl.close_visit()
         outcome = "failure" if ctl.halted else (ctl.outcome if ctl.finished else "timeout")
+        if options.operator is not None:
+            options.operator.outcome = outcome  # what the station is told when it is closed
         by_visit = [
             {o: (a[0], (a[1] / a[2]) ** 0.5 if a[2] else 0.0) for o, a in d.items()} for d in per_visit
         ]

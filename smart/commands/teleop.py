@@ -91,9 +91,8 @@ def run(args: argparse.Namespace) -> int:
             f"smart teleop: operated {run_.subject} from {run_.began_s:.3f} s for {run_.ticks / 1000:.2f} s; "
             f"felt up to {run_.peak_feedback_N:.1f} N"
         )
-    if report.lateness_ms:
-        late = report.lateness_figures_ms()
-        print(f"smart teleop: tick lateness median {late['median']:.3f} ms, p99 {late['p99']:.3f} ms")
+    if report.lateness.ticks:
+        print(f"smart teleop: {report.lateness.summary()}")
     print(f"smart teleop: the task ended: {report.outcome or 'unknown'}")
     if args.json:
         Path(args.json).write_text(json.dumps(report.as_dict()) + "\n")

@@ -125,7 +125,6 @@ class WireEnd(Module):
         self._answering = False  # robot side: the next sample is the first to answer a new chain
         self._awaiting = 0  # task side: ticks left waiting for the answer to a new chain
         self._primed: np.ndarray | None = None  # task side: the wave written meanwhile
-        self._half_dt = 0.0
         n = len(constants.B)
         what = "the robot side, over the wire" if role is Role.UP else "the task side, over the wire"
         self.end = self._declare(PortSpec(port, n, role, constants.space, what), np.array(constants.B))
@@ -291,10 +290,10 @@ class WireEnd(Module):
 
     def _write(self, message: np.ndarray | None, budget: int, t_s: float, dt_s: float) -> None:
         n = self.end.dim
-        half_dt = self._half_dt = 0.5 * dt_s
+        half_dt = 0.5 * dt_s
         self._energy += half_dt * self._came_sq  # received: what may be written
         self._came_sq = 0.0
-        if self._awaiting and self._write_primed(message, budget):
+        if self._awaiting and self._write_primed(message, budget, half_dt):
             return
         if message is None and not self._started:  # the other side still starting: hold as begun
             self._age += 1
@@ -338,7 +337,7 @@ class WireEnd(Module):
         self._energy -= e
         self.end.b[:] = b
 
-    def _write_primed(self, message: np.ndarray | None, budget: int) -> bool:
+    def _write_primed(self, message: np.ndarray | None, budget: int, half_dt: float) -> bool:
         """Task side, after a rewire: whether this tick's wave is the primed one (the samples
         that come answer the chain before); no longer once the answer to the new chain has
         come, or after three budgets' worth of ticks.  What comes meanwhile still counts as
@@ -353,7 +352,7 @@ class WireEnd(Module):
         if message is not None:
             self._started, self._newest, self._age = True, int(message[1]), 0
         self.end.b[:] = self._primed
-        self._energy -= self._half_dt * float(self._primed @ self._primed)
+        self._energy -= half_dt * float(self._primed @ self._primed)
         return True
 
     def _ease_reference(self, fade: float, dt_s: float) -> None:

@@ -40,8 +40,8 @@ def delayed_at_robots(chain: Chain, ticks: int, coupling: Coupling = Coupling.WA
             links.append(LinkSpec(link.down, link.up, ticks, ticks))
         else:
             kin = link.up.split(".")[0]
-            B = next(m for m in chain.modules if m.name == kin)
-            raw = RawDelay(f"raw_{kin}", RawDelayConstants(ticks, *_task_impedances(B)))
+            kin_module = next(m for m in chain.modules if m.name == kin)
+            raw = RawDelay(f"raw_{kin}", RawDelayConstants(ticks, *_task_impedances(kin_module)))
             modules.append(raw)
             links += [LinkSpec(link.down, f"{raw.name}.up"), LinkSpec(f"{raw.name}.down", link.up)]
     return Chain(modules, links)

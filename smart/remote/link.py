@@ -140,6 +140,16 @@ class Link:
         self._pub.undeclare()
 
 
+def send_once(session, key: str, message: dict) -> None:
+    """One control message to whoever reads ``key`` (a link's receiving key), on a link opened
+    for it alone: a refusal to a second task or station."""
+    link = Link(session, key, f"{key}/unused")
+    link.send_control(message)
+    link.flush()
+    time.sleep(0.01)  # Zenoh sends in the background: let it go before the publisher does
+    link.close()
+
+
 class ChannelWire:
     """One robot's waves on a `Link`: a `smart.links.wire.Wire`.  ``before_send`` runs before
     each message goes (the task side says there that a tick begins)."""

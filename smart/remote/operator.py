@@ -4,9 +4,10 @@ the task is cut where it meets its chain.
 
 The operator's TELEOP module runs in the station's process; in the task's network an
 `OperatorEnd` stands where it would be: a wire end whose port is the head's, carrying the
-station's waves and forward pose to the chain and the chain's waves back.  Only waves cross,
-so the operator's loop stays passive whatever the delay; what the operator feels is the force
-at that port, as the station's TELEOP module finds it from the waves that come to it.
+station's waves to the chain and the chain's waves back.  Only waves cross (not the station's
+pose: `OperatorEnd._write_reference`), so the operator's loop stays passive whatever the delay;
+what the operator feels is the force at that port, as the station's TELEOP module finds it
+from the waves that come to it.
 
 On the link, besides each head's waves (channel 0): the station's ``hello`` (answered
 ``welcome``, or ``busy`` to a second station), the task's ``begin`` (a head's name, its
@@ -31,7 +32,7 @@ from smart.links.wire import WireConstants, WireEnd, WireError
 from smart.links.zenoh_wire import TlsFiles, open_session
 from smart.modules import Teleop
 from smart.port import PortState, Role
-from smart.remote.link import Link
+from smart.remote.link import Link, send_once
 
 OPERATOR = "smart/operator"
 STATION_HELLO = f"{OPERATOR}/hello"  # {"station": id}
@@ -119,8 +120,7 @@ class RemoteOperator:
         self.station: str | None = None
         self._ends: dict[str, OperatorEnd] = {}  # operated heads, by name, while their state runs
         self._alive_at = 0.0
-        self.log: list[str] = []
-        self.outcome = "interrupted"  # what the station is told at the end, unless the run says
+        self.outcome = "interrupted"  # what the station is told at the end (a run sets it)
 
     def _on_hello(self, sample) -> None:
         with suppress(ValueError):
@@ -159,12 +159,9 @@ class RemoteOperator:
                 self.link, self.station = Link(self.session, to_station, to_task, self._impairment), station
                 self.link.send_control({"op": "welcome"})
                 self.link.flush()
-                self.log.append(f"operator station {station} connected")
             elif station != self.station:
-                other = Link(self.session, to_station, f"{to_station}/unused")
                 why = f"this task already has an operator station ({self.station})"
-                other.send_control({"op": "busy", "why": why})
-                other.close()
+                send_once(self.session, to_station, {"op": "busy", "why": why})
 
     def head(self, teleop: Teleop, t_s: float, subject: str, dt_s: float) -> OperatorEnd | None:
         """The end to put where ``teleop`` would be (None when no station is connected: the
@@ -206,12 +203,13 @@ class RemoteOperator:
         self.link.flush()
         return events
 
-    def close(self, outcome: str) -> None:
-        """The run is over: the station is told, the link and the session closed."""
+    def close(self) -> None:
+        """The run is over: the station is told (its ``outcome``), the link and the session
+        closed."""
         if self.link is not None:
             for name in list(self._ends):
                 self.link.send_control({"op": "end", "name": name})
-            self.link.send_control({"op": "finished", "outcome": outcome})
+            self.link.send_control({"op": "finished", "outcome": self.outcome})
             self.link.flush()
             time.sleep(LINGER_S)  # Zenoh sends in the background: let the last message go
             self.link.close()

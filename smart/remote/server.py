@@ -31,7 +31,7 @@ from smart.network import Network
 from smart.port import Role
 from smart.remote.errors import RemoteError
 from smart.remote.lateness import Lateness
-from smart.remote.link import HELLO, Link, task_keys
+from smart.remote.link import HELLO, Link, send_once, task_keys
 from smart.remote.state import cell_state, object_now
 from smart.robot_side import RobotSide
 from smart.workcell import open_cell
@@ -421,13 +421,8 @@ class CellServer:
             if str(hello.get("client")) in self._clients:
                 continue  # the served task's hello, again
             _, to_task = task_keys(str(hello.get("client")))
-            other = Link(self.session, to_task, f"{to_task}/unused")
-            other.send_control(
-                {"op": "refused", "why": f"the cell is serving task '{served.task}': one task at a time"}
-            )
-            other.flush()
-            time.sleep(0.01)
-            other.close()
+            why = f"the cell is serving task '{served.task}': one task at a time"
+            send_once(self.session, to_task, {"op": "refused", "why": why})
 
     def close(self) -> None:
         self._hello_sub.undeclare()

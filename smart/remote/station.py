@@ -23,6 +23,7 @@ from smart.network import Network
 from smart.operator import InputSource
 from smart.port import Role
 from smart.remote.errors import RemoteError
+from smart.remote.lateness import Lateness
 from smart.remote.link import Link
 from smart.remote.operator import STATION_HELLO, WAVES, station_keys
 
@@ -61,21 +62,13 @@ class StationReport:
 
     operated: list[Operated] = field(default_factory=list)
     outcome: str = ""
-    lateness_ms: list[float] = field(default_factory=list)  # each tick's start after its time
-
-    def lateness_figures_ms(self) -> dict[str, float]:
-        late = np.array(self.lateness_ms) if self.lateness_ms else np.zeros(1)
-        return {
-            "median": float(np.median(late)),
-            "p99": float(np.percentile(late, 99)),
-            "max": float(late.max()),
-        }
+    lateness: Lateness = field(default_factory=Lateness)  # each operated tick's start after its time
 
     def as_dict(self) -> dict:
         return {
             "outcome": self.outcome,
             "operated": [o.as_dict() for o in self.operated],
-            "lateness_ms": self.lateness_figures_ms(),
+            "lateness": self.lateness.figures_ms(),
         }
 
 
@@ -134,14 +127,13 @@ class OperatorStation:
                     why = f"the task at {self.endpoint} has said nothing for {IDLE_SILENCE_S:g} s"
                     raise RemoteError(why)
                 continue
-            quiet_since = time.monotonic()
             op = message.get("op")
             if op == "finished":
                 self.report.outcome = str(message.get("outcome", ""))
                 return self.report
             if op == "begin" and self._operate(message):
                 return self.report
-            quiet_since = time.monotonic()
+            quiet_since = time.monotonic()  # heard from it (an operated state: until its end)
 
     def _operate(self, begin: dict) -> bool:
         """Run one operated state's TELEOP module until the task ends the state; whether the
@@ -169,19 +161,17 @@ class OperatorStation:
                     self.report.outcome = str(message.get("outcome", ""))
                     return True
                 if message.get("op") == "end" and message.get("name") == teleop.name:
-                    felt = f"felt up to {run.peak_feedback_N:.1f} N"
-                    self.say(f"{run.subject}: the task ended the operated state; {felt}")
+                    peak = f"felt up to {run.peak_feedback_N:.1f} N"
+                    self.say(f"{run.subject}: the task ended the operated state; {peak}")
                     return False
             if wire.silent:
                 run.lost = f"no waves from the task for {self.budget_s * 1e3:g} ms"
                 raise RemoteError(f"{run.subject}: {run.lost}")
-            due = start + run.ticks * dt_s
-            late = time.perf_counter() - due
-            self.report.lateness_ms.append(max(0.0, late) * 1e3)
+            late = time.perf_counter() - (start + run.ticks * dt_s)
+            self.report.lateness.add(late, dt_s)
             if late < 0:
                 time.sleep(-late)
             if run.ticks % 500 == 0:
-                felt = np.linalg.norm(teleop.feedback_W[:3])
                 self.say(f"{run.subject}: t = {t_s:.2f} s, feeling {felt:.1f} N")
 
     def _input(self, teleop: Teleop, t_s: float) -> None:

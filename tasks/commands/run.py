@@ -127,7 +127,7 @@ def execute(program, args: argparse.Namespace) -> int:
         return _execute(program, args, remote, operator)
     finally:
         if operator is not None:
-            operator.close(operator.outcome)
+            operator.close()
 
 
 def _execute(program, args: argparse.Namespace, remote, operator) -> int:
@@ -182,8 +182,6 @@ def _execute(program, args: argparse.Namespace, remote, operator) -> int:
         print(f"recording: {args.rerun} (open it with: rerun {args.rerun})")
     if args.json:
         Path(args.json).write_text(json.dumps(summary.as_dict(), indent=2) + "\n")
-    if operator is not None:
-        operator.outcome = summary.outcome
     return 0 if summary.outcome == "success" else 3
 
 

@@ -42,9 +42,23 @@ def _files(tmp_path: Path) -> tuple[Path, Path]:
     return task, tmp_path / "op.input"
 
 
-def _station(endpoint: str, tmp_path: Path, *extra: str) -> subprocess.Popen:
-    cmd = smart("teleop", "--remote", endpoint, "--input", str(tmp_path / "op.input"), *extra)
+def _station(endpoint: str, recorded: Path, *extra: str) -> subprocess.Popen:
+    cmd = smart("teleop", "--remote", endpoint, "--input", str(recorded), *extra)
     return subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _operated_100_ms_away(task: Path, recorded: Path, tmp_path: Path, **options):
+    """``task`` run here, a station playing ``recorded`` in a process of its own, 100 ms added
+    each way: the run's summary, the station's exit status, stderr and report."""
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    operator = RemoteOperator(endpoint, impairment=Impairment(delay_s=0.1), wait_s=60.0)
+    station = _station(endpoint, recorded, "--link-delay", "100ms", "--json", str(tmp_path / "st.json"))
+    try:
+        summary = run(tasklang.load(task), RunOptions(operator=operator, **options))
+    finally:
+        operator.close()
+        _, err = stop(station, 30.0)
+    return summary, station.returncode, err, json.loads((tmp_path / "st.json").read_text())
 
 
 def _beam_path(rrd: Path) -> np.ndarray:
@@ -54,21 +68,11 @@ def _beam_path(rrd: Path) -> np.ndarray:
 
 @pytest.mark.slow
 def test_a_station_100_ms_away_moves_the_beam_feels_the_push_back_and_settles(tmp_path):
-    task, _ = _files(tmp_path)
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
-    delay = Impairment(delay_s=0.1)
-    operator = RemoteOperator(endpoint, impairment=delay, wait_s=60.0)
-    station = _station(endpoint, tmp_path, "--link-delay", "100ms", "--json", str(tmp_path / "st.json"))
+    task, recorded = _files(tmp_path)
     rrd = tmp_path / "op.rrd"
-    try:
-        summary = run(tasklang.load(task), RunOptions(operator=operator, rerun=str(rrd)))
-        operator.outcome = summary.outcome
-    finally:
-        operator.close(operator.outcome)
-        _, err = stop(station, 30.0)
+    summary, code, err, report = _operated_100_ms_away(task, recorded, tmp_path, rerun=str(rrd))
     assert summary.outcome == "success", summary.log
-    assert station.returncode == 0, err
-    report = json.loads((tmp_path / "st.json").read_text())
+    assert code == 0, err
     assert report["outcome"] == "success"
     (operated,) = report["operated"]
     felt = np.array(operated["felt_N_every_10_ticks"])  # every 10 ms from the task's 2.09 s
@@ -85,12 +89,12 @@ def test_a_station_100_ms_away_moves_the_beam_feels_the_push_back_and_settles(tm
 
 @pytest.mark.slow
 def test_a_second_station_is_refused_and_a_station_that_dies_faults_the_task(tmp_path):
-    task, _ = _files(tmp_path)
+    task, recorded = _files(tmp_path)
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     operator = RemoteOperator(endpoint, wait_s=60.0)
-    first = _station(endpoint, tmp_path)
+    first = _station(endpoint, recorded)
     assert operator.wait_for_station()
-    second = _station(endpoint, tmp_path, "--wait", "30s")
+    second = _station(endpoint, recorded, "--wait", "30s")
     deadline = time.monotonic() + 60.0
     while second.poll() is None and time.monotonic() < deadline:
         operator.poll(set())  # the task answers hellos every tick; here, before it starts
@@ -106,7 +110,7 @@ def test_a_second_station_is_refused_and_a_station_that_dies_faults_the_task(tmp
     try:
         summary = run(tasklang.load(task), RunOptions(operator=operator, probe=probe))
     finally:
-        operator.close(operator.outcome)
+        operator.close()
         stop(first, 10.0)
     assert second.returncode == 2, refused
     assert "refused this station: this task already has an operator station" in refused
@@ -118,9 +122,9 @@ def test_a_second_station_is_refused_and_a_station_that_dies_faults_the_task(tmp
 
 
 def test_a_station_with_no_task_says_so_and_exits_2(tmp_path):
-    _files(tmp_path)
+    _, recorded = _files(tmp_path)
     start = time.monotonic()
-    p = _station(f"tcp/127.0.0.1:{free_port()}", tmp_path, "--wait", "1s")
+    p = _station(f"tcp/127.0.0.1:{free_port()}", recorded, "--wait", "1s")
     _, err = stop(p, 30.0)
     assert p.returncode == 2
     assert "no task answered at tcp/127.0.0.1:" in err and "--operator" in err
@@ -132,20 +136,12 @@ def test_the_paper_demos_nudge_from_a_station_100_ms_away_squeezes_within_the_lo
     """Its states before and after the nudge run as fast as the machine allows; the nudge keeps
     to the wall clock, as the operator does."""
     demo = Path(__file__).resolve().parents[3] / "examples"
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
-    operator = RemoteOperator(endpoint, impairment=Impairment(delay_s=0.1), wait_s=60.0)
-    cmd = smart("teleop", "--remote", endpoint, "--input", str(demo / "paper_demo.input"))
-    cmd += ["--link-delay", "100ms", "--json", str(tmp_path / "st.json")]
-    station = subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        summary = run(tasklang.load(demo / "paper_demo.task"), RunOptions(operator=operator))
-        operator.outcome = summary.outcome
-    finally:
-        operator.close(operator.outcome)
-        _, err = stop(station, 30.0)
+    summary, code, err, report = _operated_100_ms_away(
+        demo / "paper_demo.task", demo / "paper_demo.input", tmp_path
+    )
     assert summary.outcome == "success", summary.log
-    assert station.returncode == 0, err
-    (operated,) = json.loads((tmp_path / "st.json").read_text())["operated"]
+    assert code == 0, err
+    (operated,) = report["operated"]
     assert operated["peak_feedback_N"] > 10.0, "the operator feels the robots push back"
     for i, visit in enumerate(summary.visits):
         peak, rms = summary.internal_by_visit[i]["beam"]
